@@ -1,0 +1,97 @@
+"""Benchmark: arm26 muscle-tendon lengths + moment arms about both coordinates, 6 muscles,
+10,000 random postures; brachium (CasADi VM and JIT) against OpenSim 4.6 in the same run.
+
+Run:  python bench/geometry.py [--postures N] [--reference ../shared/reference]
+Prints wall times, microseconds per posture and the ratios. First-call (compile) time is
+reported separately from the steady-state evaluation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+import brachium
+from brachium.analysis.geometry import evaluate_geometry
+from brachium.compile import compile_model
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def best_of(fn, repeats=3):
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def opensim_geometry(model_path: Path, q: np.ndarray) -> tuple[float, np.ndarray]:
+    import opensim as osim
+
+    osim.Logger.setLevelString("error")
+    model = osim.Model(str(model_path))
+    state = model.initSystem()
+    coords = [model.getCoordinateSet().get(i) for i in range(model.getCoordinateSet().getSize())]
+    muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
+    out = np.zeros((len(q), len(muscles), 1 + len(coords)))
+
+    def run():
+        for n, posture in enumerate(q):
+            for c, value in zip(coords, posture, strict=True):
+                c.setValue(state, float(value), False)
+            model.realizePosition(state)
+            for j, m in enumerate(muscles):
+                out[n, j, 0] = m.getGeometryPath().getLength(state)
+                for k, c in enumerate(coords):
+                    out[n, j, 1 + k] = m.computeMomentArm(state, c)
+
+    return best_of(run, 1), out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--postures", type=int, default=10_000)
+    parser.add_argument("--reference", type=Path, default=REPO.parent / "shared" / "reference")
+    args = parser.parse_args()
+    path = args.reference / "models" / "arm26.osim"
+    model = brachium.load_model(path)
+    lo, hi = np.array([c.range for c in model.coordinates]).T
+    q = lo + (hi - lo) * np.random.default_rng(0).random((args.postures, len(lo)))
+    n = len(q)
+
+    start = time.perf_counter()
+    vm = compile_model(model)
+    evaluate_geometry(vm, q[:10])
+    first_vm = time.perf_counter() - start
+    t_vm = best_of(lambda: evaluate_geometry(vm, q))
+
+    start = time.perf_counter()
+    jit = compile_model(model, jit=True)
+    evaluate_geometry(jit, q[:10])
+    first_jit = time.perf_counter() - start
+    t_jit = best_of(lambda: evaluate_geometry(jit, q))
+    lengths, _ = evaluate_geometry(jit, q)
+
+    print(f"arm26, {n} postures, lengths + moment arms about both coordinates, 6 muscles")
+    print(f"brachium first call (build + compile): VM {first_vm:.2f} s, JIT {first_jit:.2f} s")
+    print(f"brachium VM : {t_vm:.4f} s  ({t_vm / n * 1e6:.2f} us/posture)")
+    print(f"brachium JIT: {t_jit:.4f} s  ({t_jit / n * 1e6:.2f} us/posture)")
+    try:
+        t_osim, osim_out = opensim_geometry(path, q)
+    except ImportError:
+        print("opensim not installed: pip install 'brachium[opensim]' for the comparison")
+        return
+    print(f"OpenSim 4.6 : {t_osim:.4f} s  ({t_osim / n * 1e6:.2f} us/posture)")
+    print(f"ratio OpenSim/brachium: VM {t_osim / t_vm:.1f}x, JIT {t_osim / t_jit:.1f}x")
+    diff = np.abs(lengths - osim_out[:, :, 0])
+    print(f"max |length difference| over the postures: {diff.max() * 1e3:.4f} mm "
+          f"(median {np.median(diff) * 1e3:.2e} mm)")
+
+
+if __name__ == "__main__":
+    main()

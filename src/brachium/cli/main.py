@@ -1,0 +1,151 @@
+"""The ``brachium`` command: thin subcommands over the library (angles in degrees here)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import typer
+
+from .. import max_isometric_moment, moment_arms, muscle_tendon_lengths
+from ..errors import InputError, ModelError, OsimError
+from ..io.tables import read_postures, write_csv_atomic
+from ..loading import load_model
+from ..model import Model
+from ..plots import plot_curves
+
+app = typer.Typer(add_completion=False, no_args_is_help=True,
+                  help="Musculoskeletal modelling of the upper limb.")
+
+MODEL_HELP = "An OpenSim 4 .osim file, or the name of a built-in model."
+SET_HELP = "Fix another coordinate, e.g. --set r_shoulder_elev=45 (degrees). Repeatable."
+
+
+def _load(model: str) -> Model:
+    try:
+        return load_model(model)
+    except (ModelError, OsimError) as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+
+
+def _sweep(model: Model, coordinate: str, start: float, stop: float, step: float,
+           fixed: list[str]) -> np.ndarray:
+    """Postures (N, C) in rad: ``coordinate`` from start to stop (deg), others at defaults/--set."""
+    column = model.coordinate_index(coordinate)
+    q0 = np.array([c.default_value for c in model.coordinates])
+    for item in fixed:
+        name, _, value = item.partition("=")
+        q0[model.coordinate_index(name.strip())] = np.radians(float(value))
+    values = np.arange(start, stop + step / 2, step)
+    q = np.tile(q0, (len(values), 1))
+    q[:, column] = np.radians(values)
+    return q
+
+
+def _postures(model, coordinate, start, stop, step, fixed, postures) -> np.ndarray:
+    if postures is not None:
+        return read_postures(model, postures)
+    if coordinate is None:
+        raise InputError("give --coordinate (a sweep) or --postures FILE.csv")
+    return _sweep(model, coordinate, start, stop, step, fixed)
+
+
+@app.command()
+def info(model: str = typer.Argument(..., help=MODEL_HELP)):
+    """Print a model's coordinates, muscles and wrap objects.
+
+    Example: brachium info ../shared/reference/models/arm26.osim
+    """
+    m = _load(model)
+    typer.echo(f"model {m.name}  ({m.source or 'built-in'})")
+    typer.echo(f"{len(m.bodies)} bodies, {len(m.joints)} joints, {len(m.coordinates)} coordinates, "
+               f"{len(m.muscles)} muscles, {len(m.wrap_objects)} wrap objects")
+    for c in m.coordinates:
+        lo, hi = np.degrees(c.range) if c.motion_type == "rotational" else c.range
+        typer.echo(f"  coordinate {c.name:<20} {c.motion_type:<13} range {lo:8.2f} .. {hi:8.2f}")
+    for mu in m.muscles:
+        typer.echo(f"  muscle {mu.name:<12} F_o {mu.max_isometric_force:8.1f} N  "
+                   f"l_o {mu.optimal_fiber_length:.4f} m  l_s {mu.tendon_slack_length:.4f} m  "
+                   f"alpha_o {np.degrees(mu.pennation_angle_at_optimal):5.1f} deg  "
+                   f"{len(mu.path.points)} points, {len(mu.path.wraps)} wraps")
+
+
+@app.command("moment-arms")
+def moment_arms_command(
+    model: str = typer.Argument(..., help=MODEL_HELP),
+    coordinate: str = typer.Option(None, help="Coordinate to sweep."),
+    start: float = typer.Option(0.0, "--from", help="Sweep start (deg)."),
+    stop: float = typer.Option(90.0, "--to", help="Sweep end (deg)."),
+    step: float = typer.Option(5.0, help="Sweep step (deg)."),
+    fixed: list[str] = typer.Option([], "--set", help=SET_HELP),
+    postures: Path = typer.Option(None, help="CSV of postures (coordinate columns, deg)."),
+    output: Path = typer.Option(Path("moment_arms.csv"), help="CSV to write."),
+    plot: Path = typer.Option(None, help="PNG of moment arms about --coordinate."),
+):
+    """Muscle-tendon lengths (m) and moment arms (mm) over a sweep or a postures file.
+
+    Example: brachium moment-arms arm26.osim --coordinate r_elbow_flex --from 0 --to 130
+    --set r_shoulder_elev=45 --output ma.csv --plot ma.png
+    """
+    m = _load(model)
+    try:
+        q = _postures(m, coordinate, start, stop, step, fixed, postures)
+        lengths, arms = muscle_tendon_lengths(m, q), moment_arms(m, q)
+    except (InputError, ModelError) as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    columns = {f"{c}_deg": np.degrees(q[:, i]) for i, c in enumerate(m.coordinate_names)}
+    for j, name in enumerate(m.muscle_names):
+        columns[f"{name}_length_m"] = lengths[:, j]
+        for i, c in enumerate(m.coordinate_names):
+            columns[f"{name}_moment_arm_{c}_mm"] = 1000 * arms[:, j, i]
+    typer.echo(f"wrote {write_csv_atomic(pd.DataFrame(columns), output)}")
+    if plot is not None and coordinate is not None:
+        i = m.coordinate_index(coordinate)
+        curves = {name: 1000 * arms[:, j, i] for j, name in enumerate(m.muscle_names)}
+        plot_curves(np.degrees(q[:, i]), curves, xlabel=f"{coordinate} (deg)",
+                    ylabel="moment arm (mm)", title=f"{m.name}: moment arms about {coordinate}",
+                    path=plot)
+        typer.echo(f"wrote {plot}")
+
+
+@app.command()
+def strength(
+    model: str = typer.Argument(..., help=MODEL_HELP),
+    coordinate: str = typer.Option(..., help="Coordinate the moments are about (and swept)."),
+    start: float = typer.Option(0.0, "--from", help="Sweep start (deg)."),
+    stop: float = typer.Option(90.0, "--to", help="Sweep end (deg)."),
+    step: float = typer.Option(5.0, help="Sweep step (deg)."),
+    fixed: list[str] = typer.Option([], "--set", help=SET_HELP),
+    postures: Path = typer.Option(None, help="CSV of postures instead of a sweep."),
+    activation: float = typer.Option(1.0, help="Activation of every muscle."),
+    output: Path = typer.Option(Path("strength.csv"), help="CSV to write."),
+    plot: Path = typer.Option(None, help="PNG of the moment-angle curves."),
+):
+    """Maximum isometric moment-angle curves per muscle and for the two muscle groups
+    (positive / negative moment arm), fibres equilibrated at zero velocity.
+
+    Example: brachium strength arm26.osim --coordinate r_elbow_flex --from 0 --to 130
+    --output strength.csv --plot strength.png
+    """
+    m = _load(model)
+    try:
+        q = _postures(m, coordinate, start, stop, step, fixed, postures)
+        result = max_isometric_moment(m, q, coordinate, activations=activation)
+    except (InputError, ModelError) as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    typer.echo(f"wrote {write_csv_atomic(result.to_dataframe(), output)}")
+    if plot is not None:
+        i = m.coordinate_index(coordinate)
+        curves = dict(zip(m.muscle_names, result.moment.T, strict=True))
+        curves.update({f"{g} group": v for g, v in result.group_moment.items()})
+        plot_curves(np.degrees(q[:, i]), curves, xlabel=f"{coordinate} (deg)",
+                    ylabel="isometric moment (N m)", title=f"{m.name}: strength about {coordinate}",
+                    path=plot, emphasis=tuple(f"{g} group" for g in result.group_moment))
+        typer.echo(f"wrote {plot}")
+    if not result.success:
+        typer.echo(f"warning: {result.message}", err=True)
+        raise typer.Exit(1)

@@ -1,0 +1,121 @@
+"""Compile a :class:`Model` into CasADi functions: muscle-tendon lengths and moment arms of q.
+
+The model data stays untouched; :func:`compile_model` builds (and caches) the symbolic
+expressions once. Moment arms are exact derivatives, r = -dl/dq, by automatic differentiation.
+"""
+
+from __future__ import annotations
+
+import functools
+import shutil
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .kinematics import body_transforms
+from .kinematics.transforms import body_fixed_xyz
+from .model import ConditionalPathPoint, Model, WrapCylinder
+from .path.geometry_path import path_length
+
+SAMPLED_POSTURES = 400      # postures used to decide which segments a wrap may act on
+NEAR_MARGIN = 0.01          # m added to a surface's size when deciding "near"
+
+
+@dataclass(frozen=True)
+class CompiledModel:
+    """CasADi functions of one model. ``geometry``: q (C) -> (lengths (M), moment arms (M x C))."""
+
+    model: Model
+    lengths: ca.Function
+    geometry: ca.Function
+
+    @property
+    def n_coordinates(self) -> int:
+        return len(self.model.coordinates)
+
+
+JIT_OPTIONS = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O2"]}}
+
+
+def jit_available() -> bool:
+    """True if a C compiler is on PATH (needed for ``jit=True``)."""
+    return any(shutil.which(cc) for cc in ("gcc", "cc", "clang"))
+
+
+@functools.lru_cache(maxsize=16)
+def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> CompiledModel:
+    """Build the length and moment-arm functions of every muscle (cached per model).
+
+    jit=True compiles them to machine code with the system C compiler (a few seconds once,
+    then about 8x faster evaluation); without a compiler it falls back to CasADi's virtual
+    machine."""
+    q = ca.SX.sym("q", len(model.coordinates))
+    poses = body_transforms(model, q)
+    reach = _segment_reach(model, q, poses) if prune else {}
+    lengths = []
+    for m, muscle in enumerate(model.muscles):
+        may_wrap = (lambda w, end, m=m: reach[m][w][end]) if prune else None
+        lengths.append(path_length(model, muscle.path, poses, q, may_wrap))
+    l = ca.vertcat(*lengths) if lengths else ca.SX(0, 1)
+    moment_arms = -ca.jacobian(l, q)
+    options = JIT_OPTIONS if jit and jit_available() else {}
+    return CompiledModel(
+        model=model,
+        lengths=ca.Function("muscle_tendon_lengths", [q], [l], ["q"], ["lengths"], options),
+        geometry=ca.Function("geometry", [q], [l, moment_arms], ["q"], ["lengths", "moment_arms"],
+                             options),
+    )
+
+
+def sample_postures(model: Model, n: int, seed: int = 0) -> np.ndarray:
+    """(n, C) postures: the range corners, the defaults, then uniform random within ranges."""
+    lo = np.array([c.range[0] for c in model.coordinates])
+    hi = np.array([c.range[1] for c in model.coordinates])
+    rng = np.random.default_rng(seed)
+    fixed = [lo, hi, np.array([c.default_value for c in model.coordinates])]
+    return np.vstack(fixed + [lo + (hi - lo) * rng.random((max(n - 3, 0), len(lo)))])
+
+
+def _segment_reach(model: Model, q, poses) -> dict:
+    """reach[muscle][wrap][end point] = True if the straight segment ending at that original path
+    point comes near the wrap surface at some sampled posture (within twice its size plus
+    NEAR_MARGIN)."""
+    samples = sample_postures(model, SAMPLED_POSTURES)
+    reach = {}
+    for m, muscle in enumerate(model.muscles):
+        points = [poses[p.body].apply(ca.DM(p.location)) for p in muscle.path.points]
+        reach[m] = {}
+        for w, assignment in enumerate(muscle.path.wraps):
+            obj = model.wrap_object(assignment.wrap_object)
+            X = poses[obj.body]
+            R = ca.DM(body_fixed_xyz(obj.xyz_body_rotation))
+            local = [ca.mtimes(R.T, ca.mtimes(X.R.T, p - X.p) - ca.DM(obj.translation))
+                     for p in points]
+            f = ca.Function("local", [q], [ca.horzcat(*local)])
+            coords = np.array(f.map(len(samples))(samples.T)).reshape(3, len(points), -1,
+                                                                       order="F")
+            reach[m][w] = {end: any(_near(obj, coords[:, start], coords[:, end]).any()
+                                    for start in _segment_starts(muscle.path, end))
+                           for end in range(1, len(points))}
+    return reach
+
+
+def _segment_starts(path, end: int) -> range:
+    """Original points that can precede point ``end``: back to the last non-conditional one."""
+    start = end - 1
+    while start > 0 and isinstance(path.points[start], ConditionalPathPoint):
+        start -= 1
+    return range(start, end)
+
+
+def _near(obj, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per sample: does the segment a-b (3 x S, wrap frame) pass near the surface?"""
+    t = np.linspace(0.0, 1.0, 41)[:, None, None]
+    pts = a[None] + t * (b - a)[None]            # (T, 3, S)
+    if isinstance(obj, WrapCylinder):
+        radial = np.hypot(pts[:, 0], pts[:, 1])
+        return ((radial < 2 * obj.radius + NEAR_MARGIN)
+                & (np.abs(pts[:, 2]) < obj.length / 2 + NEAR_MARGIN)).any(axis=0)
+    size = 2 * np.asarray(obj.dimensions)[None, :, None] + NEAR_MARGIN
+    return (((pts / size) ** 2).sum(axis=1) < 1).any(axis=0)

@@ -1,0 +1,5 @@
+"""Files in, data out."""
+
+from .osim import OsimWarning, read_osim
+
+__all__ = ["OsimWarning", "read_osim"]

@@ -1,0 +1,279 @@
+"""Read OpenSim 4 model files (``.osim``, document version 40000 and later) into :class:`Model`.
+
+Supported: bodies, ``CustomJoint``/``PinJoint``/``WeldJoint`` with their offset frames,
+coordinates, ``LinearFunction``/``Constant`` transform functions, ``Thelen2003Muscle``,
+``PathPoint``, ``ConditionalPathPoint``, ``PathWrap`` over ``WrapCylinder``/``WrapEllipsoid``,
+markers and gravity. Anything else is skipped with a warning that names it; an element that a
+kept component depends on (an unknown joint type or transform function) is an error.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+
+from ..errors import ModelError, OsimError
+from ..functions import Constant, LinearFunction
+from ..model import (
+    GROUND, Body, ConditionalPathPoint, Coordinate, GeometryPath, Joint, Marker, Model, Muscle,
+    OffsetFrame, PathPoint, PathWrap, Thelen2003Curves, TransformAxis, WrapCylinder, WrapEllipsoid,
+)
+from .xmltree import Node, parse
+
+MIN_VERSION = 40000
+SUPPORTED_JOINTS = ("CustomJoint", "PinJoint", "WeldJoint")
+
+
+class OsimWarning(UserWarning):
+    """An element of an ``.osim`` file was skipped."""
+
+
+def read_osim(path: str | Path) -> Model:
+    """Read an OpenSim 4 model file; errors name the file, line and element."""
+    path = Path(path)
+    if not path.is_file():
+        raise OsimError(f"{path}: no such model file")
+    reader = _Reader(path)
+    try:
+        return reader.model(parse(path))
+    except ModelError as err:
+        raise OsimError(f"{path}: {err}") from None
+
+
+class _Reader:
+    def __init__(self, path: Path):
+        self.path = path
+
+    # -- helpers -------------------------------------------------------------------------------
+    def fail(self, node: Node, message: str) -> OsimError:
+        return OsimError(f"{self.path}:{node.line}: <{node.tag} name=\"{node.name}\">: {message}")
+
+    def warn(self, node: Node, message: str) -> None:
+        warnings.warn(f"{self.path}:{node.line}: <{node.tag} name=\"{node.name}\">: {message}",
+                      OsimWarning, stacklevel=4)
+
+    def numbers(self, node: Node, tag: str, count: int | None, default=None) -> tuple[float, ...]:
+        text = node.child_text(tag)
+        if text is None:
+            if default is None:
+                raise self.fail(node, f"missing <{tag}>")
+            return tuple(default)
+        try:
+            values = tuple(float(v) for v in text.split())
+        except ValueError:
+            raise self.fail(node, f"<{tag}> must hold numbers, got '{text}'") from None
+        if count is not None and len(values) != count:
+            raise self.fail(node, f"<{tag}> must hold {count} numbers, got {len(values)}")
+        if not all(math.isfinite(v) for v in values):
+            raise self.fail(node, f"<{tag}> holds a non-finite number: '{text}'")
+        return values
+
+    def number(self, node: Node, tag: str, default: float | None = None) -> float:
+        return self.numbers(node, tag, 1, None if default is None else (default,))[0]
+
+    def flag(self, node: Node, tag: str, default: bool) -> bool:
+        text = node.child_text(tag)
+        return default if text is None else text.lower() == "true"
+
+    @staticmethod
+    def objects(node: Node | None, set_tag: str) -> list[Node]:
+        owner = node.find(set_tag) if node is not None else None
+        found = owner.find("objects") if owner is not None else None
+        return found.children if found is not None else []
+
+    @staticmethod
+    def body_name(socket: str) -> str:
+        """'/bodyset/r_humerus' -> 'r_humerus'; '/ground' or 'ground' -> 'ground'."""
+        return socket.strip().rstrip("/").split("/")[-1]
+
+    # -- model ---------------------------------------------------------------------------------
+    def model(self, root: Node) -> Model:
+        version = int(root.attrib.get("Version", "0") or 0)
+        if root.tag != "OpenSimDocument" or version < MIN_VERSION:
+            raise OsimError(f"{self.path}:{root.line}: not an OpenSim 4 model (document version "
+                            f"{version}); open and re-save it in OpenSim 4 first")
+        node = root.find("Model")
+        if node is None:
+            raise OsimError(f"{self.path}: no <Model> element")
+        bodies, wraps = [], []
+        for body in self.objects(node, "BodySet"):
+            bodies.append(self.body(body))
+            wraps += self.wrap_objects(body, body.name)
+        ground = node.find("Ground")
+        if ground is not None:
+            wraps += self.wrap_objects(ground, GROUND)
+        wrap_names = {w.name for w in wraps}
+        for constraint in self.objects(node, "ConstraintSet"):
+            self.warn(constraint, "constraints are not supported yet; skipped")
+        return Model(
+            name=node.name,
+            bodies=tuple(bodies),
+            joints=tuple(self.joint(j) for j in self.objects(node, "JointSet")),
+            muscles=tuple(m for f in self.objects(node, "ForceSet")
+                          if (m := self.force(f, wrap_names)) is not None),
+            wrap_objects=tuple(wraps),
+            markers=tuple(self.marker(m) for m in self.objects(node, "MarkerSet")),
+            gravity=self.numbers(node, "gravity", 3, (0.0, -9.80665, 0.0)),
+            source=str(self.path),
+        )
+
+    def body(self, node: Node) -> Body:
+        return Body(node.name, self.number(node, "mass", 0.0),
+                    self.numbers(node, "mass_center", 3, (0, 0, 0)),
+                    self.numbers(node, "inertia", 6, (0,) * 6))
+
+    def marker(self, node: Node) -> Marker:
+        return Marker(node.name, self.body_name(node.child_text("socket_parent_frame", "")),
+                      self.numbers(node, "location", 3))
+
+    # -- wrap objects --------------------------------------------------------------------------
+    def wrap_objects(self, body: Node, body_name: str) -> list:
+        found = []
+        for node in self.objects(body, "WrapObjectSet"):
+            common = dict(name=node.name, body=body_name,
+                          translation=self.numbers(node, "translation", 3, (0, 0, 0)),
+                          xyz_body_rotation=self.numbers(node, "xyz_body_rotation", 3, (0, 0, 0)),
+                          quadrant=(node.child_text("quadrant", "all") or "all").lower(),
+                          active=self.flag(node, "active", True))
+            if node.tag == "WrapCylinder":
+                found.append(WrapCylinder(**common, radius=self.number(node, "radius"),
+                                          length=self.number(node, "length", 1.0)))
+            elif node.tag == "WrapEllipsoid":
+                found.append(WrapEllipsoid(**common, dimensions=self.numbers(node, "dimensions", 3)))
+            else:
+                self.warn(node, f"{node.tag} is not supported yet; paths wrapping over it ignore it")
+        return found
+
+    # -- joints --------------------------------------------------------------------------------
+    def joint(self, node: Node) -> Joint:
+        if node.tag not in SUPPORTED_JOINTS:
+            raise self.fail(node, f"joint type {node.tag} is not supported (supported: "
+                                  f"{', '.join(SUPPORTED_JOINTS)})")
+        frames = {f.name: f for f in self.objects_plain(node, "frames")}
+        parent = self.frame(node, "socket_parent_frame", frames)
+        child = self.frame(node, "socket_child_frame", frames)
+        coordinate_nodes = self.objects_plain(node, "coordinates")
+        axes = self.transform_axes(node, [c.name for c in coordinate_nodes])
+        translational = {n for a in axes if a.kind == "translation" for n in a.coordinates}
+        coordinates = tuple(self.coordinate(c, c.name in translational) for c in coordinate_nodes)
+        return Joint(node.name, parent, child, coordinates, axes, kind=node.tag)
+
+    @staticmethod
+    def objects_plain(node: Node, tag: str) -> list[Node]:
+        owner = node.find(tag)
+        return owner.children if owner is not None else []
+
+    def frame(self, joint: Node, socket: str, frames: dict[str, Node]) -> OffsetFrame:
+        target = joint.child_text(socket)
+        if not target:
+            raise self.fail(joint, f"missing <{socket}>")
+        name = self.body_name(target)
+        if name not in frames:
+            return OffsetFrame(name)
+        frame = frames[name]
+        return OffsetFrame(self.body_name(frame.child_text("socket_parent", "")),
+                           self.numbers(frame, "translation", 3, (0, 0, 0)),
+                           self.numbers(frame, "orientation", 3, (0, 0, 0)))
+
+    def coordinate(self, node: Node, translational: bool) -> Coordinate:
+        kind = "translational" if translational else "rotational"
+        return Coordinate(node.name, kind, self.number(node, "default_value", 0.0),
+                          self.numbers(node, "range", 2, (-math.pi, math.pi)),
+                          self.flag(node, "locked", False), self.flag(node, "clamped", False))
+
+    def transform_axes(self, joint: Node, coordinates: list[str]) -> tuple[TransformAxis, ...]:
+        if joint.tag == "WeldJoint":
+            return ()
+        if joint.tag == "PinJoint":
+            return (TransformAxis("rotation", (0.0, 0.0, 1.0), (coordinates[0],), LinearFunction()),)
+        spatial = joint.find("SpatialTransform")
+        if spatial is None:
+            raise self.fail(joint, "CustomJoint without <SpatialTransform>")
+        return tuple(self.transform_axis(a) for a in spatial.findall("TransformAxis"))
+
+    def transform_axis(self, node: Node) -> TransformAxis:
+        kind = "rotation" if node.name.startswith("rotation") else "translation"
+        names = tuple((node.child_text("coordinates", "") or "").split())
+        function = self.function(node)
+        if isinstance(function, Constant):
+            names = ()
+        return TransformAxis(kind, self.numbers(node, "axis", 3), names, function)
+
+    def function(self, axis: Node):
+        node = next((c for c in axis.children if c.tag not in ("coordinates", "axis")), None)
+        if node is None:
+            return Constant(0.0)
+        if node.tag == "LinearFunction":
+            slope, intercept = self.numbers(node, "coefficients", 2)
+            return LinearFunction(slope, intercept)
+        if node.tag == "Constant":
+            return Constant(self.number(node, "value"))
+        raise self.fail(node, f"transform function {node.tag} is not supported yet "
+                              "(supported: LinearFunction, Constant)")
+
+    # -- muscles -------------------------------------------------------------------------------
+    def force(self, node: Node, wrap_names: set[str]) -> Muscle | None:
+        if node.tag != "Thelen2003Muscle":
+            self.warn(node, f"force type {node.tag} is not supported yet; skipped")
+            return None
+        path = self.geometry_path(node, wrap_names)
+        if path is None:
+            return None
+        curves = Thelen2003Curves(**{
+            key: self.number(node, key, getattr(Thelen2003Curves(), key))
+            for key in Thelen2003Curves.__dataclass_fields__
+        })
+        get = lambda tag, default=None: self.number(node, tag, default)  # noqa: E731
+        try:
+            return Muscle(
+                name=node.name, path=path,
+                max_isometric_force=get("max_isometric_force"),
+                optimal_fiber_length=get("optimal_fiber_length"),
+                tendon_slack_length=get("tendon_slack_length"),
+                pennation_angle_at_optimal=get("pennation_angle_at_optimal", 0.0),
+                max_contraction_velocity=get("max_contraction_velocity", 10.0),
+                activation_time_constant=get("activation_time_constant", 0.01),
+                deactivation_time_constant=get("deactivation_time_constant", 0.04),
+                minimum_activation=get("minimum_activation", 0.01),
+                maximum_pennation_angle=get("maximum_pennation_angle", math.acos(0.1)),
+                ignore_tendon_compliance=self.flag(node, "ignore_tendon_compliance", False),
+                default_activation=get("default_activation", 0.05),
+                curves=curves,
+            )
+        except ModelError as err:
+            raise self.fail(node, str(err)) from None
+
+    def geometry_path(self, muscle: Node, wrap_names: set[str]) -> GeometryPath | None:
+        node = muscle.find("GeometryPath")
+        if node is None:
+            raise self.fail(muscle, "missing <GeometryPath>")
+        points = []
+        for point in self.objects(node, "PathPointSet"):
+            if point.tag not in ("PathPoint", "ConditionalPathPoint"):
+                self.warn(muscle, f"path point '{point.name}' is a {point.tag}, not supported yet; "
+                                  "muscle skipped")
+                return None
+            points.append(self.path_point(point))
+        wraps = []
+        for wrap in self.objects(node, "PathWrapSet"):
+            target = wrap.child_text("wrap_object", "")
+            if target not in wrap_names:
+                self.warn(wrap, f"wrap object '{target}' is unknown or unsupported; wrap ignored")
+                continue
+            first, last = (int(v) for v in self.numbers(wrap, "range", 2, (-1, -1)))
+            wraps.append(PathWrap(target, (wrap.child_text("method", "hybrid") or "hybrid").lower(),
+                                  (first, last)))
+        try:
+            return GeometryPath(tuple(points), tuple(wraps))
+        except ModelError as err:
+            raise self.fail(muscle, str(err)) from None
+
+    def path_point(self, node: Node) -> PathPoint:
+        body = self.body_name(node.child_text("socket_parent_frame", "") or "")
+        location = self.numbers(node, "location", 3)
+        if node.tag == "PathPoint":
+            return PathPoint(node.name, body, location)
+        coordinate = self.body_name(node.child_text("socket_coordinate", "") or "")
+        return ConditionalPathPoint(node.name, body, location, coordinate,
+                                    self.numbers(node, "range", 2))

@@ -1,0 +1,47 @@
+"""Body poses in ground as CasADi expressions of the coordinates."""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from ..errors import ModelError
+from ..model import GROUND, Joint, Model
+from .transforms import Transform, axis_rotation, offset_transform
+
+
+def joint_transform(joint: Joint, values: dict[str, ca.SX]) -> Transform:
+    """X_FM: the child offset frame M in the parent offset frame F.
+
+    Rotations are applied in order as a body-fixed sequence about their axes; translations are
+    along their axes in F."""
+    R = ca.SX.eye(3)
+    p = ca.SX.zeros(3, 1)
+    for axis in joint.transform_axes:
+        amount = axis.function(*(values[name] for name in axis.coordinates))
+        if axis.kind == "rotation":
+            R = ca.mtimes(R, axis_rotation(axis.axis, amount))
+        else:
+            p = p + amount * ca.DM(axis.axis) / float(ca.norm_2(ca.DM(axis.axis)))
+    return Transform(R, p)
+
+
+def body_transforms(model: Model, q: ca.SX) -> dict[str, Transform]:
+    """X_GB for every body: ground-from-body transforms, q ordered as model.coordinate_names."""
+    values = {name: q[i] for i, name in enumerate(model.coordinate_names)}
+    poses = {GROUND: Transform.identity()}
+    pending = list(model.joints)
+    while pending:
+        ready = [j for j in pending if j.parent.body in poses]
+        if not ready:
+            raise ModelError(f"model '{model.name}': joints {[j.name for j in pending]} are not "
+                             "connected to ground")
+        for joint in ready:
+            if joint.child.body in poses:
+                raise ModelError(f"model '{model.name}': body '{joint.child.body}' is the child of "
+                                 "more than one joint (closed loops are not supported)")
+            X_GF = poses[joint.parent.body] @ offset_transform(joint.parent.translation,
+                                                                joint.parent.orientation)
+            X_BM = offset_transform(joint.child.translation, joint.child.orientation)
+            poses[joint.child.body] = X_GF @ joint_transform(joint, values) @ X_BM.inverse()
+            pending.remove(joint)
+    return poses

@@ -1,0 +1,13 @@
+"""The model as frozen data: skeleton, paths, wrap objects, muscles."""
+
+from .model import Model
+from .muscle import DeGrooteFregly2016Curves, Muscle, Thelen2003Curves
+from .path import ConditionalPathPoint, GeometryPath, PathPoint, PathWrap
+from .skeleton import GROUND, Body, Coordinate, Joint, Marker, OffsetFrame, TransformAxis
+from .wrap import WrapCylinder, WrapEllipsoid, WrapObject
+
+__all__ = [
+    "GROUND", "Body", "ConditionalPathPoint", "Coordinate", "DeGrooteFregly2016Curves",
+    "GeometryPath", "Joint", "Marker", "Model", "Muscle", "OffsetFrame", "PathPoint", "PathWrap",
+    "Thelen2003Curves", "TransformAxis", "WrapCylinder", "WrapEllipsoid", "WrapObject",
+]

@@ -1,0 +1,114 @@
+"""The whole model as frozen data, validated at construction."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..errors import ModelError
+from .muscle import Muscle
+from .path import ConditionalPathPoint
+from .skeleton import GROUND, Body, Coordinate, Joint, Marker
+from .wrap import WrapObject
+
+
+@dataclass(frozen=True)
+class Model:
+    """Bodies, joints (owning their coordinates), wrap objects, muscles and markers.
+
+    ``source`` names the file the model came from (for messages)."""
+
+    name: str
+    bodies: tuple[Body, ...]
+    joints: tuple[Joint, ...]
+    muscles: tuple[Muscle, ...] = ()
+    wrap_objects: tuple[WrapObject, ...] = ()
+    markers: tuple[Marker, ...] = ()
+    gravity: tuple[float, float, float] = (0.0, -9.80665, 0.0)
+    source: str = field(default="", compare=False)
+
+    def __post_init__(self):
+        where = f"model '{self.name}'" + (f" ({self.source})" if self.source else "")
+        _check_unique(where, "body", [b.name for b in self.bodies] + [GROUND])
+        _check_unique(where, "coordinate", [c.name for c in self.coordinates])
+        _check_unique(where, "muscle", self.muscle_names)
+        _check_unique(where, "wrap object", [w.name for w in self.wrap_objects])
+        bodies = {b.name for b in self.bodies} | {GROUND}
+        for joint in self.joints:
+            for frame in (joint.parent, joint.child):
+                if frame.body not in bodies:
+                    raise ModelError(f"{where}: joint '{joint.name}' refers to unknown body "
+                                     f"'{frame.body}'")
+        for wrap in self.wrap_objects:
+            if wrap.body not in bodies:
+                raise ModelError(f"{where}: wrap object '{wrap.name}' is on unknown body "
+                                 f"'{wrap.body}'")
+        for marker in self.markers:
+            if marker.body not in bodies:
+                raise ModelError(f"{where}: marker '{marker.name}' is on unknown body "
+                                 f"'{marker.body}'")
+        for muscle in self.muscles:
+            self._check_path(where, muscle, bodies)
+
+    def _check_path(self, where: str, muscle: Muscle, bodies: set[str]) -> None:
+        coordinates = set(self.coordinate_names)
+        wraps = {w.name for w in self.wrap_objects}
+        n = len(muscle.path.points)
+        for point in muscle.path.points:
+            if point.body not in bodies:
+                raise ModelError(f"{where}: muscle '{muscle.name}', path point '{point.name}' is on "
+                                 f"unknown body '{point.body}' (known: {sorted(bodies)})")
+            if isinstance(point, ConditionalPathPoint) and point.coordinate not in coordinates:
+                raise ModelError(f"{where}: muscle '{muscle.name}', conditional path point "
+                                 f"'{point.name}' depends on unknown coordinate '{point.coordinate}'")
+        for wrap in muscle.path.wraps:
+            if wrap.wrap_object not in wraps:
+                raise ModelError(f"{where}: muscle '{muscle.name}' wraps over unknown wrap object "
+                                 f"'{wrap.wrap_object}'")
+            for index in wrap.range:
+                if index != -1 and not 1 <= index <= n:
+                    raise ModelError(f"{where}: muscle '{muscle.name}', wrap over "
+                                     f"'{wrap.wrap_object}': range {wrap.range} must name points "
+                                     f"1..{n} or -1")
+
+    @property
+    def coordinates(self) -> tuple[Coordinate, ...]:
+        return tuple(c for j in self.joints for c in j.coordinates)
+
+    @property
+    def coordinate_names(self) -> list[str]:
+        return [c.name for c in self.coordinates]
+
+    @property
+    def muscle_names(self) -> list[str]:
+        return [m.name for m in self.muscles]
+
+    def coordinate(self, name: str) -> Coordinate:
+        return _lookup(self.coordinates, name, "coordinate", self.name)
+
+    def muscle(self, name: str) -> Muscle:
+        return _lookup(self.muscles, name, "muscle", self.name)
+
+    def wrap_object(self, name: str) -> WrapObject:
+        return _lookup(self.wrap_objects, name, "wrap object", self.name)
+
+    def coordinate_index(self, name: str) -> int:
+        names = self.coordinate_names
+        if name not in names:
+            raise ModelError(f"model '{self.name}' has no coordinate '{name}'; it has {names}")
+        return names.index(name)
+
+
+def _lookup(items, name, what, model_name):
+    for item in items:
+        if item.name == name:
+            return item
+    raise ModelError(f"model '{model_name}' has no {what} '{name}'; it has "
+                     f"{[i.name for i in items]}")
+
+
+def _check_unique(where: str, what: str, names: list[str]) -> None:
+    seen = set()
+    for name in names:
+        if name in seen:
+            raise ModelError(f"{where}: {what} name '{name}' is used twice")
+        seen.add(name)

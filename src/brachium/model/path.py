@@ -1,0 +1,65 @@
+"""Muscle paths as data: path points, conditional path points, and wrap assignments."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import ModelError
+from .skeleton import Vec3
+
+
+@dataclass(frozen=True)
+class PathPoint:
+    """A point fixed in a body's frame (m)."""
+
+    name: str
+    body: str
+    location: Vec3
+
+
+@dataclass(frozen=True)
+class ConditionalPathPoint(PathPoint):
+    """A path point that is part of the path only while ``coordinate`` lies within ``range``
+    (rad or m, inclusive), as OpenSim's ``ConditionalPathPoint``."""
+
+    coordinate: str = ""
+    range: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self):
+        if not self.coordinate:
+            raise ModelError(f"conditional path point '{self.name}': needs a coordinate")
+
+
+@dataclass(frozen=True)
+class PathWrap:
+    """Assigns a wrap object to a path. ``range`` is the 1-based first and last path point the wrap
+    may act between; -1 means the path's first (or last) point. ``method`` is used by ellipsoids
+    (``hybrid``, ``midpoint`` or ``axial``)."""
+
+    wrap_object: str
+    method: str = "hybrid"
+    range: tuple[int, int] = (-1, -1)
+
+    def __post_init__(self):
+        if self.method not in ("hybrid", "midpoint", "axial"):
+            raise ModelError(
+                f"path wrap over '{self.wrap_object}': method must be hybrid, midpoint or axial, "
+                f"got '{self.method}'"
+            )
+
+
+@dataclass(frozen=True)
+class GeometryPath:
+    """An ordered list of path points (origin first, insertion last) and the wraps over it."""
+
+    points: tuple[PathPoint, ...]
+    wraps: tuple[PathWrap, ...] = ()
+
+    def __post_init__(self):
+        if len(self.points) < 2:
+            raise ModelError(f"a path needs at least 2 points, got {len(self.points)}")
+        for end in (self.points[0], self.points[-1]):
+            if isinstance(end, ConditionalPathPoint):
+                raise ModelError(
+                    f"path point '{end.name}': the first and last points must not be conditional"
+                )

@@ -1,0 +1,30 @@
+"""Activation dynamics: excitation u in [0, 1] -> activation a, in the two published forms.
+
+Both return da/dt (1/s) and work on floats, arrays and CasADi symbols.
+"""
+
+from __future__ import annotations
+
+from .. import mathops as mo
+
+
+def activation_rate_gonzalez(excitation, activation, tau_rise, tau_fall, minimum_activation=0.0):
+    """Gonzalez et al. (seed 000) eq. (1):
+    da/dt = (u - a) u / τ_rise + [u - (a - a_min) - (u - a) u] / τ_fall.
+
+    At u = 0 it decays to a_min with time constant τ_fall; at u = 1 it rises towards 1 with time
+    constant τ_rise (plus a small drift a_min/τ_fall). Time constants in s."""
+    u, a = excitation, activation
+    return (u - a) * u / tau_rise + (u - (a - minimum_activation) - (u - a) * u) / tau_fall
+
+
+def activation_rate_thelen(excitation, activation, tau_activation, tau_deactivation,
+                           minimum_activation=0.01):
+    """Winters/Thelen form (seed 001 eq. A.3, OpenSim ``Thelen2003Muscle``):
+    da/dt = (u - a)/τ, τ = τ_act (0.5 + 1.5 a) if u > a else τ_deact / (0.5 + 1.5 a).
+
+    The activation is clamped to [a_min, 1] before use, as OpenSim does; τ in s."""
+    a = mo.clip(activation, minimum_activation, 1.0)
+    scale = 0.5 + 1.5 * a
+    tau = mo.where(excitation > a, tau_activation * scale, tau_deactivation / scale)
+    return (excitation - a) / tau

@@ -1,0 +1,39 @@
+"""Contraction dynamics: fibre velocity from the force balance F^M cos(alpha) = F^T.
+
+Given activation, muscle-tendon length and fibre length (the state), the tendon force fixes the
+fibre force; the force-velocity relation then gives the fibre velocity. Works on floats, arrays
+and CasADi symbols (for forward simulation and optimal control).
+"""
+
+from __future__ import annotations
+
+from .. import mathops as mo
+from ..model import Muscle, Thelen2003Curves
+from . import degroote2016, thelen2003
+from .families import clamp_activation, curve_family
+from .pennation import minimum_fiber_length, pennation_angle
+
+
+def fiber_velocity(muscle: Muscle, activation, mt_length, fiber_length):
+    """d(l^M)/dt in m/s (negative = shortening) at the given state (lengths in m).
+
+    Thelen muscles use OpenSim's inverted, extrapolated force-velocity curve; a fibre at its
+    minimum length cannot shorten further (velocity clamped at 0 there)."""
+    family = curve_family(muscle)
+    a = clamp_activation(muscle, activation)
+    l_min = float(minimum_fiber_length(muscle.optimal_fiber_length,
+                                       muscle.pennation_angle_at_optimal,
+                                       muscle.maximum_pennation_angle))
+    lce = mo.fmax(fiber_length, l_min)
+    alpha = pennation_angle(lce, muscle.fiber_width, muscle.maximum_pennation_angle)
+    lceN = lce / muscle.optimal_fiber_length
+    strain = (mt_length - lce * mo.cos(alpha)) / muscle.tendon_slack_length - 1.0
+    tendon = family.tendon_force_length(strain, muscle.curves)
+    fal = family.active_force_length(lceN, muscle.curves)
+    active = tendon / mo.cos(alpha) - family.passive_force_length(lceN, muscle.curves)
+    if isinstance(muscle.curves, Thelen2003Curves):
+        vN = thelen2003.fiber_velocity(a, fal, active, muscle.curves)
+    else:
+        vN = degroote2016.force_velocity_inverse(active / (a * fal))
+    vN = mo.where((fiber_length <= l_min) * (vN <= 0), 0.0 * vN, vN)
+    return vN * muscle.max_contraction_velocity * muscle.optimal_fiber_length

@@ -1,0 +1,225 @@
+"""Wrapping of a straight segment over an ellipsoid, as OpenSim 4.6 ``WrapEllipsoid`` does it.
+
+Works in the ellipsoid's own frame (centre at the origin, semi-axes ``dimensions`` along x, y, z);
+inputs and outputs in m. Internally, like OpenSim, everything is scaled by
+factor = 3 / sum(dimensions). Returns CasADi SX expressions, branch-free (``if_else``).
+
+Reproduced: the inside and segment-intersection tests, the choice of the wrapping plane through
+P1, P2 and a surface point c1 (methods hybrid / midpoint / axial with OpenSim's blending of the
+"Frans" axis point and the "fan" direction, the 0.3 boundary fade and the quadrant flip with its
+blend toward 0), tangent points in that plane, the wrong-way (far side) check, and the arc length
+as OpenSim's 1 mm central-projection polyline.
+
+Departures from OpenSim (measured against OpenSim on arm26, see the report in the commit):
+* Tangent points: OpenSim runs a damped least-squares iteration (stops at ssq <= 1e-8); we take
+  the exact points in closed form (plane ∩ polar plane of P ∩ ellipsoid), the one nearer c1.
+* Closest points (Eberly's problem): a fixed number of Newton steps on the rational form, started
+  at a lower bound of the root so the iteration is monotone, instead of up to 64 steps on the
+  polynomial.
+* The fan: OpenSim sums 298 unit directions to the nearest surface point along the chord; we use
+  ``FAN_SAMPLES`` midpoint samples.
+* Arc length: OpenSim's polyline of int(chord/1 mm) chords equally spaced in angle about a point
+  of the plane; we take two coarse polylines with the same spacing rule (M and 2M chords),
+  extrapolate to the smooth arc, and subtract the O(1/n^2) chord deficit of OpenSim's n.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+from .segment_wrap import INSIDE_RADIUS, MANDATORY_WRAP, NO_WRAP, QUADRANT_AXIS_SIGN, SegmentWrap, on_side, unit
+
+__all__ = ["SegmentWrap", "wrap_ellipsoid"]
+
+SURFACE_TOLERANCE = 1e-4
+"""OpenSim: |ellipsoid equation| below which a point counts as on the surface (inside test too)."""
+MU_BLEND_MIN, MU_BLEND_MAX = 0.7073, 0.9
+"""Direction cosines between which hybrid blends the Frans point (above) and the fan (below)."""
+BOUNDARY_BLEND = 0.3
+"""Fraction of the chord at each end over which the Frans weight fades out."""
+SEG_LENGTH = 0.001
+"""OpenSim's arc polyline step (m)."""
+MAX_SEGMENTS = 499
+FAN_SAMPLES = 8
+NEWTON_STEPS = 12
+POLYLINE_CHORDS = 4
+"""M: the coarse polylines have M and 2M chords."""
+
+
+def _select(index_conditions, options):
+    """options[i] where the i-th condition holds (first true wins; the last option is the default)."""
+    out = options[-1]
+    for cond, opt in reversed(list(zip(index_conditions, options[:-1]))):
+        out = ca.if_else(cond, opt, out)
+    return out
+
+
+def _argmax3(v):
+    """Conditions 'index 0', 'index 1' for OpenSim's argmax (first maximum wins, strict >)."""
+    is0 = ca.logic_and(v[0] >= v[1], v[0] >= v[2])
+    is1 = ca.logic_and(ca.logic_not(is0), v[1] >= v[2])
+    return is0, is1
+
+
+def _closest(u, a):
+    """Closest point of the ellipsoid sum((x/a)^2) = 1 (scaled semi-axes a) to point u.
+
+    Newton on F(t) = sum((a_i u_i / (t + a_i^2))^2) - 1, which is convex and decreasing for
+    t > -min(a_i^2); started at the lower bound max(a_i |u_i| - a_i^2), the steps rise monotonically
+    to the root. x_i = a_i^2 u_i / (t + a_i^2)."""
+    t = ca.fmax(ca.fmax(a[0] * ca.fabs(u[0]) - a[0] ** 2, a[1] * ca.fabs(u[1]) - a[1] ** 2),
+                a[2] * ca.fabs(u[2]) - a[2] ** 2)
+    a2 = [ai**2 for ai in a]
+    for _ in range(NEWTON_STEPS):
+        w = [a[i] * u[i] / (t + a2[i]) for i in range(3)]
+        f = w[0] ** 2 + w[1] ** 2 + w[2] ** 2 - 1
+        df = -2 * (w[0] ** 2 / (t + a2[0]) + w[1] ** 2 / (t + a2[1]) + w[2] ** 2 / (t + a2[2]))
+        t = t - f / df
+    return ca.vertcat(*[a2[i] * u[i] / (t + a2[i]) for i in range(3)])
+
+
+def _frans(r1, e, a, axis_conds):
+    """OpenSim's axial ('Frans') point: the chord crosses the plane x_b = 0 at sv; c1 = closest point
+    to sv within that plane. Returns (c1, sv, t_b)."""
+    sv_t = []
+    for i in range(3):
+        t = -r1[i] / e[i]
+        sv = r1 + t * e
+        sv_t.append((ca.vertcat(*[0 if j == i else sv[j] for j in range(3)]), t))
+    sv = _select(axis_conds, [s for s, _ in sv_t])
+    t_b = _select(axis_conds, [t for _, t in sv_t])
+    return _closest(sv, a), sv, t_b
+
+
+def _fan(r1, e, a):
+    """Unit mean direction from chord points to their nearest surface points."""
+    vsum = ca.SX.zeros(3)
+    for i in range(FAN_SAMPLES):
+        x = r1 + ((i + 0.5) / FAN_SAMPLES) * e
+        vsum += unit(_closest(x, a) - x)
+    return unit(vsum)
+
+
+def _plane_point(p1, p2, r1, r2, a, method, axis, sign):
+    """OpenSim's surface point c1 through which the wrapping plane passes, and the seed for the
+    tangent points (scaled coordinates)."""
+    e = r2 - r1
+    mu = ca.fabs(unit(p1 - p2))
+    axis_conds = _argmax3(mu)
+    mu_b = _select(axis_conds, [mu[0], mu[1], mu[2]])
+    mid = r1 + 0.5 * e
+    if method == "midpoint":
+        c1 = _closest(mid, a)
+        fan_weight = None
+    else:
+        c1_frans, _, t_b = _frans(r1, e, a, axis_conds)
+        if method == "axial":
+            c1 = c1_frans
+            fan_weight = None
+        else:
+            fade = ca.if_else(ca.logic_or(t_b < 0, t_b > 1), 0,
+                              ca.fmin(1, ca.fmin(t_b, 1 - t_b) / BOUNDARY_BLEND))
+            mu_b = ca.if_else(mu_b > MU_BLEND_MIN, MU_BLEND_MIN + fade * (mu_b - MU_BLEND_MIN), mu_b)
+            tt = ca.fmax(0, ca.fmin(1, (mu_b - MU_BLEND_MIN) / (MU_BLEND_MAX - MU_BLEND_MIN)))
+            cf = _closest(mid + _fan(r1, e, a), a)
+            c1 = _closest(tt * c1_frans + (1 - tt) * cf, a)
+            fan_weight = ca.if_else(mu_b < MU_BLEND_MAX, 1 - tt, -math.inf)
+    seed = c1
+    if sign != 0:
+        flip = ca.logic_not(on_side(c1[axis], sign))
+        flipped = ca.vertcat(*[-c1[i] if i == axis else c1[i] for i in range(3)])
+        seed = ca.if_else(flip, flipped, c1)
+        fw_default = ca.fmin(1, 1 - (mu_b - MU_BLEND_MIN) / (MU_BLEND_MAX - MU_BLEND_MIN))
+        fw = fw_default if fan_weight is None else ca.if_else(fan_weight == -math.inf, fw_default, fan_weight)
+        damped = ca.vertcat(*[flipped[i] * (1 - fw) if i == axis else flipped[i] for i in range(3)])
+        c1 = ca.if_else(flip, ca.if_else(fw > 0, _closest(damped, a), flipped), c1)
+    return c1, seed
+
+
+def _tangent_point(p, pe, n, h, a, seed):
+    """Point of the ellipsoid in plane n.x = h whose tangent plane contains p (the one nearer seed)."""
+    g = ca.vertcat(*[p[i] / a[i] ** 2 for i in range(3)])
+    w = ca.cross(n, g)
+    nn, ng, gg = ca.dot(n, n), ca.dot(n, g), ca.dot(g, g)
+    det = nn * gg - ng**2
+    x0 = ((h * gg - ng) * n + (nn - h * ng) * g) / det
+    ws = ca.vertcat(*[w[i] / a[i] for i in range(3)])
+    xs = ca.vertcat(*[x0[i] / a[i] for i in range(3)])
+    qa, qb, qc = ca.dot(ws, ws), 2 * ca.dot(ws, xs), ca.dot(xs, xs) - 1
+    root = ca.sqrt(ca.fmax(0, qb**2 - 4 * qa * qc))
+    side = ca.if_else(ca.dot(seed - x0, w) > 0, 1, -1)
+    r = x0 + ((-qb + side * root) / (2 * qa)) * w
+    return ca.if_else(ca.fabs(pe) < SURFACE_TOLERANCE, p, r)
+
+
+def _arc_points(a0, ar1, vy, a, phis):
+    """Central projections from a0 onto the ellipsoid in directions cos(phi) ar1 + sin(phi) vy."""
+    pts = []
+    a0s = ca.vertcat(*[a0[i] / a[i] for i in range(3)])
+    for phi in phis:
+        d = ca.cos(phi) * ar1 + ca.sin(phi) * vy
+        ds = ca.vertcat(*[d[i] / a[i] for i in range(3)])
+        qa, qb, qc = ca.dot(ds, ds), 2 * ca.dot(ds, a0s), ca.dot(a0s, a0s) - 1
+        pts.append(a0 + ((-qb + ca.sqrt(qb**2 - 4 * qa * qc)) / (2 * qa)) * d)
+    return pts
+
+
+def _polyline(pts):
+    return sum(ca.norm_2(q - p) for p, q in zip(pts[:-1], pts[1:]))
+
+
+def _arc(r1, r2, n, h, p1, p2, a, factor, constrained):
+    """OpenSim's surface length r1 -> r2 in the plane n.x = h (physical units)."""
+    chord = ca.norm_2(r1 - r2) / factor
+    nseg = ca.fmin(MAX_SEGMENTS, ca.fmax(1, ca.floor(chord / SEG_LENGTH)))
+    is0, is1 = _argmax3(ca.fabs(n))
+    a0 = _select((is0, is1), [ca.vertcat(h / n[0], 0, 0), ca.vertcat(0, h / n[1], 0), ca.vertcat(0, 0, h / n[2])])
+    ar1, ar2 = unit(r1 - a0), unit(r2 - a0)
+    phi0 = ca.acos(ca.fmax(-1, ca.fmin(1, ca.dot(ar1, ar2))))
+    vy = ca.cross(unit(ca.cross(ar1, ar2)), ar1)
+    span = phi0
+    if constrained:
+        w1, w2 = _arc_points(a0, ar1, vy, a, [phi0 / nseg, phi0 * (nseg - 1) / nseg])
+        wrong = ca.logic_or(ca.dot(p1 - r1, w1 - r1) > 0, ca.dot(p2 - r2, w2 - r2) > 0)
+        far = ca.logic_and(nseg >= 2, wrong)
+        span = ca.if_else(far, phi0 - 2 * math.pi, phi0)
+    m2 = 2 * POLYLINE_CHORDS
+    inner = _arc_points(a0, ar1, vy, a, [span * j / m2 for j in range(1, m2)])
+    fine = _polyline([r1, *inner, r2])
+    coarse = _polyline([r1, *inner[1::2], r2])
+    smooth = fine + (fine - coarse) / 3
+    osim = smooth - (smooth - coarse) * (POLYLINE_CHORDS / nseg) ** 2
+    return ca.if_else(chord < SEG_LENGTH, chord, osim / factor)
+
+
+def wrap_ellipsoid(p1, p2, *, dimensions: tuple[float, float, float], quadrant: str, method: str) -> SegmentWrap:
+    """Wrap segment p1->p2 (3x1, ellipsoid frame, m) over the ellipsoid, as OpenSim's WrapEllipsoid."""
+    axis, sign = QUADRANT_AXIS_SIGN[quadrant]
+    method = method.lower()
+    factor = 3 / sum(dimensions)
+    a = [factor * d for d in dimensions]
+    p1, p2 = factor * ca.SX(p1), factor * ca.SX(p2)
+    p1e = sum((p1[i] / a[i]) ** 2 for i in range(3)) - 1
+    p2e = sum((p2[i] / a[i]) ** 2 for i in range(3)) - 1
+    inside = ca.logic_or(p1e < -SURFACE_TOLERANCE, p2e < -SURFACE_TOLERANCE)
+    same_dir = ca.fabs(ca.dot(unit(p1), unit(p2)) - 1) < SURFACE_TOLERANCE
+    d = p1 - p2
+    f1 = ca.vertcat(*[d[i] / a[i] for i in range(3)])
+    f2 = ca.vertcat(*[p2[i] / a[i] for i in range(3)])
+    qa, qb, qc = ca.dot(f1, f1), 2 * ca.dot(f1, f2), ca.dot(f2, f2) - 1
+    disc = qb**2 - 4 * qa * qc
+    root = ca.sqrt(ca.fmax(0, disc))
+    l1, l2 = (-qb + root) / (2 * qa), (-qb - root) / (2 * qa)
+    crosses = ca.logic_and(disc >= 0, ca.logic_and(ca.logic_and(l1 > 0, l1 < 1), ca.logic_and(l2 > 0, l2 < 1)))
+    code = ca.if_else(inside, INSIDE_RADIUS, ca.if_else(ca.logic_and(crosses, ca.logic_not(same_dir)),
+                                                          MANDATORY_WRAP, NO_WRAP))
+    e1, e2 = p2 + l1 * d, p2 + l2 * d
+    c1, seed = _plane_point(p1, p2, e1, e2, a, method, axis, sign)
+    n = unit(ca.cross(p1 - p2, p1 - c1))
+    h = ca.dot(n, c1)
+    r1 = _tangent_point(p1, p1e, n, h, a, seed)
+    r2 = _tangent_point(p2, p2e, n, h, a, seed)
+    arc = _arc(r1, r2, n, h, p1, p2, a, factor, sign != 0)
+    return SegmentWrap(code=code, r1=r1 / factor, r2=r2 / factor, arc_length=arc)

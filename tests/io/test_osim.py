@@ -1,0 +1,139 @@
+"""The .osim reader: a small model written here, and the errors it gives on bad files."""
+
+import math
+import warnings
+
+import pytest
+
+from brachium.errors import OsimError
+from brachium.io import OsimWarning, read_osim
+
+MINIMAL = """<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000">
+  <Model name="tiny">
+    <gravity>0 -9.81 0</gravity>
+    <BodySet name="bodyset"><objects>
+      <Body name="arm">
+        <mass>2</mass><mass_center>0 -0.1 0</mass_center><inertia>0.1 0.01 0.1 0 0 0</inertia>
+        <WrapObjectSet name="wrapobjectset"><objects>
+          <WrapCylinder name="cyl"><xyz_body_rotation>0 0 0</xyz_body_rotation>
+            <translation>0 -0.2 0</translation><quadrant>-x</quadrant><radius>0.01</radius>
+            <length>0.05</length></WrapCylinder>
+          <WrapSphere name="ball"><radius>0.02</radius></WrapSphere>
+        </objects></WrapObjectSet>
+      </Body>
+    </objects></BodySet>
+    <JointSet name="jointset"><objects>
+      <PinJoint name="shoulder">
+        <socket_parent_frame>ground_offset</socket_parent_frame>
+        <socket_child_frame>arm_offset</socket_child_frame>
+        <coordinates><Coordinate name="elev"><default_value>0.1</default_value>
+          <range>-1 2</range><locked>false</locked></Coordinate></coordinates>
+        <frames>
+          <PhysicalOffsetFrame name="ground_offset"><socket_parent>/ground</socket_parent>
+            <translation>0 1 0</translation><orientation>0 0 0</orientation></PhysicalOffsetFrame>
+          <PhysicalOffsetFrame name="arm_offset"><socket_parent>/bodyset/arm</socket_parent>
+            <translation>0 0 0</translation><orientation>0 0 0</orientation></PhysicalOffsetFrame>
+        </frames>
+      </PinJoint>
+    </objects></JointSet>
+    <ForceSet name="forceset"><objects>
+      <Thelen2003Muscle name="flexor">
+        <GeometryPath name="geometrypath">
+          <PathPointSet><objects>
+            <PathPoint name="o"><socket_parent_frame>/ground</socket_parent_frame>
+              <location>0.02 0.9 0</location></PathPoint>
+            <ConditionalPathPoint name="c"><socket_parent_frame>/bodyset/arm</socket_parent_frame>
+              <location>0.03 -0.1 0</location><socket_coordinate>/jointset/shoulder/elev</socket_coordinate>
+              <range>0 1</range></ConditionalPathPoint>
+            <PathPoint name="i"><socket_parent_frame>/bodyset/arm</socket_parent_frame>
+              <location>0.01 -0.25 0</location></PathPoint>
+          </objects></PathPointSet>
+          <PathWrapSet><objects>
+            <PathWrap name="w"><wrap_object>cyl</wrap_object><method>hybrid</method>
+              <range>-1 -1</range></PathWrap>
+          </objects></PathWrapSet>
+        </GeometryPath>
+        <max_isometric_force>500</max_isometric_force>
+        <optimal_fiber_length>0.1</optimal_fiber_length>
+        <tendon_slack_length>0.05</tendon_slack_length>
+        <pennation_angle_at_optimal>0.1</pennation_angle_at_optimal>
+        <FmaxTendonStrain>0.033</FmaxTendonStrain>
+      </Thelen2003Muscle>
+      <CoordinateActuator name="reserve"><coordinate>elev</coordinate></CoordinateActuator>
+    </objects></ForceSet>
+    <MarkerSet name="markerset"><objects>
+      <Marker name="elbow"><socket_parent_frame>/bodyset/arm</socket_parent_frame>
+        <location>0 -0.3 0</location></Marker>
+    </objects></MarkerSet>
+  </Model>
+</OpenSimDocument>
+"""
+
+
+def _write(tmp_path, text, name="tiny.osim"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def test_reads_every_supported_element(tmp_path):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model = read_osim(_write(tmp_path, MINIMAL))
+    messages = " ".join(str(w.message) for w in caught if issubclass(w.category, OsimWarning))
+    assert "WrapSphere" in messages and "CoordinateActuator" in messages
+    assert model.name == "tiny" and model.gravity == (0.0, -9.81, 0.0)
+    assert model.coordinate_names == ["elev"]
+    c = model.coordinate("elev")
+    assert c.range == (-1.0, 2.0) and c.default_value == 0.1 and c.motion_type == "rotational"
+    joint = model.joints[0]
+    assert joint.parent.body == "ground" and joint.parent.translation == (0.0, 1.0, 0.0)
+    assert joint.child.body == "arm"
+    muscle = model.muscle("flexor")
+    assert muscle.max_isometric_force == 500 and muscle.curves.FmaxTendonStrain == 0.033
+    assert muscle.curves.KshapeActive == 0.45        # default when absent from the file
+    assert muscle.maximum_pennation_angle == pytest.approx(math.acos(0.1))
+    assert [p.name for p in muscle.path.points] == ["o", "c", "i"]
+    assert muscle.path.points[1].coordinate == "elev" and muscle.path.points[1].range == (0, 1)
+    assert muscle.path.wraps[0].wrap_object == "cyl"
+    assert model.wrap_object("cyl").quadrant == "-x"
+    assert model.markers[0].name == "elbow"
+
+
+def test_truncated_file_names_the_line(tmp_path):
+    path = _write(tmp_path, MINIMAL[: len(MINIMAL) // 2])
+    with pytest.raises(OsimError, match=r"tiny\.osim:\d+: malformed XML"):
+        read_osim(path)
+
+
+def test_old_format_is_refused(tmp_path):
+    path = _write(tmp_path, MINIMAL.replace('Version="40000"', 'Version="30000"'))
+    with pytest.raises(OsimError, match="not an OpenSim 4 model"):
+        read_osim(path)
+
+
+def test_negative_optimal_fibre_length_names_file_line_and_muscle(tmp_path):
+    text = MINIMAL.replace("<optimal_fiber_length>0.1<", "<optimal_fiber_length>-0.1<")
+    with pytest.raises(OsimError, match=r"tiny\.osim:\d+: <Thelen2003Muscle name=\"flexor\">: "
+                                        r"muscle 'flexor': optimal_fiber_length must be > 0"):
+        read_osim(_write(tmp_path, text))
+
+
+def test_path_point_on_unknown_body(tmp_path):
+    text = MINIMAL.replace("<socket_parent_frame>/bodyset/arm</socket_parent_frame>\n"
+                           "              <location>0.01", "<socket_parent_frame>/bodyset/ulna"
+                           "</socket_parent_frame>\n              <location>0.01")
+    with pytest.raises(OsimError, match=r"path point 'i' is on unknown body 'ulna'"):
+        read_osim(_write(tmp_path, text))
+
+
+def test_non_numeric_property(tmp_path):
+    text = MINIMAL.replace("<max_isometric_force>500<", "<max_isometric_force>lots<")
+    with pytest.raises(OsimError, match=r"<max_isometric_force> must hold numbers, got 'lots'"):
+        read_osim(_write(tmp_path, text))
+
+
+def test_missing_file():
+    with pytest.raises(OsimError, match="no such model file"):
+        read_osim("/nonexistent/model.osim")

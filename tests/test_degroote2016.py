@@ -1,0 +1,38 @@
+"""De Groote-Fregly 2016 curves: key points of the published (Moco) forms."""
+
+import numpy as np
+import pytest
+
+from brachium.model import DeGrooteFregly2016Curves
+from brachium.muscle import degroote2016 as dg
+
+P = DeGrooteFregly2016Curves()
+
+
+def test_active_force_length_key_points():
+    assert dg.active_force_length(1.0) == pytest.approx(1.0, abs=1e-9)
+    assert dg.active_force_length(0.2) == pytest.approx(0.0077358, abs=1e-6)
+    assert dg.active_force_length(1.8) == pytest.approx(0.0312825, abs=1e-6)
+
+
+def test_passive_force_length_key_points():
+    assert dg.passive_force_length(dg.PASSIVE_MIN_LENGTH, P) == pytest.approx(0.0, abs=1e-15)
+    assert dg.passive_force_length(1.6, P) == pytest.approx(1.0)
+    assert dg.passive_force_length(1.0, P) == pytest.approx(0.0182288, abs=1e-6)
+
+
+def test_tendon_force_length():
+    assert dg.tendon_force_length(0.0, P) == pytest.approx(0.0, abs=1e-15)
+    assert dg.tendon_force_length(P.tendon_strain_at_one_norm_force, P) == pytest.approx(1.0)
+    assert dg.tendon_stiffness(P) == pytest.approx(np.log(6) / 0.049)
+    h = 1e-7
+    fd = (dg.tendon_force_length(0.02 + h, P) - dg.tendon_force_length(0.02 - h, P)) / (2 * h)
+    assert dg.tendon_force_length_derivative(0.02, P) == pytest.approx(fd, rel=1e-6)
+
+
+def test_force_velocity_and_inverse():
+    assert dg.force_velocity(0.0) == pytest.approx(1.0, abs=1e-12)
+    assert dg.force_velocity(-1.0) == pytest.approx(0.0, abs=1e-12)
+    assert dg.force_velocity(1.0) == pytest.approx(1.7943, abs=1e-4)
+    v = np.linspace(-1, 1, 21)
+    np.testing.assert_allclose(dg.force_velocity_inverse(dg.force_velocity(v)), v, atol=1e-12)

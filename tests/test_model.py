@@ -1,0 +1,60 @@
+"""Model data: validation at construction names the element and the fix."""
+
+import math
+
+import pytest
+
+from brachium.errors import ModelError
+from brachium.model import (
+    Body, GeometryPath, Joint, Model, Muscle, OffsetFrame, PathPoint, PathWrap, TransformAxis,
+    WrapCylinder,
+)
+from brachium.model.skeleton import Coordinate
+
+PATH = GeometryPath((PathPoint("o", "arm", (0, 0, 0)), PathPoint("i", "arm", (0, 1, 0))))
+
+
+def _model(muscles=(), wraps=()):
+    joint = Joint("shoulder", OffsetFrame("ground"), OffsetFrame("arm"),
+                  (Coordinate("elev"),), (TransformAxis("rotation", (0, 0, 1), ("elev",)),))
+    return Model("m", (Body("arm", 1.0),), (joint,), tuple(muscles), tuple(wraps))
+
+
+def test_negative_optimal_fibre_length_is_named():
+    with pytest.raises(ModelError, match=r"muscle 'BRA': optimal_fiber_length must be > 0"):
+        Muscle("BRA", PATH, 100.0, -0.01, 0.05)
+
+
+def test_pennation_out_of_range():
+    with pytest.raises(ModelError, match="pennation_angle_at_optimal"):
+        Muscle("BRA", PATH, 100.0, 0.1, 0.05, pennation_angle_at_optimal=math.pi / 2)
+
+
+def test_path_point_on_unknown_body():
+    bad = GeometryPath((PathPoint("o", "arm", (0, 0, 0)), PathPoint("i", "femur", (0, 1, 0))))
+    with pytest.raises(ModelError, match=r"muscle 'BIC', path point 'i' is on unknown body 'femur'"):
+        _model([Muscle("BIC", bad, 100.0, 0.1, 0.05)])
+
+
+def test_unknown_wrap_object_and_range():
+    wrapped = GeometryPath(PATH.points, (PathWrap("cyl"),))
+    with pytest.raises(ModelError, match="unknown wrap object 'cyl'"):
+        _model([Muscle("BIC", wrapped, 100.0, 0.1, 0.05)])
+    far = GeometryPath(PATH.points, (PathWrap("cyl", range=(1, 5)),))
+    with pytest.raises(ModelError, match=r"range \(1, 5\) must name points 1..2"):
+        _model([Muscle("BIC", far, 100.0, 0.1, 0.05)],
+               [WrapCylinder("cyl", "arm", radius=0.01, length=0.1)])
+
+
+def test_duplicate_names_and_bad_quadrant():
+    with pytest.raises(ModelError, match="muscle name 'BIC' is used twice"):
+        _model([Muscle("BIC", PATH, 100.0, 0.1, 0.05)] * 2)
+    with pytest.raises(ModelError, match="quadrant must be one of"):
+        WrapCylinder("cyl", "arm", quadrant="w", radius=0.01)
+
+
+def test_lookups():
+    m = _model([Muscle("BIC", PATH, 100.0, 0.1, 0.05)])
+    assert m.coordinate_names == ["elev"] and m.muscle_names == ["BIC"]
+    with pytest.raises(ModelError, match="has no coordinate 'elbow'"):
+        m.coordinate_index("elbow")

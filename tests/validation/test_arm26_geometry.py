@@ -1,0 +1,85 @@
+"""arm26 muscle-tendon lengths and moment arms against OpenSim 4.6.
+
+Oracles (../shared/reference/opensim/): arm26_geometry.csv (OpenSim lengths at shoulder
+{0, 45, 90} deg x elbow 0:5:130 deg) and arm26_momentarm_fdcheck.csv (-dL/dq by central
+differences of OpenSim's lengths, column minus_dL_dq_fd). OpenSim's own computeMomentArm is not
+used as the oracle: it departs from -dL/dq where an ellipsoid wrap is active.
+"""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import brachium
+
+LENGTH_TOLERANCE = 0.05e-3       # m
+MOMENT_ARM_TOLERANCE = 0.1e-3    # m
+FD_SELF_TOLERANCE = 1e-6         # m, our AD moment arms vs finite differences of our lengths
+
+
+@pytest.fixture(scope="module")
+def geometry(reference):
+    return pd.read_csv(reference / "opensim" / "arm26_geometry.csv")
+
+
+@pytest.fixture(scope="module")
+def fdcheck(reference):
+    return pd.read_csv(reference / "opensim" / "arm26_momentarm_fdcheck.csv")
+
+
+def _q(frame, shoulder="shoulder_deg", elbow="elbow_deg"):
+    return np.radians(frame[[shoulder, elbow]].to_numpy(float))
+
+
+def test_lengths_match_opensim_at_all_81_postures(arm26, geometry):
+    ours = brachium.muscle_tendon_lengths(arm26, _q(geometry))
+    assert ours.shape == (81, 6)
+    for j, name in enumerate(arm26.muscle_names):
+        error = np.abs(ours[:, j] - geometry[f"{name}_length"].to_numpy())
+        worst = int(error.argmax())
+        assert error.max() < LENGTH_TOLERANCE, (
+            f"{name}: {error.max() * 1e3:.4f} mm off at shoulder "
+            f"{geometry.shoulder_deg[worst]} deg, elbow {geometry.elbow_deg[worst]} deg")
+
+
+def test_moment_arms_match_opensim_length_derivatives(arm26, fdcheck):
+    q = _q(fdcheck)
+    arms = brachium.moment_arms(arm26, q)
+    muscle = fdcheck.muscle.map({n: i for i, n in enumerate(arm26.muscle_names)}).to_numpy()
+    coord = fdcheck.coord.map({n: i for i, n in enumerate(arm26.coordinate_names)}).to_numpy()
+    ours = arms[np.arange(len(fdcheck)), muscle, coord]
+    error = np.abs(ours - fdcheck.minus_dL_dq_fd.to_numpy())
+    worst = int(error.argmax())
+    row = fdcheck.iloc[worst]
+    assert error.max() < MOMENT_ARM_TOLERANCE, (
+        f"{row.muscle} about {row.coord}: {error.max() * 1e3:.4f} mm off at shoulder "
+        f"{row.shoulder_deg}, elbow {row.elbow_deg}")
+
+
+def test_moment_arms_equal_finite_differences_of_our_lengths(arm26):
+    rng = np.random.default_rng(7)
+    ranges = np.array([c.range for c in arm26.coordinates])
+    q = ranges[:, 0] + (ranges[:, 1] - ranges[:, 0]) * rng.uniform(0.02, 0.98, (200, 2))
+    arms = brachium.moment_arms(arm26, q)
+    h = 1e-7
+    for c in range(2):
+        dq = np.zeros(2)
+        dq[c] = h
+        fd = -(brachium.muscle_tendon_lengths(arm26, q + dq)
+               - brachium.muscle_tendon_lengths(arm26, q - dq)) / (2 * h)
+        # away from branch switches (where a one-sided wrap change makes FD meaningless)
+        agree = np.abs(arms[:, :, c] - fd) < FD_SELF_TOLERANCE
+        assert agree.mean() > 0.97, f"coordinate {c}: only {agree.mean():.1%} agree"
+
+
+def test_moment_arms_finite_over_the_whole_range(arm26):
+    grid = np.array(np.meshgrid(
+        np.linspace(*arm26.coordinate("r_shoulder_elev").range, 61),
+        np.linspace(*arm26.coordinate("r_elbow_flex").range, 53))).reshape(2, -1).T
+    lengths = brachium.muscle_tendon_lengths(arm26, grid)
+    arms = brachium.moment_arms(arm26, grid)
+    assert np.isfinite(lengths).all() and np.isfinite(arms).all()
+    assert (lengths > 0.05).all() and (lengths < 0.6).all()
+    flexors = [arm26.muscle_names.index(n) for n in ("BIClong", "BICshort", "BRA")]
+    extensors = [arm26.muscle_names.index(n) for n in ("TRIlong", "TRIlat", "TRImed")]
+    assert (arms[:, flexors, 1] > 0).all() and (arms[:, extensors, 1] < 0).all()

@@ -1,0 +1,58 @@
+"""arm26 isometric strength against OpenSim 4.6 (../shared/reference/opensim/
+arm26_max_isometric.csv: shoulder 0, elbow 0:5:130 deg, activation 1, fibres equilibrated).
+
+Tolerances from the issue: tendon force 0.5 % (or 0.5 N), normalised fibre length 1e-3,
+group moments 0.5 %.
+"""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import brachium
+
+FORCE_REL, FORCE_ABS = 5e-3, 0.5
+FIBER_LENGTH_ABS = 1e-3
+GROUP_REL = 5e-3
+FLEXORS = ["BIClong", "BICshort", "BRA"]
+EXTENSORS = ["TRIlong", "TRIlat", "TRImed"]
+
+
+@pytest.fixture(scope="module")
+def oracle(reference):
+    return pd.read_csv(reference / "opensim" / "arm26_max_isometric.csv")
+
+
+@pytest.fixture(scope="module")
+def strength(arm26, oracle):
+    q = np.radians(oracle[["shoulder_deg", "elbow_deg"]].to_numpy(float))
+    return brachium.max_isometric_moment(arm26, q, "r_elbow_flex",
+                                         groups={"flexors": FLEXORS, "extensors": EXTENSORS})
+
+
+def test_every_fibre_equilibrated(strength):
+    assert strength.success, strength.message
+
+
+@pytest.mark.parametrize("muscle", FLEXORS + EXTENSORS)
+def test_tendon_force_and_fibre_length(arm26, strength, oracle, muscle):
+    j = arm26.muscle_names.index(muscle)
+    expected = oracle[f"{muscle}_tendon_force"].to_numpy()
+    allowed = np.maximum(FORCE_REL * np.abs(expected), FORCE_ABS)
+    error = np.abs(strength.tendon_force[:, j] - expected)
+    assert (error <= allowed).all(), f"{muscle}: worst {error.max():.3f} N"
+    lceN = strength.state.normalized_fiber_length[:, j]
+    np.testing.assert_allclose(lceN, oracle[f"{muscle}_norm_fiber_length"], atol=FIBER_LENGTH_ABS)
+
+
+def test_group_moments(strength, oracle):
+    flex = oracle.flexor_sum_moment_flexors_active.to_numpy()
+    ext = oracle.extensor_sum_moment_extensors_active.to_numpy()
+    np.testing.assert_allclose(strength.group_moment["flexors"], flex, rtol=GROUP_REL)
+    np.testing.assert_allclose(strength.group_moment["extensors"], ext, rtol=GROUP_REL)
+    # the published peaks (OpenSim: 66.65 N m at 85 deg, -42.83 N m at 35 deg)
+    elbow = oracle.elbow_deg.to_numpy()
+    assert elbow[strength.group_moment["flexors"].argmax()] == 85
+    assert strength.group_moment["flexors"].max() == pytest.approx(66.65, rel=GROUP_REL)
+    assert elbow[strength.group_moment["extensors"].argmin()] == 35
+    assert strength.group_moment["extensors"].min() == pytest.approx(-42.83, rel=GROUP_REL)
