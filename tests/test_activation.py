@@ -29,7 +29,8 @@ def test_thelen_step_up_and_down():
     a_up = _integrate(up, 0.01, 1.0, 0.1)
     assert 0.99 < a_up <= 1.0
     a_down = _integrate(up, 1.0, 0.0, 0.3)
-    # decays to the 0.01 floor, never below
+    # excitation is bounded below by the activation floor (OpenSim's min_control), so the
+    # activation decays to the 0.01 floor and never below
     assert 0.01 <= a_down < 0.02
     # deactivation is slower than activation
     assert _integrate(up, 0.01, 1.0, 0.01) - 0.01 > 1.0 - _integrate(up, 1.0, 0.0, 0.01)

@@ -31,7 +31,8 @@ def test_force_balance_at_random_states(muscle):
              + thelen2003.passive_force_length(lceN, CURVES))
     along = fibre * np.cos(s.pennation_angle[:, 0]) * muscle.max_isometric_force
     ok = ~s.at_lower_bound[:, 0]
-    np.testing.assert_allclose(along[ok], s.tendon_force[ok, 0], atol=1e-6)
+    np.testing.assert_allclose(along[ok], s.tendon_force[ok, 0],
+                               atol=2e-8 * muscle.max_isometric_force)
     # geometry closes: l^MT = l^M cos(alpha) + l^T
     closed = s.fiber_length[:, 0] * np.cos(s.pennation_angle[:, 0]) + s.tendon_length[:, 0]
     np.testing.assert_allclose(closed, lmt, atol=1e-12)

@@ -5,8 +5,17 @@ import math
 import pytest
 
 from brachium.errors import ModelError
+from brachium.functions import LinearFunction
 from brachium.model import (
-    Body, GeometryPath, Joint, Model, Muscle, OffsetFrame, PathPoint, PathWrap, TransformAxis,
+    Body,
+    GeometryPath,
+    Joint,
+    Model,
+    Muscle,
+    OffsetFrame,
+    PathPoint,
+    PathWrap,
+    TransformAxis,
     WrapCylinder,
 )
 from brachium.model.skeleton import Coordinate
@@ -16,7 +25,7 @@ PATH = GeometryPath((PathPoint("o", "arm", (0, 0, 0)), PathPoint("i", "arm", (0,
 
 def _model(muscles=(), wraps=()):
     joint = Joint("shoulder", OffsetFrame("ground"), OffsetFrame("arm"),
-                  (Coordinate("elev"),), (TransformAxis("rotation", (0, 0, 1), ("elev",)),))
+                  (Coordinate("elev"),), (TransformAxis("rotation", (0, 0, 1), ("elev",), LinearFunction()),))
     return Model("m", (Body("arm", 1.0),), (joint,), tuple(muscles), tuple(wraps))
 
 

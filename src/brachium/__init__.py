@@ -6,7 +6,11 @@ radians) and return arrays or result objects with ``to_dataframe()``.
 """
 
 from .analysis import (
-    IsometricStrength, lengthening_velocities, lengths_and_moment_arms, max_isometric_moment, moment_arms,
+    IsometricStrength,
+    lengthening_velocities,
+    lengths_and_moment_arms,
+    max_isometric_moment,
+    moment_arms,
     muscle_tendon_lengths,
 )
 from .compile import compile_model

@@ -4,7 +4,14 @@ Oracles (../shared/reference/opensim/): arm26_geometry.csv (OpenSim lengths at s
 {0, 45, 90} deg x elbow 0:5:130 deg) and arm26_momentarm_fdcheck.csv (-dL/dq by central
 differences of OpenSim's lengths, column minus_dL_dq_fd). OpenSim's own computeMomentArm is not
 used as the oracle: it departs from -dL/dq where an ellipsoid wrap is active.
+
+OpenSim fault, detected and not copied: for TRIlong at shoulder 90 deg, OpenSim's reported length
+is 3.77 mm longer than the path it has built (its own points and surface arcs). There the oracle
+is that path's length, recorded in golden/arm26_path_lengths.csv by
+golden/make_arm26_path_lengths.py, with its central-difference derivative.
 """
+
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -15,6 +22,8 @@ import brachium
 LENGTH_TOLERANCE = 0.05e-3       # m
 MOMENT_ARM_TOLERANCE = 0.1e-3    # m
 FD_SELF_TOLERANCE = 1e-6         # m, our AD moment arms vs finite differences of our lengths
+CONSISTENT = 1e-6                # m: OpenSim's reported length agrees with its own path
+GOLDEN = Path(__file__).with_name("golden") / "arm26_path_lengths.csv"
 
 
 @pytest.fixture(scope="module")
@@ -27,28 +36,62 @@ def fdcheck(reference):
     return pd.read_csv(reference / "opensim" / "arm26_momentarm_fdcheck.csv")
 
 
+@pytest.fixture(scope="module")
+def golden():
+    """OpenSim's reported length and the length of its own final path, per posture and muscle."""
+    table = pd.read_csv(GOLDEN)
+    table["inconsistent"] = (table.reported_length - table.path_length).abs() > CONSISTENT
+    return table
+
+
+def _inconsistent(golden, frame, muscle):
+    """True where OpenSim's reported length is not the length of its own path."""
+    bad = golden[golden.inconsistent & (golden.muscle == muscle)]
+    keys = set(zip(bad.shoulder_deg, bad.elbow_deg, strict=True))
+    return np.array([(a, b) in keys for a, b in zip(frame.shoulder_deg, frame.elbow_deg,
+                                                   strict=True)])
+
+
+def test_opensim_length_fault_is_where_we_expect(golden):
+    bad = golden[golden.inconsistent]
+    assert set(bad.muscle) == {"TRIlong"} and set(bad.shoulder_deg) == {90.0}
+    np.testing.assert_allclose(bad.reported_length - bad.path_length, 3.774e-3, atol=2e-6)
+
+
 def _q(frame, shoulder="shoulder_deg", elbow="elbow_deg"):
     return np.radians(frame[[shoulder, elbow]].to_numpy(float))
 
 
-def test_lengths_match_opensim_at_all_81_postures(arm26, geometry):
+def test_lengths_match_opensim_at_all_81_postures(arm26, geometry, golden):
     ours = brachium.muscle_tendon_lengths(arm26, _q(geometry))
     assert ours.shape == (81, 6)
+    path = golden[golden.coord == "r_elbow_flex"].set_index(["shoulder_deg", "elbow_deg",
+                                                              "muscle"]).path_length
     for j, name in enumerate(arm26.muscle_names):
-        error = np.abs(ours[:, j] - geometry[f"{name}_length"].to_numpy())
+        expected = geometry[f"{name}_length"].to_numpy().copy()
+        bad = _inconsistent(golden, geometry, name)
+        expected[bad] = [path[(a, b, name)] for a, b in
+                         zip(geometry.shoulder_deg[bad], geometry.elbow_deg[bad], strict=True)]
+        error = np.abs(ours[:, j] - expected)
         worst = int(error.argmax())
         assert error.max() < LENGTH_TOLERANCE, (
             f"{name}: {error.max() * 1e3:.4f} mm off at shoulder "
             f"{geometry.shoulder_deg[worst]} deg, elbow {geometry.elbow_deg[worst]} deg")
 
 
-def test_moment_arms_match_opensim_length_derivatives(arm26, fdcheck):
+def test_moment_arms_match_opensim_length_derivatives(arm26, fdcheck, golden):
     q = _q(fdcheck)
     arms = brachium.moment_arms(arm26, q)
     muscle = fdcheck.muscle.map({n: i for i, n in enumerate(arm26.muscle_names)}).to_numpy()
     coord = fdcheck.coord.map({n: i for i, n in enumerate(arm26.coordinate_names)}).to_numpy()
     ours = arms[np.arange(len(fdcheck)), muscle, coord]
-    error = np.abs(ours - fdcheck.minus_dL_dq_fd.to_numpy())
+    keyed = golden.set_index(["shoulder_deg", "elbow_deg", "muscle", "coord"])
+    keys = list(zip(fdcheck.shoulder_deg, fdcheck.elbow_deg, fdcheck.muscle, fdcheck.coord,
+                    strict=True))
+    faulty = keyed.inconsistent.loc[keys].to_numpy()
+    expected = np.where(faulty, keyed.minus_dL_dq_path_fd.loc[keys].to_numpy(),
+                        fdcheck.minus_dL_dq_fd.to_numpy())
+    error = np.abs(ours - expected)
     worst = int(error.argmax())
     row = fdcheck.iloc[worst]
     assert error.max() < MOMENT_ARM_TOLERANCE, (

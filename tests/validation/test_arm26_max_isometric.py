@@ -3,7 +3,14 @@ arm26_max_isometric.csv: shoulder 0, elbow 0:5:130 deg, activation 1, fibres equ
 
 Tolerances from the issue: tendon force 0.5 % (or 0.5 N), normalised fibre length 1e-3,
 group moments 0.5 %.
+
+OpenSim's group moments in that file use computeMomentArm, which departs from -dL/dq for BRA near
+full extension (0.15 mm at 0 deg, while BRA wraps the TRI cylinder). The moment oracle here is
+therefore OpenSim's tendon forces times -dL/dq of OpenSim's path lengths (golden file
+golden/arm26_path_lengths.csv); OpenSim's own sums are checked where its moment arms are right.
 """
+
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -14,6 +21,7 @@ import brachium
 FORCE_REL, FORCE_ABS = 5e-3, 0.5
 FIBER_LENGTH_ABS = 1e-3
 GROUP_REL = 5e-3
+GOLDEN = Path(__file__).with_name("golden") / "arm26_path_lengths.csv"
 FLEXORS = ["BIClong", "BICshort", "BRA"]
 EXTENSORS = ["TRIlong", "TRIlat", "TRImed"]
 
@@ -45,11 +53,24 @@ def test_tendon_force_and_fibre_length(arm26, strength, oracle, muscle):
     np.testing.assert_allclose(lceN, oracle[f"{muscle}_norm_fiber_length"], atol=FIBER_LENGTH_ABS)
 
 
+def _oracle_moment(oracle, group):
+    """Σ OpenSim tendon force x OpenSim -dL/dq about the elbow (shoulder 0)."""
+    fd = pd.read_csv(GOLDEN).query("shoulder_deg == 0 and coord == 'r_elbow_flex'")
+    arm = fd.set_index(["elbow_deg", "muscle"]).minus_dL_dq_path_fd
+    return sum(oracle[f"{m}_tendon_force"].to_numpy()
+               * np.array([arm[(e, m)] for e in oracle.elbow_deg]) for m in group)
+
+
 def test_group_moments(strength, oracle):
-    flex = oracle.flexor_sum_moment_flexors_active.to_numpy()
-    ext = oracle.extensor_sum_moment_extensors_active.to_numpy()
+    flex, ext = _oracle_moment(oracle, FLEXORS), _oracle_moment(oracle, EXTENSORS)
     np.testing.assert_allclose(strength.group_moment["flexors"], flex, rtol=GROUP_REL)
     np.testing.assert_allclose(strength.group_moment["extensors"], ext, rtol=GROUP_REL)
+    # OpenSim's own sums agree too, except where computeMomentArm is off (BRA, full extension)
+    reported = oracle.flexor_sum_moment_flexors_active.to_numpy()
+    close = np.abs(strength.group_moment["flexors"] - reported) <= GROUP_REL * np.abs(reported)
+    assert set(oracle.elbow_deg[~close]) <= {0.0}
+    np.testing.assert_allclose(strength.group_moment["extensors"],
+                               oracle.extensor_sum_moment_extensors_active, rtol=GROUP_REL)
     # the published peaks (OpenSim: 66.65 N m at 85 deg, -42.83 N m at 35 deg)
     elbow = oracle.elbow_deg.to_numpy()
     assert elbow[strength.group_moment["flexors"].argmax()] == 85

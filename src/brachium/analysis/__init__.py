@@ -1,7 +1,10 @@
 """Analyses on a model: geometry over postures, isometric strength."""
 
 from .geometry import (
-    lengthening_velocities, lengths_and_moment_arms, moment_arms, muscle_tendon_lengths,
+    lengthening_velocities,
+    lengths_and_moment_arms,
+    moment_arms,
+    muscle_tendon_lengths,
 )
 from .strength import IsometricStrength, max_isometric_moment
 

@@ -16,8 +16,22 @@ from pathlib import Path
 from ..errors import ModelError, OsimError
 from ..functions import Constant, LinearFunction
 from ..model import (
-    GROUND, Body, ConditionalPathPoint, Coordinate, GeometryPath, Joint, Marker, Model, Muscle,
-    OffsetFrame, PathPoint, PathWrap, Thelen2003Curves, TransformAxis, WrapCylinder, WrapEllipsoid,
+    GROUND,
+    Body,
+    ConditionalPathPoint,
+    Coordinate,
+    GeometryPath,
+    Joint,
+    Marker,
+    Model,
+    Muscle,
+    OffsetFrame,
+    PathPoint,
+    PathWrap,
+    Thelen2003Curves,
+    TransformAxis,
+    WrapCylinder,
+    WrapEllipsoid,
 )
 from .xmltree import Node, parse
 

@@ -23,8 +23,10 @@ def activation_rate_thelen(excitation, activation, tau_activation, tau_deactivat
     """Winters/Thelen form (seed 001 eq. A.3, OpenSim ``Thelen2003Muscle``):
     da/dt = (u - a)/τ, τ = τ_act (0.5 + 1.5 a) if u > a else τ_deact / (0.5 + 1.5 a).
 
-    The activation is clamped to [a_min, 1] before use, as OpenSim does; τ in s."""
+    Activation and excitation are clamped to [a_min, 1] before use, as OpenSim does (its
+    min_control equals minimum_activation); τ in s."""
     a = mo.clip(activation, minimum_activation, 1.0)
+    excitation = mo.clip(excitation, minimum_activation, 1.0)
     scale = 0.5 + 1.5 * a
     tau = mo.where(excitation > a, tau_activation * scale, tau_deactivation / scale)
     return (excitation - a) / tau

@@ -15,7 +15,10 @@ import numpy as np
 from ..model import Muscle
 from .families import clamp_activation, curve_family
 from .pennation import (
-    fiber_length_along_tendon, fiber_length_from_projection, minimum_fiber_length, pennation_angle,
+    fiber_length_along_tendon,
+    fiber_length_from_projection,
+    minimum_fiber_length,
+    pennation_angle,
 )
 
 FORCE_TOLERANCE = 1e-8   # residual, in units of max isometric force (as OpenSim)

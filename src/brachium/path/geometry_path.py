@@ -84,7 +84,7 @@ def _length(nodes: list[_Node]) -> ca.SX:
     previous = nodes[0].position
     for node in nodes[1:]:
         piece = node.arc if node.second else ca.norm_2(node.position - previous)
-        total = total + node.active * piece
+        total = total + ca.if_else(node.active, piece, 0.0)   # an unused wrap point may be NaN
         previous = ca.if_else(node.active, node.position, previous)
     return total
 

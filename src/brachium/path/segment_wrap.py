@@ -11,16 +11,23 @@ NO_WRAP, INSIDE_RADIUS, WRAPPED, MANDATORY_WRAP = 0, 1, 2, 3
 
 QUADRANT_AXIS_SIGN = {
     "all": (0, 0),
-    "x": (0, 1), "+x": (0, 1), "-x": (0, -1),
-    "y": (1, 1), "+y": (1, 1), "-y": (1, -1),
-    "z": (2, 1), "+z": (2, 1), "-z": (2, -1),
+    "x": (0, 1),
+    "+x": (0, 1),
+    "-x": (0, -1),
+    "y": (1, 1),
+    "+y": (1, 1),
+    "-y": (1, -1),
+    "z": (2, 1),
+    "+z": (2, 1),
+    "-z": (2, -1),
 }
 """Quadrant name -> (wrap axis, wrap sign); sign 0 means unconstrained."""
 
 
 @dataclass(frozen=True)
 class SegmentWrap:
-    """How segment P1->P2 wraps: OpenSim code (0 noWrap, 1 insideRadius, 2 wrapped, 3 mandatoryWrap),
+    """How segment P1->P2 wraps: OpenSim code (0 noWrap, 1 insideRadius, 2 wrapped,
+    3 mandatoryWrap),
     tangent points r1 (nearest P1) and r2 (3x1), and the surface length r1->r2 (meaningful where
     code >= 2)."""
 

@@ -13,7 +13,9 @@ Departures from OpenSim:
 * Multi-wrap paths (``single_wrap=False``): OpenSim moves r1, r2 along the axis by an
   over-relaxed iteration until the muscle line is tangent to the helix within 0.1 deg. We put them
   at the exact 3D tangency (the geodesic of the unrolled cylinder) in closed form. The length is
-  stationary in r1, r2 there, so the length difference is second order in the 0.1 deg tolerance.
+  stationary in r1, r2 there: on arm26 TRIlong the segment length P1-r1-arc-r2-P2 differs from
+  OpenSim by <= 1.6 um (TRIlongglen, whose 2 mm helix samples make OpenSim's chord-based tangency
+  differ slightly from true tangency) and <= 0.01 um (TRI); r1, r2 move by <= 0.14 mm.
 * Degenerate inputs OpenSim guards with ``NormalizeOrZero`` or leaves NaN (parallel lines, acos of
   rounded values > 1) are not reproduced; acos arguments are clamped.
 """
@@ -38,7 +40,7 @@ from .segment_wrap import (
 __all__ = ["SegmentWrap", "wrap_cylinder"]
 
 PLANE_SLIDE_HALF_LENGTH = 10.0
-"""Half-length (m) of the axial segment through a tangent point that OpenSim intersects with the plane."""
+"""Half-length (m) of the axial segment through a tangent point that OpenSim cuts with the plane."""
 PLANE_TOLERANCE = 1e-5
 """OpenSim's tolerance on the segment-plane intersection (denominator and parameter)."""
 ADJUST_MIN_LENGTH = 0.004
@@ -65,7 +67,7 @@ def _axial(p):
 
 
 def _tangent_points(p, radius):
-    """The two 2D tangent points from p to the circle at height p.z, and the distance of p from the axis."""
+    """The two 2D tangent points from p to the circle at height p.z; p's axis distance."""
     d = ca.norm_2(p[:2])
     v = ca.vertcat(p[0], p[1], 0) / d
     u = ca.vertcat(-v[1], v[0], 0)
@@ -93,7 +95,7 @@ def _choose_unconstrained(r1a, r1b, r2a, r2b, p11, p22):
 
 
 def _choose_constrained(r1a, r1b, r2a, r2b, p11, p22, axis, sign):
-    """OpenSim's tangent-pair table for a quadrant-constrained cylinder; returns (r1, r2, far_side)."""
+    """OpenSim's tangent-pair table for a constrained cylinder; returns (r1, r2, far_side)."""
     alpha = _angle(r1a - p11, r2b - p22)
     beta = _angle(r1b - p11, r2a - p22)
     A1, B1 = on_side(r1a[axis], sign), on_side(r1b[axis], sign)
@@ -141,7 +143,9 @@ def _geodesic_heights(p1, p2, r1, r2, d1, d2, radius, theta):
     return p1[2] + slope * t1, p2[2] - slope * t2
 
 
-def wrap_cylinder(p1, p2, *, radius: float, length: float, quadrant: str, single_wrap: bool) -> SegmentWrap:
+def wrap_cylinder(
+    p1, p2, *, radius: float, length: float, quadrant: str, single_wrap: bool
+) -> SegmentWrap:
     """Wrap segment p1->p2 (3x1, cylinder frame, m) over the cylinder, as OpenSim's WrapCylinder."""
     axis, sign = QUADRANT_AXIS_SIGN[quadrant]
     p1, p2 = ca.SX(p1), ca.SX(p2)
@@ -160,9 +164,13 @@ def wrap_cylinder(p1, p2, *, radius: float, length: float, quadrant: str, single
         long_wrap = ca.SX(0)
     else:
         s1, s2 = on_side(p1[axis], sign), on_side(p2[axis], sign)
-        crosses = _all((p1[axis] >= 0) != (p2[axis] >= 0), ca.logic_not(on_side(near12[axis], sign)))
+        crosses = _all(
+            (p1[axis] >= 0) != (p2[axis] >= 0), ca.logic_not(on_side(near12[axis], sign))
+        )
         code = ca.if_else(
-            ca.logic_or(s1, s2), ca.if_else(hits, MANDATORY_WRAP, ca.if_else(crosses, WRAPPED, NO_WRAP)), WRAPPED
+            ca.logic_or(s1, s2),
+            ca.if_else(hits, MANDATORY_WRAP, ca.if_else(crosses, WRAPPED, NO_WRAP)),
+            WRAPPED,
         )
         r1, r2, far = _choose_constrained(r1a, r1b, r2a, r2b, p11, p22, axis, sign)
         long_wrap = ca.dot((r1 - p11) + (r2 - p22), (r1 - p1) + (r2 - p2)) < 0

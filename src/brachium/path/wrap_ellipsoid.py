@@ -17,7 +17,14 @@ Departures from OpenSim (measured against OpenSim on arm26, see the report in th
   at a lower bound of the root so the iteration is monotone, instead of up to 64 steps on the
   polynomial.
 * The fan: OpenSim sums 298 unit directions to the nearest surface point along the chord; we use
-  ``FAN_SAMPLES`` midpoint samples.
+  ``FAN_SAMPLES`` midpoint samples. This is the dominant error (the summed directions jump where
+  the chord crosses the medial surface, so the error falls only like 1/samples); see FAN_SAMPLES.
+* Tangent-point seeds: the closed form takes the tangent point nearer c1. At one arm26 posture
+  (BIClong, shoulder 29.5 deg, elbow 121 deg, P1 just outside the surface) OpenSim's iteration
+  lands on the other tangent point and its wrong-way check then makes a 105 mm far-side wrap;
+  we give the 19 mm near-side wrap.
+* Method "axial": OpenSim seeds the tangent search with the chord's entry/exit points when the
+  chord misses the axis plane; we always seed with c1.
 * Arc length: OpenSim's polyline of int(chord/1 mm) chords equally spaced in angle about a point
   of the plane; we take two coarse polylines with the same spacing rule (M and 2M chords),
   extrapolate to the smooth arc, and subtract the O(1/n^2) chord deficit of OpenSim's n.
@@ -29,7 +36,15 @@ import math
 
 import casadi as ca
 
-from .segment_wrap import INSIDE_RADIUS, MANDATORY_WRAP, NO_WRAP, QUADRANT_AXIS_SIGN, SegmentWrap, on_side, unit
+from .segment_wrap import (
+    INSIDE_RADIUS,
+    MANDATORY_WRAP,
+    NO_WRAP,
+    QUADRANT_AXIS_SIGN,
+    SegmentWrap,
+    on_side,
+    unit,
+)
 
 __all__ = ["SegmentWrap", "wrap_ellipsoid"]
 
@@ -42,16 +57,20 @@ BOUNDARY_BLEND = 0.3
 SEG_LENGTH = 0.001
 """OpenSim's arc polyline step (m)."""
 MAX_SEGMENTS = 499
-FAN_SAMPLES = 8
-NEWTON_STEPS = 12
+FAN_SAMPLES = 32
+"""Fan samples (OpenSim: 298). Max BIClong segment-length error vs OpenSim at arm26 postures:
+4 -> 0.20 mm, 8 -> 0.12 mm, 16 -> 0.067 mm, 32 -> 0.028 mm, 48 -> 0.012 mm, 64 -> 0.0024 mm;
+each sample costs about 65 SX operations."""
+NEWTON_STEPS = 3
+"""Newton steps per closest-point solve; 3 gives the same lengths as 40 (to 1e-7 m) on arm26."""
 POLYLINE_CHORDS = 4
 """M: the coarse polylines have M and 2M chords."""
 
 
 def _select(index_conditions, options):
-    """options[i] where the i-th condition holds (first true wins; the last option is the default)."""
+    """options[i] where the i-th condition holds (first true wins; last = default)."""
     out = options[-1]
-    for cond, opt in reversed(list(zip(index_conditions, options[:-1]))):
+    for cond, opt in reversed(list(zip(index_conditions, options[:-1], strict=True))):
         out = ca.if_else(cond, opt, out)
     return out
 
@@ -69,8 +88,10 @@ def _closest(u, a):
     Newton on F(t) = sum((a_i u_i / (t + a_i^2))^2) - 1, which is convex and decreasing for
     t > -min(a_i^2); started at the lower bound max(a_i |u_i| - a_i^2), the steps rise monotonically
     to the root. x_i = a_i^2 u_i / (t + a_i^2)."""
-    t = ca.fmax(ca.fmax(a[0] * ca.fabs(u[0]) - a[0] ** 2, a[1] * ca.fabs(u[1]) - a[1] ** 2),
-                a[2] * ca.fabs(u[2]) - a[2] ** 2)
+    t = ca.fmax(
+        ca.fmax(a[0] * ca.fabs(u[0]) - a[0] ** 2, a[1] * ca.fabs(u[1]) - a[1] ** 2),
+        a[2] * ca.fabs(u[2]) - a[2] ** 2,
+    )
     a2 = [ai**2 for ai in a]
     for _ in range(NEWTON_STEPS):
         w = [a[i] * u[i] / (t + a2[i]) for i in range(3)]
@@ -81,8 +102,8 @@ def _closest(u, a):
 
 
 def _frans(r1, e, a, axis_conds):
-    """OpenSim's axial ('Frans') point: the chord crosses the plane x_b = 0 at sv; c1 = closest point
-    to sv within that plane. Returns (c1, sv, t_b)."""
+    """OpenSim's axial ('Frans') point: the chord crosses the plane x_b = 0 at sv;
+    c1 = closest point to sv within that plane. Returns (c1, t_b)."""
     sv_t = []
     for i in range(3):
         t = -r1[i] / e[i]
@@ -90,7 +111,7 @@ def _frans(r1, e, a, axis_conds):
         sv_t.append((ca.vertcat(*[0 if j == i else sv[j] for j in range(3)]), t))
     sv = _select(axis_conds, [s for s, _ in sv_t])
     t_b = _select(axis_conds, [t for _, t in sv_t])
-    return _closest(sv, a), sv, t_b
+    return _closest(sv, a), t_b
 
 
 def _fan(r1, e, a):
@@ -114,14 +135,17 @@ def _plane_point(p1, p2, r1, r2, a, method, axis, sign):
         c1 = _closest(mid, a)
         fan_weight = None
     else:
-        c1_frans, _, t_b = _frans(r1, e, a, axis_conds)
+        c1_frans, t_b = _frans(r1, e, a, axis_conds)
         if method == "axial":
             c1 = c1_frans
             fan_weight = None
         else:
-            fade = ca.if_else(ca.logic_or(t_b < 0, t_b > 1), 0,
-                              ca.fmin(1, ca.fmin(t_b, 1 - t_b) / BOUNDARY_BLEND))
-            mu_b = ca.if_else(mu_b > MU_BLEND_MIN, MU_BLEND_MIN + fade * (mu_b - MU_BLEND_MIN), mu_b)
+            fade = ca.if_else(
+                ca.logic_or(t_b < 0, t_b > 1), 0, ca.fmin(1, ca.fmin(t_b, 1 - t_b) / BOUNDARY_BLEND)
+            )
+            mu_b = ca.if_else(
+                mu_b > MU_BLEND_MIN, MU_BLEND_MIN + fade * (mu_b - MU_BLEND_MIN), mu_b
+            )
             tt = ca.fmax(0, ca.fmin(1, (mu_b - MU_BLEND_MIN) / (MU_BLEND_MAX - MU_BLEND_MIN)))
             cf = _closest(mid + _fan(r1, e, a), a)
             c1 = _closest(tt * c1_frans + (1 - tt) * cf, a)
@@ -132,14 +156,18 @@ def _plane_point(p1, p2, r1, r2, a, method, axis, sign):
         flipped = ca.vertcat(*[-c1[i] if i == axis else c1[i] for i in range(3)])
         seed = ca.if_else(flip, flipped, c1)
         fw_default = ca.fmin(1, 1 - (mu_b - MU_BLEND_MIN) / (MU_BLEND_MAX - MU_BLEND_MIN))
-        fw = fw_default if fan_weight is None else ca.if_else(fan_weight == -math.inf, fw_default, fan_weight)
+        fw = (
+            fw_default
+            if fan_weight is None
+            else ca.if_else(fan_weight == -math.inf, fw_default, fan_weight)
+        )
         damped = ca.vertcat(*[flipped[i] * (1 - fw) if i == axis else flipped[i] for i in range(3)])
         c1 = ca.if_else(flip, ca.if_else(fw > 0, _closest(damped, a), flipped), c1)
     return c1, seed
 
 
 def _tangent_point(p, pe, n, h, a, seed):
-    """Point of the ellipsoid in plane n.x = h whose tangent plane contains p (the one nearer seed)."""
+    """Point of the ellipsoid in plane n.x = h whose tangent plane contains p (nearer seed)."""
     g = ca.vertcat(*[p[i] / a[i] ** 2 for i in range(3)])
     w = ca.cross(n, g)
     nn, ng, gg = ca.dot(n, n), ca.dot(n, g), ca.dot(g, g)
@@ -167,7 +195,7 @@ def _arc_points(a0, ar1, vy, a, phis):
 
 
 def _polyline(pts):
-    return sum(ca.norm_2(q - p) for p, q in zip(pts[:-1], pts[1:]))
+    return sum(ca.norm_2(q - p) for p, q in zip(pts[:-1], pts[1:], strict=True))
 
 
 def _arc(r1, r2, n, h, p1, p2, a, factor, constrained):
@@ -175,7 +203,10 @@ def _arc(r1, r2, n, h, p1, p2, a, factor, constrained):
     chord = ca.norm_2(r1 - r2) / factor
     nseg = ca.fmin(MAX_SEGMENTS, ca.fmax(1, ca.floor(chord / SEG_LENGTH)))
     is0, is1 = _argmax3(ca.fabs(n))
-    a0 = _select((is0, is1), [ca.vertcat(h / n[0], 0, 0), ca.vertcat(0, h / n[1], 0), ca.vertcat(0, 0, h / n[2])])
+    a0 = _select(
+        (is0, is1),
+        [ca.vertcat(h / n[0], 0, 0), ca.vertcat(0, h / n[1], 0), ca.vertcat(0, 0, h / n[2])],
+    )
     ar1, ar2 = unit(r1 - a0), unit(r2 - a0)
     phi0 = ca.acos(ca.fmax(-1, ca.fmin(1, ca.dot(ar1, ar2))))
     vy = ca.cross(unit(ca.cross(ar1, ar2)), ar1)
@@ -194,8 +225,10 @@ def _arc(r1, r2, n, h, p1, p2, a, factor, constrained):
     return ca.if_else(chord < SEG_LENGTH, chord, osim / factor)
 
 
-def wrap_ellipsoid(p1, p2, *, dimensions: tuple[float, float, float], quadrant: str, method: str) -> SegmentWrap:
-    """Wrap segment p1->p2 (3x1, ellipsoid frame, m) over the ellipsoid, as OpenSim's WrapEllipsoid."""
+def wrap_ellipsoid(
+    p1, p2, *, dimensions: tuple[float, float, float], quadrant: str, method: str
+) -> SegmentWrap:
+    """Wrap segment p1->p2 (3x1, ellipsoid frame, m) as OpenSim's WrapEllipsoid does."""
     axis, sign = QUADRANT_AXIS_SIGN[quadrant]
     method = method.lower()
     factor = 3 / sum(dimensions)
@@ -212,9 +245,14 @@ def wrap_ellipsoid(p1, p2, *, dimensions: tuple[float, float, float], quadrant: 
     disc = qb**2 - 4 * qa * qc
     root = ca.sqrt(ca.fmax(0, disc))
     l1, l2 = (-qb + root) / (2 * qa), (-qb - root) / (2 * qa)
-    crosses = ca.logic_and(disc >= 0, ca.logic_and(ca.logic_and(l1 > 0, l1 < 1), ca.logic_and(l2 > 0, l2 < 1)))
-    code = ca.if_else(inside, INSIDE_RADIUS, ca.if_else(ca.logic_and(crosses, ca.logic_not(same_dir)),
-                                                          MANDATORY_WRAP, NO_WRAP))
+    crosses = ca.logic_and(
+        disc >= 0, ca.logic_and(ca.logic_and(l1 > 0, l1 < 1), ca.logic_and(l2 > 0, l2 < 1))
+    )
+    code = ca.if_else(
+        inside,
+        INSIDE_RADIUS,
+        ca.if_else(ca.logic_and(crosses, ca.logic_not(same_dir)), MANDATORY_WRAP, NO_WRAP),
+    )
     e1, e2 = p2 + l1 * d, p2 + l2 * d
     c1, seed = _plane_point(p1, p2, e1, e2, a, method, axis, sign)
     n = unit(ca.cross(p1 - p2, p1 - c1))

@@ -1,0 +1,68 @@
+"""The brachium command: each subcommand writes what it says, errors exit non-zero."""
+
+import numpy as np
+import pandas as pd
+import pytest
+from typer.testing import CliRunner
+
+from brachium.cli.main import app
+
+runner = CliRunner()
+
+
+def test_info(arm26, reference):
+    result = runner.invoke(app, ["info", str(reference / "models" / "arm26.osim")])
+    assert result.exit_code == 0, result.output
+    assert "r_elbow_flex" in result.output and "BIClong" in result.output
+    assert "6 muscles" in result.output
+
+
+def test_moment_arms_sweep_writes_csv_and_plot(reference, tmp_path):
+    out, png = tmp_path / "ma.csv", tmp_path / "ma.png"
+    result = runner.invoke(app, [
+        "moment-arms", str(reference / "models" / "arm26.osim"), "--coordinate", "r_elbow_flex",
+        "--from", "0", "--to", "130", "--step", "10", "--set", "r_shoulder_elev=45",
+        "--output", str(out), "--plot", str(png)])
+    assert result.exit_code == 0, result.output
+    table = pd.read_csv(out)
+    assert len(table) == 14
+    np.testing.assert_allclose(table.r_shoulder_elev_deg, 45.0)
+    assert (table.BRA_moment_arm_r_elbow_flex_mm > 0).all()
+    assert png.stat().st_size > 10_000
+
+
+def test_moment_arms_from_postures_file(reference, tmp_path):
+    postures = tmp_path / "p.csv"
+    pd.DataFrame({"r_shoulder_elev_deg": [0, 90], "r_elbow_flex_deg": [30, 60]}).to_csv(postures)
+    postures.write_text(pd.read_csv(postures, index_col=0).to_csv(index=False))
+    out = tmp_path / "ma.csv"
+    result = runner.invoke(app, ["moment-arms", str(reference / "models" / "arm26.osim"),
+                                 "--postures", str(postures), "--output", str(out)])
+    assert result.exit_code == 0, result.output
+    assert list(pd.read_csv(out).r_elbow_flex_deg) == [30, 60]
+
+
+def test_strength_writes_group_curves(reference, tmp_path):
+    out = tmp_path / "s.csv"
+    result = runner.invoke(app, [
+        "strength", str(reference / "models" / "arm26.osim"), "--coordinate", "r_elbow_flex",
+        "--from", "0", "--to", "130", "--step", "5", "--output", str(out),
+        "--plot", str(tmp_path / "s.png")])
+    assert result.exit_code == 0, result.output
+    table = pd.read_csv(out)
+    assert table.positive_moment.max() == pytest.approx(66.65, rel=5e-3)
+
+
+def test_bad_model_path_exits_with_message(tmp_path):
+    result = runner.invoke(app, ["info", str(tmp_path / "missing.osim")])
+    assert result.exit_code == 2
+    assert "no such model file" in result.output
+
+
+def test_bad_postures_file_names_row(reference, tmp_path):
+    postures = tmp_path / "p.csv"
+    postures.write_text("r_elbow_flex_deg\n30\nabc\n")
+    result = runner.invoke(app, ["moment-arms", str(reference / "models" / "arm26.osim"),
+                                 "--postures", str(postures)])
+    assert result.exit_code == 2
+    assert "row 3" in result.output

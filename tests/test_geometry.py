@@ -1,0 +1,53 @@
+"""Batched geometry: input checks and the analytic case of a straight muscle over a hinge."""
+
+import numpy as np
+import pytest
+
+import brachium
+from brachium.errors import InputError
+from brachium.functions import LinearFunction
+from brachium.model import (
+    Body,
+    Coordinate,
+    GeometryPath,
+    Joint,
+    Model,
+    Muscle,
+    OffsetFrame,
+    PathPoint,
+    TransformAxis,
+)
+
+D, E = 0.05, 0.3   # origin 5 cm from the hinge on the upper arm, insertion 30 cm on the forearm
+
+
+def hinge_model():
+    joint = Joint("elbow", OffsetFrame("ground"), OffsetFrame("forearm"), (Coordinate("flex"),),
+                  (TransformAxis("rotation", (0, 0, 1), ("flex",), LinearFunction()),))
+    path = GeometryPath((PathPoint("o", "ground", (D, 0, 0)), PathPoint("i", "forearm", (0, -E, 0))))
+    return Model("hinge", (Body("forearm", 1.0),), (joint,),
+                 (Muscle("flexor", path, 100.0, 0.1, 0.1),))
+
+
+def test_straight_muscle_length_and_moment_arm_are_analytic():
+    model = hinge_model()
+    theta = np.linspace(0.0, 2.5, 11)
+    length = brachium.muscle_tendon_lengths(model, theta[:, None])[:, 0]
+    # insertion at (E sin θ, -E cos θ): law of cosines with the 90 deg offset
+    expected = np.sqrt(D**2 + E**2 - 2 * D * E * np.sin(theta))
+    np.testing.assert_allclose(length, expected, rtol=1e-12)
+    arm = brachium.moment_arms(model, theta[:, None])[:, 0, 0]
+    np.testing.assert_allclose(arm, D * E * np.cos(theta) / expected, rtol=1e-10)
+    speed = brachium.lengthening_velocities(model, theta[:, None], np.full((11, 1), 2.0))
+    np.testing.assert_allclose(speed[:, 0], -2.0 * arm, rtol=1e-12)
+
+
+def test_nan_posture_names_frame_and_coordinate():
+    model = hinge_model()
+    with pytest.raises(InputError, match=r"frame 2, coordinate 'flex' is nan"):
+        brachium.moment_arms(model, [[0.0], [0.1], [np.nan]])
+
+
+def test_wrong_shape_names_coordinates():
+    with pytest.raises(InputError, match=r"shape \(N, 1\) for coordinates \['flex'\]"):
+        brachium.muscle_tendon_lengths(hinge_model(), np.zeros((3, 2)))
