@@ -2,6 +2,7 @@
 10,000 random postures; brachium (CasADi VM and JIT) against OpenSim 4.6 in the same run.
 
 Run:  python bench/geometry.py [--postures N] [--reference ../shared/reference]
+OpenSim runs in a worker process (bench/opensim_geometry_worker.py) started by this script.
 Prints wall times, microseconds per posture and the ratios. First-call (compile) time is
 reported separately from the steady-state evaluation.
 """
@@ -9,6 +10,9 @@ reported separately from the steady-state evaluation.
 from __future__ import annotations
 
 import argparse
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -31,26 +35,16 @@ def best_of(fn, repeats=3):
 
 
 def opensim_geometry(model_path: Path, q: np.ndarray) -> tuple[float, np.ndarray]:
-    import opensim as osim
-
-    osim.Logger.setLevelString("error")
-    model = osim.Model(str(model_path))
-    state = model.initSystem()
-    coords = [model.getCoordinateSet().get(i) for i in range(model.getCoordinateSet().getSize())]
-    muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
-    out = np.zeros((len(q), len(muscles), 1 + len(coords)))
-
-    def run():
-        for n, posture in enumerate(q):
-            for c, value in zip(coords, posture, strict=True):
-                c.setValue(state, float(value), False)
-            model.realizePosition(state)
-            for j, m in enumerate(muscles):
-                out[n, j, 0] = m.getGeometryPath().getLength(state)
-                for k, c in enumerate(coords):
-                    out[n, j, 1 + k] = m.computeMomentArm(state, c)
-
-    return best_of(run, 1), out
+    """Run the OpenSim worker in a separate process (see its docstring for why)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        postures, out = Path(tmp) / "q.npy", Path(tmp) / "out.npy"
+        np.save(postures, q)
+        done = subprocess.run([sys.executable, str(Path(__file__).with_name(
+            "opensim_geometry_worker.py")), str(model_path), str(postures), str(out)],
+            capture_output=True, text=True)
+        if done.returncode != 0:
+            raise ImportError(done.stderr.strip().splitlines()[-1])
+        return float(done.stdout.split()[-1]), np.load(out)
 
 
 def main():
@@ -83,8 +77,8 @@ def main():
     print(f"brachium JIT: {t_jit:.4f} s  ({t_jit / n * 1e6:.2f} us/posture)")
     try:
         t_osim, osim_out = opensim_geometry(path, q)
-    except ImportError:
-        print("opensim not installed: pip install 'brachium[opensim]' for the comparison")
+    except ImportError as err:
+        print(f"OpenSim comparison unavailable ({err}); pip install 'brachium[opensim]'")
         return
     print(f"OpenSim 4.6 : {t_osim:.4f} s  ({t_osim / n * 1e6:.2f} us/posture)")
     print(f"ratio OpenSim/brachium: VM {t_osim / t_vm:.1f}x, JIT {t_osim / t_jit:.1f}x")

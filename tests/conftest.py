@@ -8,6 +8,8 @@ Likewise tests that need the ``opensim`` package and BRACHIUM_REQUIRE_OPENSIM=1.
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -39,14 +41,14 @@ def arm26(reference):
 
 
 @pytest.fixture(scope="session")
-def opensim():
-    """The opensim package, for cross-checks; skipped (or failed in CI) if not installed."""
-    try:
-        import opensim as osim
-    except ImportError:
+def opensim_python() -> str:
+    """A Python that can import opensim, for cross-checks run in a separate process (opensim's
+    bundled libcasadi cannot share a process with the casadi wheel); skipped, or failed in CI,
+    if opensim is not installed."""
+    probe = subprocess.run([sys.executable, "-c", "import opensim"], capture_output=True)
+    if probe.returncode != 0:
         message = "opensim is not installed (pip install 'brachium[opensim]')"
         if _require("BRACHIUM_REQUIRE_OPENSIM"):
             pytest.fail(message)
         pytest.skip(message)
-    osim.Logger.setLevelString("error")
-    return osim
+    return sys.executable

@@ -57,13 +57,13 @@ def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> Com
     for m, muscle in enumerate(model.muscles):
         may_wrap = (lambda w, end, m=m: reach[m][w][end]) if prune else None
         lengths.append(path_length(model, muscle.path, poses, q, may_wrap))
-    l = ca.vertcat(*lengths) if lengths else ca.SX(0, 1)
-    moment_arms = -ca.jacobian(l, q)
+    total = ca.vertcat(*lengths) if lengths else ca.SX(0, 1)
+    moment_arms = -ca.jacobian(total, q)
     options = JIT_OPTIONS if jit and jit_available() else {}
     return CompiledModel(
         model=model,
-        lengths=ca.Function("muscle_tendon_lengths", [q], [l], ["q"], ["lengths"], options),
-        geometry=ca.Function("geometry", [q], [l, moment_arms], ["q"], ["lengths", "moment_arms"],
+        lengths=ca.Function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"], options),
+        geometry=ca.Function("geometry", [q], [total, moment_arms], ["q"], ["lengths", "moment_arms"],
                              options),
     )
 

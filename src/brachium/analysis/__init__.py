@@ -8,5 +8,5 @@ from .geometry import (
 )
 from .strength import IsometricStrength, max_isometric_moment
 
-__all__ = ["IsometricStrength", "lengthening_velocities", "lengths_and_moment_arms", "max_isometric_moment", "moment_arms",
-           "muscle_tendon_lengths"]
+__all__ = ["IsometricStrength", "lengthening_velocities", "lengths_and_moment_arms",
+           "max_isometric_moment", "moment_arms", "muscle_tendon_lengths"]

@@ -46,7 +46,7 @@ def main(model_path):
     muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
 
     def at(q):
-        for c, v in zip(coords, q):
+        for c, v in zip(coords, q, strict=True):
             c.setValue(state, v, False)
         model.realizePosition(state)
 
