@@ -3,9 +3,11 @@
 opensim's bundled libcasadi (3.7) and the casadi wheel cannot be loaded into one Python process,
 so the benchmark starts this worker: it reads postures (N, C) from an .npy file, times lengths +
 computeMomentArm about every coordinate for every muscle, writes (N, M, 1 + C) to an .npy file
-and prints the wall time in seconds.
+and prints the wall time in seconds. With --path-length it also writes out_path.npy (N, M): the
+length of the path OpenSim has built (its points and surface arcs), which can differ from the
+length it reports.
 
-    python bench/opensim_geometry_worker.py MODEL.osim postures.npy out.npy
+    python bench/opensim_geometry_worker.py MODEL.osim postures.npy out.npy [--path-length]
 """
 
 import sys
@@ -15,7 +17,24 @@ import numpy as np
 import opensim as osim
 
 
-def main(model_path, postures_path, out_path):
+def path_sum(path, state) -> float:
+    """Length of OpenSim's current path: straight segments between consecutive points, and the
+    surface length stored on a wrap's second point between the two points of one wrap (m)."""
+    points = path.getCurrentPath(state)
+    total, previous = 0.0, None
+    for k in range(points.getSize()):
+        point = points.get(k)
+        g = point.getParentFrame().findStationLocationInGround(state, point.getLocation(state))
+        here = np.array([g[0], g[1], g[2]])
+        wrap = osim.PathWrapPoint.safeDownCast(point)
+        if previous is not None:
+            second = wrap is not None and wrap.getWrapLength(state) > 0.0
+            total += wrap.getWrapLength(state) if second else float(np.linalg.norm(here - previous))
+        previous = here
+    return total
+
+
+def main(model_path, postures_path, out_path, *flags):
     osim.Logger.setLevelString("error")
     model = osim.Model(model_path)
     state = model.initSystem()
@@ -35,7 +54,15 @@ def main(model_path, postures_path, out_path):
                 out[n, j, 1 + k] = m.computeMomentArm(state, c)
     print(time.perf_counter() - start)
     np.save(out_path, out)
+    if "--path-length" in flags:
+        sums = np.zeros((len(q), len(muscles)))
+        for n, posture in enumerate(q):
+            for c, value in zip(coords, posture, strict=True):
+                c.setValue(state, float(value), False)
+            model.realizePosition(state)
+            sums[n] = [path_sum(m.getGeometryPath(), state) for m in muscles]
+        np.save(str(out_path).removesuffix(".npy") + "_path.npy", sums)
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:4])
+    main(*sys.argv[1:])

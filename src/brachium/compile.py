@@ -59,7 +59,7 @@ def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> Com
         lengths.append(path_length(model, muscle.path, poses, q, may_wrap))
     total = ca.vertcat(*lengths) if lengths else ca.SX(0, 1)
     moment_arms = -ca.jacobian(total, q)
-    options = JIT_OPTIONS if jit and jit_available() else {}
+    options = {"cse": True, **(JIT_OPTIONS if jit and jit_available() else {})}
     return CompiledModel(
         model=model,
         lengths=ca.Function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"], options),

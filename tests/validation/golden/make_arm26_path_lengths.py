@@ -17,25 +17,12 @@ import math
 import sys
 from pathlib import Path
 
-import numpy as np
 import opensim as osim
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "bench"))
+from opensim_geometry_worker import path_sum  # noqa: E402
+
 H = math.radians(0.01)
-
-
-def path_sum(path, state):
-    points = path.getCurrentPath(state)
-    total, previous = 0.0, None
-    for k in range(points.getSize()):
-        point = points.get(k)
-        g = point.getParentFrame().findStationLocationInGround(state, point.getLocation(state))
-        here = np.array([g[0], g[1], g[2]])
-        wrap = osim.PathWrapPoint.safeDownCast(point)
-        if previous is not None:
-            second = wrap is not None and wrap.getWrapLength(state) > 0.0
-            total += wrap.getWrapLength(state) if second else float(np.linalg.norm(here - previous))
-        previous = here
-    return total
 
 
 def main(model_path):
