@@ -10,6 +10,7 @@ reported separately from the steady-state evaluation.
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 import tempfile
@@ -64,15 +65,22 @@ def main():
     first_vm = time.perf_counter() - start
     t_vm = best_of(lambda: evaluate_geometry(vm, q))
 
-    start = time.perf_counter()
-    jit = compile_model(model, jit=True)
-    evaluate_geometry(jit, q[:10])
-    first_jit = time.perf_counter() - start
-    t_jit = best_of(lambda: evaluate_geometry(jit, q))
+    with tempfile.TemporaryDirectory() as cache:
+        os.environ["BRACHIUM_CACHE"] = cache          # a cold cache: time the C compilation
+        start = time.perf_counter()
+        compile_model(model, jit=True)
+        first_jit = time.perf_counter() - start
+        compile_model.cache_clear()                   # as a later process: load from the cache
+        start = time.perf_counter()
+        jit = compile_model(model, jit=True)
+        evaluate_geometry(jit, q[:10])
+        cached_jit = time.perf_counter() - start
+        t_jit = best_of(lambda: evaluate_geometry(jit, q))
     lengths, _ = evaluate_geometry(jit, q)
 
     print(f"arm26, {n} postures, lengths + moment arms about both coordinates, 6 muscles")
-    print(f"brachium first call (build + compile): VM {first_vm:.2f} s, JIT {first_jit:.2f} s")
+    print(f"brachium first call: VM build {first_vm:.2f} s; JIT build + C compile {first_jit:.2f} s, "
+          f"later runs (library cached on disk) {cached_jit:.2f} s")
     print(f"brachium VM : {t_vm:.4f} s  ({t_vm / n * 1e6:.2f} us/posture)")
     print(f"brachium JIT: {t_jit:.4f} s  ({t_jit / n * 1e6:.2f} us/posture)")
     try:

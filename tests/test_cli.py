@@ -50,7 +50,8 @@ def test_strength_writes_group_curves(reference, tmp_path):
         "--plot", str(tmp_path / "s.png")])
     assert result.exit_code == 0, result.output
     table = pd.read_csv(out)
-    assert table.positive_moment.max() == pytest.approx(66.65, rel=5e-3)
+    assert table.flexors_moment.max() == pytest.approx(66.65, rel=5e-3)
+    assert table.extensors_moment.min() == pytest.approx(-42.83, rel=5e-3)
 
 
 def test_bad_model_path_exits_with_message(tmp_path):

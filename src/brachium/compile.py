@@ -7,7 +7,6 @@ expressions once. Moment arms are exact derivatives, r = -dl/dq, by automatic di
 from __future__ import annotations
 
 import functools
-import shutil
 from dataclasses import dataclass
 
 import casadi as ca
@@ -16,6 +15,7 @@ import numpy as np
 from .kinematics import body_transforms
 from .kinematics.transforms import body_fixed_xyz
 from .model import ConditionalPathPoint, Model, WrapCylinder
+from .native import compiler, native
 from .path.geometry_path import path_length
 
 SAMPLED_POSTURES = 400      # postures used to decide which segments a wrap may act on
@@ -35,21 +35,13 @@ class CompiledModel:
         return len(self.model.coordinates)
 
 
-JIT_OPTIONS = {"jit": True, "compiler": "shell", "jit_options": {"flags": ["-O2"]}}
-
-
-def jit_available() -> bool:
-    """True if a C compiler is on PATH (needed for ``jit=True``)."""
-    return any(shutil.which(cc) for cc in ("gcc", "cc", "clang"))
-
-
 @functools.lru_cache(maxsize=16)
 def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> CompiledModel:
     """Build the length and moment-arm functions of every muscle (cached per model).
 
-    jit=True compiles them to machine code with the system C compiler (a few seconds once,
-    then about 8x faster evaluation); without a compiler it falls back to CasADi's virtual
-    machine."""
+    jit=True compiles them to machine code with the system C compiler (seconds to a minute the
+    first time, then cached on disk; several times faster evaluation); without a compiler it
+    falls back to CasADi's virtual machine."""
     q = ca.SX.sym("q", len(model.coordinates))
     poses = body_transforms(model, q)
     reach = _segment_reach(model, q, poses) if prune else {}
@@ -57,15 +49,18 @@ def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> Com
     for m, muscle in enumerate(model.muscles):
         may_wrap = (lambda w, end, m=m: reach[m][w][end]) if prune else None
         lengths.append(path_length(model, muscle.path, poses, q, may_wrap))
-    total = ca.vertcat(*lengths) if lengths else ca.SX(0, 1)
+    total = ca.vertcat(*lengths) if lengths else ca.DM(0, 1)
     moment_arms = -ca.jacobian(total, q)
-    options = {"cse": True, **(JIT_OPTIONS if jit and jit_available() else {})}
-    return CompiledModel(
-        model=model,
-        lengths=ca.Function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"], options),
-        geometry=ca.Function("geometry", [q], [total, moment_arms], ["q"], ["lengths", "moment_arms"],
-                             options),
-    )
+    lengths_fn = ca.Function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"],
+                             {"cse": True})
+    geometry_fn = ca.Function("geometry", [q], [total, moment_arms], ["q"],
+                              ["lengths", "moment_arms"], {"cse": True})
+    if jit and compiler() is not None:
+        geometry_fn = native(geometry_fn)             # one library; lengths come out of it
+        q_mx = ca.MX.sym("q", q.shape[0])
+        lengths_fn = ca.Function("muscle_tendon_lengths", [q_mx], [geometry_fn(q_mx)[0]], ["q"],
+                                 ["lengths"])
+    return CompiledModel(model=model, lengths=lengths_fn, geometry=geometry_fn)
 
 
 def sample_postures(model: Model, n: int, seed: int = 0) -> np.ndarray:

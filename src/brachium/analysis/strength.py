@@ -73,11 +73,13 @@ def _activations(model: Model, activations, n: int) -> np.ndarray:
     return array
 
 
-def _default_groups(model: Model, arms: np.ndarray) -> dict[str, list[str]]:
-    """Muscles whose mean moment arm is positive / negative about the coordinate."""
+def _default_groups(model: Model, arms: np.ndarray, coordinate: str) -> dict[str, list[str]]:
+    """Muscles whose mean moment arm is positive / negative about the coordinate: named
+    "flexors" / "extensors" for a flexion coordinate, else "positive" / "negative"."""
     mean = arms.mean(axis=0)
-    return {"positive": [n for n, r in zip(model.muscle_names, mean, strict=True) if r > 0],
-            "negative": [n for n, r in zip(model.muscle_names, mean, strict=True) if r < 0]}
+    names = ("flexors", "extensors") if "flex" in coordinate.lower() else ("positive", "negative")
+    return {names[0]: [n for n, r in zip(model.muscle_names, mean, strict=True) if r > 0],
+            names[1]: [n for n, r in zip(model.muscle_names, mean, strict=True) if r < 0]}
 
 
 def max_isometric_moment(model: Model, q, coordinate: str, *, activations=None,
@@ -86,7 +88,8 @@ def max_isometric_moment(model: Model, q, coordinate: str, *, activations=None,
 
     activations: None (all 1), a mapping muscle -> a, or an array broadcastable to (N, M).
     groups: name -> muscle names; default groups muscles by the sign of their mean moment arm
-    ("positive": e.g. elbow flexors for an elbow-flexion coordinate, "negative")."""
+    ("flexors"/"extensors" for a coordinate whose name contains "flex", else
+    "positive"/"negative")."""
     q = as_postures(model, q)
     column = model.coordinate_index(coordinate)
     lengths, arms = evaluate_geometry(compile_model(model), q)
@@ -94,7 +97,7 @@ def max_isometric_moment(model: Model, q, coordinate: str, *, activations=None,
     a = _activations(model, activations, len(q))
     state = solve_isometric_equilibrium(list(model.muscles), lengths, a)
     moment = state.tendon_force * arm
-    groups = dict(groups) if groups is not None else _default_groups(model, arm)
+    groups = dict(groups) if groups is not None else _default_groups(model, arm, coordinate)
     index = {n: i for i, n in enumerate(model.muscle_names)}
     for group, members in groups.items():
         missing = [m for m in members if m not in index]

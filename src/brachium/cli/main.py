@@ -125,7 +125,7 @@ def strength(
     plot: Path = typer.Option(None, help="PNG of the moment-angle curves."),
 ):
     """Maximum isometric moment-angle curves per muscle and for the two muscle groups
-    (positive / negative moment arm), fibres equilibrated at zero velocity.
+    (flexors / extensors, or positive / negative moment arm), fibres equilibrated at zero velocity.
 
     Example: brachium strength arm26.osim --coordinate r_elbow_flex --from 0 --to 130
     --output strength.csv --plot strength.png

@@ -14,8 +14,8 @@ def joint_transform(joint: Joint, values: dict[str, ca.SX]) -> Transform:
 
     Rotations are applied in order as a body-fixed sequence about their axes; translations are
     along their axes in F."""
-    R = ca.SX.eye(3)
-    p = ca.SX.zeros(3, 1)
+    R = ca.DM.eye(3)
+    p = ca.DM.zeros(3, 1)
     for axis in joint.transform_axes:
         amount = axis.function(*(values[name] for name in axis.coordinates))
         if axis.kind == "rotation":

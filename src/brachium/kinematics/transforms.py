@@ -12,14 +12,14 @@ import casadi as ca
 
 @dataclass(frozen=True)
 class Transform:
-    """Rotation R (3x3) and translation p (3x1), CasADi SX or DM."""
+    """Rotation R (3x3) and translation p (3x1): CasADi SX, MX or DM."""
 
     R: ca.SX
     p: ca.SX
 
     @staticmethod
     def identity() -> Transform:
-        return Transform(ca.SX.eye(3), ca.SX.zeros(3, 1))
+        return Transform(ca.DM.eye(3), ca.DM.zeros(3, 1))
 
     def __matmul__(self, other: Transform) -> Transform:
         return Transform(ca.mtimes(self.R, other.R), ca.mtimes(self.R, other.p) + self.p)
@@ -35,7 +35,7 @@ def axis_rotation(axis, angle) -> ca.SX:
     """Rotation by ``angle`` (rad) about the unit vector along ``axis`` (Rodrigues' formula)."""
     u = ca.DM(axis) / float(ca.norm_2(ca.DM(axis)))
     K = ca.skew(u)
-    return ca.SX.eye(3) + ca.sin(angle) * K + (1 - ca.cos(angle)) * ca.mtimes(K, K)
+    return ca.DM.eye(3) + ca.sin(angle) * K + (1 - ca.cos(angle)) * ca.mtimes(K, K)
 
 
 def body_fixed_xyz(angles) -> ca.DM:
@@ -43,10 +43,10 @@ def body_fixed_xyz(angles) -> ca.DM:
     a, b, c = (float(x) for x in angles)
     R = ca.DM.eye(3)
     for axis, angle in zip(((1, 0, 0), (0, 1, 0), (0, 0, 1)), (a, b, c), strict=True):
-        R = ca.mtimes(R, ca.DM(ca.evalf(axis_rotation(axis, angle))))
+        R = ca.mtimes(R, ca.DM(axis_rotation(axis, angle)))
     return R
 
 
 def offset_transform(translation, orientation) -> Transform:
     """Fixed transform of an offset frame in its parent (translation m, body-fixed XYZ rad)."""
-    return Transform(ca.SX(body_fixed_xyz(orientation)), ca.SX(ca.DM(translation)))
+    return Transform(body_fixed_xyz(orientation), ca.DM(translation))

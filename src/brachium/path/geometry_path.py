@@ -81,7 +81,7 @@ def _point_nodes(model, path, poses, q) -> list[_Node]:
     names = model.coordinate_names
     for i, point in enumerate(path.points):
         position = poses[point.body].apply(ca.DM(point.location))
-        active = ca.SX(1)
+        active = ca.DM(1)
         if isinstance(point, ConditionalPathPoint):
             value = q[names.index(point.coordinate)]
             active = (value >= point.range[0]) * (value <= point.range[1])
@@ -90,7 +90,7 @@ def _point_nodes(model, path, poses, q) -> list[_Node]:
 
 
 def _length(nodes: list[_Node]) -> ca.SX:
-    total = ca.SX(0)
+    total = ca.DM(0)
     previous = nodes[0].position
     for node in nodes[1:]:
         piece = node.arc if node.second else ca.norm_2(node.position - previous)
@@ -100,7 +100,7 @@ def _length(nodes: list[_Node]) -> ca.SX:
 
 
 def _wrap_frame(model: Model, wrap: WrapObject, poses) -> Transform:
-    X_BW = Transform(ca.SX(body_fixed_xyz(wrap.xyz_body_rotation)), ca.SX(ca.DM(wrap.translation)))
+    X_BW = Transform(body_fixed_xyz(wrap.xyz_body_rotation), ca.DM(wrap.translation))
     return poses[wrap.body] @ X_BW
 
 
@@ -137,7 +137,7 @@ def _candidate_segments(path, nodes, wrap, index, may_wrap):
     segment between consecutive active points within the wrap's range."""
     first, last = _range(path, wrap)
     segments = []
-    previous, has_previous = None, ca.SX(0)
+    previous, has_previous = None, ca.DM(0)
     for k, node in enumerate(nodes):
         if node.point < first or node.point > last:
             continue
@@ -173,7 +173,7 @@ def _place_ellipsoid(obj, wrap, segments, X_GW, X_WG):
         return []
     codes = [ellipsoid_code(X_WG.apply(start), X_WG.apply(end), dimensions=obj.dimensions)
              for _, start, end, _ in segments]
-    weights = _selection([s[3] for s in segments], codes, [ca.SX(0)] * len(segments))
+    weights = _selection([s[3] for s in segments], codes, [ca.DM(0)] * len(segments))
     start, end = segments[-1][1], segments[-1][2]
     for (_, s_start, s_end, _), weight in zip(segments[:-1], weights[:-1], strict=True):
         start = ca.if_else(weight, s_start, start)
@@ -185,7 +185,7 @@ def _place_ellipsoid(obj, wrap, segments, X_GW, X_WG):
 
 def _selection(valid, codes, changes) -> list[ca.SX]:
     """OpenSim's rule as 0/1 weights: the first mandatory wrap, else the least length change."""
-    takes, found_mandatory, best = [], ca.SX(0), ca.SX(ca.inf)
+    takes, found_mandatory, best = [], ca.DM(0), ca.DM(ca.inf)
     for ok, code, change in zip(valid, codes, changes, strict=True):
         mandatory = ok * (code == MANDATORY) * (1 - found_mandatory)
         better = ok * (code == WRAPPED) * (1 - found_mandatory) * (change < best)
@@ -193,7 +193,7 @@ def _selection(valid, codes, changes) -> list[ca.SX]:
         takes.append(take)
         found_mandatory = ca.fmax(found_mandatory, mandatory)
         best = ca.if_else(take, change, best)
-    weights, later = [], ca.SX(0)
+    weights, later = [], ca.DM(0)
     for take in reversed(takes):
         weights.append(take * (1 - later))
         later = ca.fmax(later, take)

@@ -16,9 +16,17 @@ Departures from OpenSim (measured against OpenSim on arm26, see the report in th
 * Closest points (Eberly's problem): a fixed number of Newton steps on the rational form, started
   at a lower bound of the root so the iteration is monotone, instead of up to 64 steps on the
   polynomial.
-* The fan: OpenSim sums 298 unit directions to the nearest surface point along the chord; we use
-  ``FAN_SAMPLES`` midpoint samples. This is the dominant error (the summed directions jump where
-  the chord crosses the medial surface, so the error falls only like 1/samples); see FAN_SAMPLES.
+* The fan: OpenSim sums 298 unit directions to the nearest surface point along the chord; we
+  integrate that field with ``FAN_NODES`` Gauss-Legendre nodes placed around where it turns
+  abruptly (see ``_fan_nodes``) and subtract the Riemann sum's end terms (``FAN_END_WEIGHTS``).
+  Against OpenSim's 298-sample fan the direction differs by at most 2e-3 rad at arm26 (the sum's
+  dependence on where its grid meets the abrupt turn, which the integral does not follow); the
+  largest BIClong segment-length error vs OpenSim fell from 0.028 mm (32 midpoint samples) to
+  0.0012 mm, at 2,300 instead of 4,700 SX operations (cse) for the whole wrap. Triaxial and oblate
+  ellipsoids (not in arm26) take the plane-split rule, good to about 1e-2 rad on random chords.
+* TRIlong (TRIlonghh): up to 0.023 mm, with any fan (also OpenSim's exact 298-sample one): OpenSim's
+  tangent iteration stops short there (its r1 misses tangency by ~5e-3 in its residual, both
+  points lie ~8e-3 off the plane through P1, P2 and our c1, scaled units): the first item.
 * Tangent-point seeds: the closed form takes the tangent point nearer c1. At one arm26 posture
   (BIClong, shoulder 29.5 deg, elbow 121 deg, P1 just outside the surface) OpenSim's iteration
   lands on the other tangent point and its wrong-way check then makes a 105 mm far-side wrap;
@@ -35,6 +43,7 @@ from __future__ import annotations
 import math
 
 import casadi as ca
+import numpy as np
 
 from .segment_wrap import (
     INSIDE_RADIUS,
@@ -46,7 +55,7 @@ from .segment_wrap import (
     unit,
 )
 
-__all__ = ["SegmentWrap", "wrap_ellipsoid"]
+__all__ = ["SegmentWrap", "ellipsoid_code", "wrap_ellipsoid"]
 
 SURFACE_TOLERANCE = 1e-4
 """OpenSim: |ellipsoid equation| below which a point counts as on the surface (inside test too)."""
@@ -57,10 +66,23 @@ BOUNDARY_BLEND = 0.3
 SEG_LENGTH = 0.001
 """OpenSim's arc polyline step (m)."""
 MAX_SEGMENTS = 499
-FAN_SAMPLES = 32
-"""Fan samples (OpenSim: 298). Max BIClong segment-length error vs OpenSim at arm26 postures:
-4 -> 0.20 mm, 8 -> 0.12 mm, 16 -> 0.067 mm, 32 -> 0.028 mm, 48 -> 0.012 mm, 64 -> 0.0024 mm;
-each sample costs about 65 SX operations."""
+FAN_NODES = 6
+"""Gauss-Legendre nodes (closest-point solves) for the fan's integral (OpenSim sums 298 samples).
+With the sinh substitution (spheroid), the fan direction's largest difference from the exact
+integral at the arm26 BIClong / TRIlong postures: 4 -> 5e-3 / 2e-4, 6 -> 3e-4 / 3e-6,
+8 -> 2e-5 / 2e-7; equally spaced nodes in t need hundreds for 1e-3. Even: the triaxial and
+oblate case splits them half and half at the plane."""
+FAN_SPACING_INV = 300
+"""OpenSim's fan samples lie at t = i/300."""
+FAN_END_WEIGHTS = (0.5, 1.5)
+"""Sum_{i=1..298} f(i/300) = 300 * integral - f(0)/2 - 3 f(1)/2 + O(f'/300) (trapezoid rule
+without its end and second-to-last samples); f at the chord's ends is the surface normal there.
+The sum nearly cancels, so these end terms matter: without them the fan direction differs from
+OpenSim's by up to 0.12 rad at arm26 (BIClong), with them by 2e-3 rad, the part of the 298-sample
+sum that depends on where its grid falls against the field's abrupt turn."""
+FAN_TINY = 1e-12
+"""Keeps the fan finite: node placement (chord parallel to the axis or plane, chord through the
+axis), zero directions, and closest-point solves for points exactly on the medial set."""
 NEWTON_STEPS = 3
 """Newton steps per closest-point solve; 3 gives the same lengths as 40 (to 1e-7 m) on arm26."""
 POLYLINE_CHORDS = 4
@@ -87,8 +109,9 @@ def _closest(u, a):
 
     Newton on F(t) = sum((a_i u_i / (t + a_i^2))^2) - 1, which is convex and decreasing for
     t > -min(a_i^2); started at the lower bound max(a_i |u_i| - a_i^2), the steps rise monotonically
-    to the root. x_i = a_i^2 u_i / (t + a_i^2)."""
-    t = ca.fmax(
+    to the root. x_i = a_i^2 u_i / (t + a_i^2). ``FAN_TINY`` keeps it finite where u lies exactly
+    on the medial set (there the bound is a pole) or at the centre."""
+    t = FAN_TINY + ca.fmax(
         ca.fmax(a[0] * ca.fabs(u[0]) - a[0] ** 2, a[1] * ca.fabs(u[1]) - a[1] ** 2),
         a[2] * ca.fabs(u[2]) - a[2] ** 2,
     )
@@ -97,6 +120,7 @@ def _closest(u, a):
         w = [a[i] * u[i] / (t + a2[i]) for i in range(3)]
         f = w[0] ** 2 + w[1] ** 2 + w[2] ** 2 - 1
         df = -2 * (w[0] ** 2 / (t + a2[0]) + w[1] ** 2 / (t + a2[1]) + w[2] ** 2 / (t + a2[2]))
+        df = ca.fmin(df, -FAN_TINY)
         t = t - f / df
     return ca.vertcat(*[a2[i] * u[i] / (t + a2[i]) for i in range(3)])
 
@@ -114,13 +138,55 @@ def _frans(r1, e, a, axis_conds):
     return _closest(sv, a), t_b
 
 
+def _unit_or_zero(v):
+    """v / |v|, or about 0 (OpenSim: exactly 0) where |v| is below FAN_TINY."""
+    return v / ca.fmax(ca.norm_2(v), FAN_TINY)
+
+
+def _fan_nodes(r1, e, a):
+    """Quadrature nodes t_k in [0, 1] and weights w_k (sum w_k f(t_k) ~ integral of f over t)
+    for the fan's direction field along the chord r1 + t e, placed around where it is not smooth.
+
+    The field turns abruptly where the chord passes the ellipsoid's medial set. Spheroid with a
+    distinct long axis (or sphere): that set is a piece of the axis (the centre), and the field's
+    part across the axis turns by about pi over a width delta = (chord's distance from the axis) /
+    (chord's speed across it) around the closest approach t*; t = t* + delta sinh(u) makes it smooth
+    in u, and Gauss-Legendre in u integrates it. Otherwise the set is a disk in the plane normal to
+    the smallest axis, across which the field jumps: Gauss-Legendre on each side of the crossing."""
+    unique = sorted(set(a), key=a.index)
+    gl_x, gl_w = np.polynomial.legendre.leggauss(FAN_NODES)
+    if len(unique) == 1 or (len(unique) == 2 and a.count(max(a)) == 1):
+        axis = a.index(max(a))
+        across = [i for i in range(3) if len(unique) == 1 or i != axis]
+        q1 = ca.vertcat(*[r1[i] for i in across])
+        qe = ca.vertcat(*[e[i] for i in across])
+        qq = ca.fmax(ca.dot(qe, qe), FAN_TINY)
+        t_star = ca.fmax(-1, ca.fmin(2, -ca.dot(q1, qe) / qq))
+        delta = ca.fmax(FAN_TINY, ca.norm_2(q1 + t_star * qe) / ca.sqrt(qq))
+        u0, u1 = ca.asinh(-t_star / delta), ca.asinh((1 - t_star) / delta)
+        us = [0.5 * (u0 + u1) + 0.5 * (u1 - u0) * x for x in gl_x]
+        ts = [t_star + delta * ca.sinh(u) for u in us]
+        ws = [0.5 * (u1 - u0) * w * delta * ca.cosh(u) for u, w in zip(us, gl_w, strict=True)]
+        return ts, ws
+    k = a.index(min(a))
+    t_c = ca.if_else(ca.fabs(e[k]) > FAN_TINY, ca.fmax(0, ca.fmin(1, -r1[k] / e[k])), 0.5)
+    half_x, half_w = np.polynomial.legendre.leggauss(FAN_NODES // 2)
+    ts = [0.5 * t_c * (1 + x) for x in half_x] + [t_c + 0.5 * (1 - t_c) * (1 + x) for x in half_x]
+    ws = [0.5 * t_c * w for w in half_w] + [0.5 * (1 - t_c) * w for w in half_w]
+    return ts, ws
+
+
 def _fan(r1, e, a):
-    """Unit mean direction from chord points to their nearest surface points."""
+    """OpenSim's unit fan direction: the sum over i = 1..298 of the unit directions from
+    x_i = r1 + (i/300) e to their nearest surface points, from the integral of that field (see
+    ``FAN_NODES``) less the Riemann sum's end terms (see ``FAN_END_WEIGHTS``)."""
     vsum = ca.SX.zeros(3)
-    for i in range(FAN_SAMPLES):
-        x = r1 + ((i + 0.5) / FAN_SAMPLES) * e
-        vsum += unit(_closest(x, a) - x)
-    return unit(vsum)
+    for t, w in zip(*_fan_nodes(r1, e, a), strict=True):
+        x = r1 + t * e
+        vsum += w * _unit_or_zero(_closest(x, a) - x)
+    normals = [unit(ca.vertcat(*[r[i] / a[i] ** 2 for i in range(3)])) for r in (r1, r1 + e)]
+    w1, w2 = FAN_END_WEIGHTS
+    return _unit_or_zero(FAN_SPACING_INV * vsum - w1 * normals[0] - w2 * normals[1])
 
 
 def _plane_point(p1, p2, r1, r2, a, method, axis, sign):
@@ -225,15 +291,9 @@ def _arc(r1, r2, n, h, p1, p2, a, factor, constrained):
     return ca.if_else(chord < SEG_LENGTH, chord, osim / factor)
 
 
-def wrap_ellipsoid(
-    p1, p2, *, dimensions: tuple[float, float, float], quadrant: str, method: str
-) -> SegmentWrap:
-    """Wrap segment p1->p2 (3x1, ellipsoid frame, m) as OpenSim's WrapEllipsoid does."""
-    axis, sign = QUADRANT_AXIS_SIGN[quadrant]
-    method = method.lower()
-    factor = 3 / sum(dimensions)
-    a = [factor * d for d in dimensions]
-    p1, p2 = factor * ca.SX(p1), factor * ca.SX(p2)
+def _intersection(p1, p2, a):
+    """OpenSim's wrap code for segment p1-p2 (scaled coordinates), the points' ellipsoid
+    equation values, and where the segment line enters and leaves the ellipsoid."""
     p1e = sum((p1[i] / a[i]) ** 2 for i in range(3)) - 1
     p2e = sum((p2[i] / a[i]) ** 2 for i in range(3)) - 1
     inside = ca.logic_or(p1e < -SURFACE_TOLERANCE, p2e < -SURFACE_TOLERANCE)
@@ -253,7 +313,28 @@ def wrap_ellipsoid(
         INSIDE_RADIUS,
         ca.if_else(ca.logic_and(crosses, ca.logic_not(same_dir)), MANDATORY_WRAP, NO_WRAP),
     )
-    e1, e2 = p2 + l1 * d, p2 + l2 * d
+    return code, p1e, p2e, p2 + l1 * d, p2 + l2 * d
+
+
+def ellipsoid_code(p1, p2, *, dimensions: tuple[float, float, float]) -> ca.SX:
+    """Only OpenSim's wrap code for p1->p2 (ellipsoid frame, m): cheap, for choosing the segment.
+
+    An ellipsoid never returns 'wrapped' (2): it wraps exactly the segments that cross it."""
+    factor = 3 / sum(dimensions)
+    a = [factor * d for d in dimensions]
+    return _intersection(factor * ca.SX(p1), factor * ca.SX(p2), a)[0]
+
+
+def wrap_ellipsoid(
+    p1, p2, *, dimensions: tuple[float, float, float], quadrant: str, method: str
+) -> SegmentWrap:
+    """Wrap segment p1->p2 (3x1, ellipsoid frame, m) as OpenSim's WrapEllipsoid does."""
+    axis, sign = QUADRANT_AXIS_SIGN[quadrant]
+    method = method.lower()
+    factor = 3 / sum(dimensions)
+    a = [factor * d for d in dimensions]
+    p1, p2 = factor * ca.SX(p1), factor * ca.SX(p2)
+    code, p1e, p2e, e1, e2 = _intersection(p1, p2, a)
     c1, seed = _plane_point(p1, p2, e1, e2, a, method, axis, sign)
     n = unit(ca.cross(p1 - p2, p1 - c1))
     h = ca.dot(n, c1)

@@ -1,0 +1,51 @@
+"""Compile CasADi functions to native code once, and keep the library on disk.
+
+The C source comes from CasADi's code generator; the system C compiler builds a shared library
+named by a hash of the source, in ``$BRACHIUM_CACHE`` (default ``~/.cache/brachium``). A later
+process with the same model finds the library and loads it at once.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+
+COMPILERS = ("gcc", "cc", "clang")
+FLAGS = ("-O2", "-shared", "-fPIC")
+
+
+def compiler() -> str | None:
+    """The first C compiler on PATH, or None."""
+    return next((c for c in COMPILERS if shutil.which(c)), None)
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get("BRACHIUM_CACHE", Path.home() / ".cache" / "brachium"))
+
+
+def native(fn: ca.Function) -> ca.Function:
+    """``fn`` as a function loaded from a compiled shared library (built if not cached)."""
+    cc = compiler()
+    if cc is None:
+        raise RuntimeError("no C compiler (gcc, cc or clang) on PATH; use jit=False")
+    cache = cache_dir()
+    cache.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=cache) as tmp:
+        generator = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
+        generator.add(fn)
+        generator.generate(tmp + os.sep)
+        source = Path(tmp) / f"{fn.name()}.c"
+        digest = hashlib.sha256(source.read_bytes() + ca.__version__.encode()).hexdigest()[:20]
+        library = cache / f"{fn.name()}_{digest}.so"
+        if not library.exists():
+            built = Path(tmp) / "lib.so"
+            subprocess.run([cc, *FLAGS, str(source), "-o", str(built), "-lm"], check=True,
+                           capture_output=True)
+            os.replace(built, library)
+    return ca.external(fn.name(), str(library))

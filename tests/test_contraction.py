@@ -1,0 +1,52 @@
+"""Contraction dynamics: the fibre velocity that the force balance implies."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from brachium.model import DeGrooteFregly2016Curves, GeometryPath, Muscle, PathPoint, Thelen2003Curves
+from brachium.muscle import degroote2016 as dg
+from brachium.muscle import fiber_velocity, solve_isometric_equilibrium
+
+PATH = GeometryPath((PathPoint("o", "ground", (0, 0, 0)), PathPoint("i", "ground", (0, 1, 0))))
+THELEN = Muscle("TRIlong", PATH, 798.52, 0.134, 0.143, 0.20943951,
+                curves=Thelen2003Curves(FmaxTendonStrain=0.033, KshapeActive=0.5,
+                                        KshapePassive=4, Af=0.3, Flen=1.8))
+DEGROOTE = Muscle("BRA", PATH, 987.26, 0.0858, 0.0535, 0.1, curves=DeGrooteFregly2016Curves())
+
+
+@pytest.mark.parametrize("muscle", [THELEN, DEGROOTE])
+def test_zero_velocity_at_isometric_equilibrium(muscle):
+    lmt = np.array([[muscle.tendon_slack_length + muscle.optimal_fiber_length * 0.95]])
+    for a in (0.3, 1.0):
+        state = solve_isometric_equilibrium([muscle], lmt, [[a]])
+        v = fiber_velocity(muscle, a, lmt[0, 0], state.fiber_length[0, 0])
+        assert abs(v) < 1e-6 * muscle.max_contraction_velocity * muscle.optimal_fiber_length
+
+
+@pytest.mark.parametrize("muscle", [THELEN, DEGROOTE])
+def test_fibre_shortens_when_longer_than_equilibrium(muscle):
+    lmt = muscle.tendon_slack_length + muscle.optimal_fiber_length
+    lce = solve_isometric_equilibrium([muscle], [[lmt]], [[0.8]]).fiber_length[0, 0]
+    # a longer fibre means a slacker tendon: fibre force exceeds tendon force, the fibre shortens
+    assert fiber_velocity(muscle, 0.8, lmt, lce * 1.02) < 0
+    assert fiber_velocity(muscle, 0.8, lmt, lce * 0.98) > 0
+
+
+def test_degroote_velocity_satisfies_the_force_balance():
+    lmt, lce, a = 0.0535 + 0.0858 * 1.05, 0.0858 * 1.0, 0.6
+    v = fiber_velocity(DEGROOTE, a, lmt, lce)
+    p = DEGROOTE.curves
+    alpha = np.arcsin(DEGROOTE.fiber_width / lce)
+    lceN = lce / DEGROOTE.optimal_fiber_length
+    strain = (lmt - lce * np.cos(alpha)) / DEGROOTE.tendon_slack_length - 1
+    vN = v / (DEGROOTE.max_contraction_velocity * DEGROOTE.optimal_fiber_length)
+    fibre = a * dg.active_force_length(lceN) * dg.force_velocity(vN) + dg.passive_force_length(lceN, p)
+    assert fibre * np.cos(alpha) == pytest.approx(dg.tendon_force_length(strain, p), rel=1e-10)
+
+
+def test_symbolic_and_numeric_agree():
+    a, lmt, lce = ca.SX.sym("a"), ca.SX.sym("lmt"), ca.SX.sym("lce")
+    f = ca.Function("v", [a, lmt, lce], [fiber_velocity(THELEN, a, lmt, lce)])
+    args = (0.7, 0.143 + 0.134, 0.13)
+    assert float(f(*args)) == pytest.approx(fiber_velocity(THELEN, *args), rel=1e-12)

@@ -1,0 +1,27 @@
+"""jit=True: native code from CasADi's code generator, cached on disk, same numbers as the VM."""
+
+import numpy as np
+import pytest
+
+import brachium
+from brachium.compile import compile_model
+from brachium.native import compiler
+
+from .test_geometry import hinge_model
+
+pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler on PATH")
+
+
+def test_native_matches_vm_and_is_cached(tmp_path, monkeypatch):
+    monkeypatch.setenv("BRACHIUM_CACHE", str(tmp_path))
+    model = hinge_model()
+    q = np.linspace(0, 2.5, 50)[:, None]
+    native = brachium.moment_arms(model, q, jit=True)
+    np.testing.assert_allclose(native, brachium.moment_arms(model, q), rtol=1e-13)
+    libraries = list(tmp_path.glob("*.so"))
+    assert len(libraries) == 1
+    compile_model.cache_clear()
+    stamp = libraries[0].stat().st_mtime_ns
+    np.testing.assert_allclose(brachium.muscle_tendon_lengths(model, q, jit=True),
+                               brachium.muscle_tendon_lengths(model, q), rtol=1e-13)
+    assert libraries[0].stat().st_mtime_ns == stamp          # loaded, not rebuilt
