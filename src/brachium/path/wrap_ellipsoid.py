@@ -83,6 +83,8 @@ sum that depends on where its grid falls against the field's abrupt turn."""
 FAN_TINY = 1e-12
 """Keeps the fan finite: node placement (chord parallel to the axis or plane, chord through the
 axis), zero directions, and closest-point solves for points exactly on the medial set."""
+PLANE_BOUND = 1e3
+"""Stands in for -infinity in the Newton start bound for a skipped axis (scaled units, a ~ 1)."""
 NEWTON_STEPS = 3
 """Newton steps per closest-point solve; 3 gives the same lengths as 40 (to 1e-7 m) on arm26."""
 POLYLINE_CHORDS = 4
@@ -104,17 +106,17 @@ def _argmax3(v):
     return is0, is1
 
 
-def _closest(u, a):
-    """Closest point of the ellipsoid sum((x/a)^2) = 1 (scaled semi-axes a) to point u.
+def _closest(u, a, skip=(0, 0, 0)):
+    """Closest point of the ellipsoid sum((x/a)^2) = 1 (scaled semi-axes a) to point u; with
+    ``skip`` (0/1 per axis) set on the axis normal to a coordinate plane holding u, the closest
+    point within that plane.
 
     Newton on F(t) = sum((a_i u_i / (t + a_i^2))^2) - 1, which is convex and decreasing for
     t > -min(a_i^2); started at the lower bound max(a_i |u_i| - a_i^2), the steps rise monotonically
     to the root. x_i = a_i^2 u_i / (t + a_i^2). ``FAN_TINY`` keeps it finite where u lies exactly
     on the medial set (there the bound is a pole) or at the centre."""
-    t = FAN_TINY + ca.fmax(
-        ca.fmax(a[0] * ca.fabs(u[0]) - a[0] ** 2, a[1] * ca.fabs(u[1]) - a[1] ** 2),
-        a[2] * ca.fabs(u[2]) - a[2] ** 2,
-    )
+    bounds = [ca.if_else(skip[i], -PLANE_BOUND, a[i] * ca.fabs(u[i]) - a[i] ** 2) for i in range(3)]
+    t = FAN_TINY + ca.fmax(ca.fmax(bounds[0], bounds[1]), bounds[2])
     a2 = [ai**2 for ai in a]
     for _ in range(NEWTON_STEPS):
         w = [a[i] * u[i] / (t + a2[i]) for i in range(3)]
@@ -135,7 +137,9 @@ def _frans(r1, e, a, axis_conds):
         sv_t.append((ca.vertcat(*[0 if j == i else sv[j] for j in range(3)]), t))
     sv = _select(axis_conds, [s for s, _ in sv_t])
     t_b = _select(axis_conds, [t for _, t in sv_t])
-    return _closest(sv, a), t_b
+    is0, is1 = axis_conds
+    skip = (is0, ca.logic_and(ca.logic_not(is0), is1), ca.logic_not(ca.logic_or(is0, is1)))
+    return _closest(sv, a, skip), t_b
 
 
 def _unit_or_zero(v):
