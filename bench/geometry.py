@@ -91,8 +91,12 @@ def main():
     print(f"OpenSim 4.6 : {t_osim:.4f} s  ({t_osim / n * 1e6:.2f} us/posture)")
     print(f"ratio OpenSim/brachium: VM {t_osim / t_vm:.1f}x, JIT {t_osim / t_jit:.1f}x")
     diff = np.abs(lengths - osim_out[:, :, 0])
-    print(f"max |length difference| over the postures: {diff.max() * 1e3:.4f} mm "
-          f"(median {np.median(diff) * 1e3:.2e} mm)")
+    for j, name in enumerate(model.muscle_names):
+        worst = int(diff[:, j].argmax())
+        print(f"  {name:<9} length within 0.05 mm of OpenSim at {np.mean(diff[:, j] < 5e-5):7.2%} "
+              f"of postures; worst {diff[worst, j] * 1e3:8.3f} mm at "
+              f"{np.degrees(q[worst]).round(1)} deg")
+    print("  (README, 'Where OpenSim is wrong', classifies the postures above 0.05 mm)")
 
 
 if __name__ == "__main__":
