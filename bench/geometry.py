@@ -35,17 +35,20 @@ def best_of(fn, repeats=3):
     return min(times)
 
 
-def opensim_geometry(model_path: Path, q: np.ndarray) -> tuple[float, np.ndarray]:
-    """Run the OpenSim worker in a separate process (see its docstring for why)."""
+def opensim_geometry(model_path: Path, q: np.ndarray):
+    """Run the OpenSim worker in a separate process (see its docstring for why): its time (s),
+    (N, M, 1 + C) lengths and moment arms, and (N, M) lengths of the paths it built."""
     with tempfile.TemporaryDirectory() as tmp:
         postures, out = Path(tmp) / "q.npy", Path(tmp) / "out.npy"
         np.save(postures, q)
         done = subprocess.run([sys.executable, str(Path(__file__).with_name(
-            "opensim_geometry_worker.py")), str(model_path), str(postures), str(out)],
+            "opensim_geometry_worker.py")), str(model_path), str(postures), str(out),
+            "--path-length"],
             capture_output=True, text=True)
         if done.returncode != 0:
             raise ImportError(done.stderr.strip().splitlines()[-1])
-        return float(done.stdout.split()[-1]), np.load(out)
+        built = np.load(Path(tmp) / "out_path.npy")
+        return float(done.stdout.split()[-1]), np.load(out), built
 
 
 def main():
@@ -84,17 +87,19 @@ def main():
     print(f"brachium VM : {t_vm:.4f} s  ({t_vm / n * 1e6:.2f} us/posture)")
     print(f"brachium JIT: {t_jit:.4f} s  ({t_jit / n * 1e6:.2f} us/posture)")
     try:
-        t_osim, osim_out = opensim_geometry(path, q)
+        t_osim, osim_out, built = opensim_geometry(path, q)
     except ImportError as err:
         print(f"OpenSim comparison unavailable ({err}); pip install 'brachium[opensim]'")
         return
     print(f"OpenSim 4.6 : {t_osim:.4f} s  ({t_osim / n * 1e6:.2f} us/posture)")
     print(f"ratio OpenSim/brachium: VM {t_osim / t_vm:.1f}x, JIT {t_osim / t_jit:.1f}x")
-    diff = np.abs(lengths - osim_out[:, :, 0])
+    reported = np.abs(lengths - osim_out[:, :, 0])
+    own_path = np.abs(lengths - built)
+    print("length within 0.05 mm of OpenSim's reported length / of the length of its built path:")
     for j, name in enumerate(model.muscle_names):
-        worst = int(diff[:, j].argmax())
-        print(f"  {name:<9} length within 0.05 mm of OpenSim at {np.mean(diff[:, j] < 5e-5):7.2%} "
-              f"of postures; worst {diff[worst, j] * 1e3:8.3f} mm at "
+        worst = int(own_path[:, j].argmax())
+        print(f"  {name:<9} {np.mean(reported[:, j] < 5e-5):7.2%} / {np.mean(own_path[:, j] < 5e-5):7.2%}"
+              f" of postures; worst vs built path {own_path[worst, j] * 1e3:7.3f} mm at "
               f"{np.degrees(q[worst]).round(1)} deg")
     print("  (README, 'Where OpenSim is wrong', classifies the postures above 0.05 mm)")
 
