@@ -8,6 +8,9 @@ import pytest
 from brachium.errors import OsimError
 from brachium.io import OsimWarning, read_osim
 
+# the small model has deliberately unsupported elements; one test checks the warnings they give
+pytestmark = pytest.mark.filterwarnings("ignore::brachium.io.OsimWarning")
+
 MINIMAL = """<?xml version="1.0" encoding="UTF-8" ?>
 <OpenSimDocument Version="40000">
   <Model name="tiny">
