@@ -85,7 +85,8 @@ def main():
     print(f"brachium first call: VM build {first_vm:.2f} s; JIT build + C compile {first_jit:.2f} s, "
           f"later runs (library cached on disk) {cached_jit:.2f} s")
     print(f"brachium VM : {t_vm:.4f} s  ({t_vm / n * 1e6:.2f} us/posture)")
-    print(f"brachium JIT: {t_jit:.4f} s  ({t_jit / n * 1e6:.2f} us/posture)")
+    backend = "AVX2, 4 postures per instruction" if jit.batch is not None else "CasADi C code"
+    print(f"brachium JIT: {t_jit:.4f} s  ({t_jit / n * 1e6:.2f} us/posture; {backend})")
     try:
         t_osim, osim_out, built = opensim_geometry(path, q)
     except ImportError as err:

@@ -25,3 +25,14 @@ def test_native_matches_vm_and_is_cached(tmp_path, monkeypatch):
     np.testing.assert_allclose(brachium.muscle_tendon_lengths(model, q, jit=True),
                                brachium.muscle_tendon_lengths(model, q), rtol=1e-13)
     assert libraries[0].stat().st_mtime_ns == stamp          # loaded, not rebuilt
+
+
+def test_arm26_batch_matches_vm(arm26, tmp_path, monkeypatch):
+    """The four-lane (or scalar native) code of a model with wrapping equals the VM's numbers."""
+    monkeypatch.setenv("BRACHIUM_CACHE", str(tmp_path))
+    lo, hi = np.array([c.range for c in arm26.coordinates]).T
+    q = lo + (hi - lo) * np.random.default_rng(5).random((1001, 2))
+    fast = brachium.lengths_and_moment_arms(arm26, q, jit=True)
+    slow = brachium.lengths_and_moment_arms(arm26, q)
+    np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(fast[1], slow[1], rtol=0, atol=1e-10)   # libmvec: a few ulp

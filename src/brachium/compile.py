@@ -17,6 +17,7 @@ from .kinematics.transforms import body_fixed_xyz
 from .model import ConditionalPathPoint, Model, WrapCylinder
 from .native import compiler, native
 from .path.geometry_path import path_length
+from .simd import BatchFunction, simd_available, simd_batch
 
 SAMPLED_POSTURES = 400      # postures used to decide which segments a wrap may act on
 NEAR_MARGIN = 0.01          # m added to a surface's size when deciding "near"
@@ -24,11 +25,14 @@ NEAR_MARGIN = 0.01          # m added to a surface's size when deciding "near"
 
 @dataclass(frozen=True)
 class CompiledModel:
-    """CasADi functions of one model. ``geometry``: q (C) -> (lengths (M), moment arms (M x C))."""
+    """CasADi functions of one model. ``geometry``: q (C) -> (lengths (M), moment arms (M x C)).
+    ``batch``: the same as four-lane native code for many postures at once (jit=True on x86-64
+    with AVX2), else None."""
 
     model: Model
     lengths: ca.Function
     geometry: ca.Function
+    batch: BatchFunction | None = None
 
     @property
     def n_coordinates(self) -> int:
@@ -39,9 +43,10 @@ class CompiledModel:
 def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> CompiledModel:
     """Build the length and moment-arm functions of every muscle (cached per model).
 
-    jit=True compiles them to machine code with the system C compiler (seconds to a minute the
-    first time, then cached on disk; several times faster evaluation); without a compiler it
-    falls back to CasADi's virtual machine."""
+    jit=True compiles them to machine code with the system C compiler (seconds the first time,
+    then cached on disk): four postures per instruction where AVX2 is available
+    (:mod:`brachium.simd`), else CasADi's scalar code; without a compiler it falls back to
+    CasADi's virtual machine."""
     q = ca.SX.sym("q", len(model.coordinates))
     poses = body_transforms(model, q)
     reach = _segment_reach(model, q, poses) if prune else {}
@@ -55,6 +60,8 @@ def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> Com
                              {"cse": True})
     geometry_fn = ca.Function("geometry", [q], [total, moment_arms], ["q"],
                               ["lengths", "moment_arms"], {"cse": True})
+    if jit and simd_available():
+        return CompiledModel(model, lengths_fn, geometry_fn, simd_batch(geometry_fn))
     if jit and compiler() is not None:
         geometry_fn = native(geometry_fn)             # one library; lengths come out of it
         q_mx = ca.MX.sym("q", q.shape[0])

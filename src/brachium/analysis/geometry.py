@@ -30,6 +30,9 @@ def as_postures(model: Model, q, what: str = "q") -> np.ndarray:
 def evaluate_geometry(compiled: CompiledModel, q: np.ndarray, *, with_moment_arms: bool = True):
     """Lengths (N, M) and, if asked, moment arms (N, M, C) at the postures q (N, C)."""
     n = q.shape[0]
+    if compiled.batch is not None:
+        lengths, arms = compiled.batch(q)
+        return (lengths[:, :, 0], arms) if with_moment_arms else lengths[:, :, 0]
     fn = compiled.geometry if with_moment_arms else compiled.lengths
     mapped = (fn.map(n, "thread", PARALLEL_THREADS) if n >= PARALLEL_MIN_FRAMES else fn.map(n))
     out = mapped(q.T)

@@ -1,0 +1,233 @@
+"""Batched native evaluation of a CasADi SX function, four postures per instruction (AVX2).
+
+Used by ``compile_model(model, jit=True)`` where available; elsewhere :mod:`brachium.native`.
+
+CasADi's own code generator emits scalar C, one posture per call. Here the SX algorithm is walked
+instruction by instruction and written as AVX2 intrinsics on ``__m256d`` registers, so each line
+evaluates four postures; transcendental functions come from glibc's vector math library
+(libmvec). Semantics follow CasADi's: booleans are 1.0/0.0, ``if_else_zero`` masks its branch
+(a NaN there is dropped), ``fmin``/``fmax`` ignore a NaN operand, and floating-point contraction
+is off so the arithmetic rounds as the scalar code does (transcendentals differ by a few ulp).
+
+Available on x86-64 with AVX2, gcc and libmvec; :func:`simd_available` says. Libraries are
+cached on disk like :mod:`brachium.native`.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import hashlib
+import math
+import os
+import platform
+import subprocess
+import tempfile
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .native import cache_dir, compiler
+
+LANES = 4
+CHUNK = 1000           # SX instructions per generated C function
+FLAGS = ("-O2", "-mavx2", "-ffp-contract=off", "-shared", "-fPIC")
+
+_BINARY = {"OP_ADD": "_mm256_add_pd({0}, {1})", "OP_SUB": "_mm256_sub_pd({0}, {1})",
+           "OP_MUL": "_mm256_mul_pd({0}, {1})", "OP_DIV": "_mm256_div_pd({0}, {1})",
+           "OP_LT": "TRUTH(_mm256_cmp_pd({0}, {1}, _CMP_LT_OQ))",
+           "OP_LE": "TRUTH(_mm256_cmp_pd({0}, {1}, _CMP_LE_OQ))",
+           "OP_EQ": "TRUTH(_mm256_cmp_pd({0}, {1}, _CMP_EQ_OQ))",
+           "OP_NE": "TRUTH(_mm256_cmp_pd({0}, {1}, _CMP_NEQ_UQ))",
+           "OP_AND": "TRUTH(_mm256_and_pd(NONZERO({0}), NONZERO({1})))",
+           "OP_OR": "TRUTH(_mm256_or_pd(NONZERO({0}), NONZERO({1})))",
+           "OP_IF_ELSE_ZERO": "_mm256_and_pd(NONZERO({0}), {1})",
+           "OP_FMIN": "vfmin({0}, {1})", "OP_FMAX": "vfmax({0}, {1})",
+           "OP_ATAN2": "_ZGVdN4vv_atan2({0}, {1})", "OP_POW": "_ZGVdN4vv_pow({0}, {1})",
+           "OP_CONSTPOW": "_ZGVdN4vv_pow({0}, {1})"}
+_UNARY = {"OP_ASSIGN": "{0}", "OP_NEG": "_mm256_xor_pd({0}, SIGNBIT)",
+          "OP_SQ": "_mm256_mul_pd({0}, {0})", "OP_TWICE": "_mm256_add_pd({0}, {0})",
+          "OP_INV": "_mm256_div_pd(ONE, {0})", "OP_SQRT": "_mm256_sqrt_pd({0})",
+          "OP_FABS": "_mm256_andnot_pd(SIGNBIT, {0})", "OP_FLOOR": "_mm256_floor_pd({0})",
+          "OP_CEIL": "_mm256_ceil_pd({0})", "OP_NOT": "TRUTH(_mm256_cmp_pd({0}, ZERO, _CMP_EQ_OQ))",
+          "OP_SIGN": "vsign({0})"}
+_LIBMVEC = ("sin", "cos", "tan", "exp", "log", "asin", "acos", "atan", "sinh", "cosh", "tanh",
+            "asinh", "acosh", "atanh", "erf")
+_UNARY.update({f"OP_{name.upper()}": f"_ZGVdN4v_{name}({{0}})" for name in _LIBMVEC})
+
+_PRELUDE = """#include <immintrin.h>
+#include <math.h>
+#define TRUTH(m) _mm256_and_pd((m), ONE)
+#define NONZERO(a) _mm256_cmp_pd((a), ZERO, _CMP_NEQ_UQ)
+""" + "".join(f"__m256d _ZGVdN4v_{n}(__m256d);\n" for n in _LIBMVEC) + """
+__m256d _ZGVdN4vv_atan2(__m256d, __m256d);
+__m256d _ZGVdN4vv_pow(__m256d, __m256d);
+#define ONE _mm256_set1_pd(1.0)
+#define ZERO _mm256_setzero_pd()
+#define SIGNBIT _mm256_set1_pd(-0.0)
+static inline __m256d vfmax(__m256d a, __m256d b) {
+  return _mm256_blendv_pd(_mm256_max_pd(a, b), a, _mm256_cmp_pd(b, b, _CMP_UNORD_Q));
+}
+static inline __m256d vfmin(__m256d a, __m256d b) {
+  return _mm256_blendv_pd(_mm256_min_pd(a, b), a, _mm256_cmp_pd(b, b, _CMP_UNORD_Q));
+}
+static inline __m256d vsign(__m256d x) {
+  __m256d r = _mm256_blendv_pd(x, ONE, _mm256_cmp_pd(x, ZERO, _CMP_GT_OQ));
+  return _mm256_blendv_pd(r, _mm256_set1_pd(-1.0), _mm256_cmp_pd(x, ZERO, _CMP_LT_OQ));
+}
+"""
+
+
+def simd_available() -> bool:
+    """x86-64 with AVX2, a C compiler and glibc's libmvec."""
+    if platform.machine() not in ("x86_64", "AMD64") or compiler() is None:
+        return False
+    if ctypes.util.find_library("mvec") is None:
+        return False
+    try:
+        return "avx2" in Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return False
+
+
+def _constant(value: float) -> str:
+    if math.isnan(value):
+        return "_mm256_set1_pd(NAN)"
+    if math.isinf(value):
+        return f"_mm256_set1_pd({'-' if value < 0 else ''}INFINITY)"
+    return f"_mm256_set1_pd({value!r})"
+
+
+def _instruction(fn: ca.Function, i: int, names: dict, n_in: int, n_out: list[int]) -> str:
+    """One SX instruction as C on four lanes (work variables named w<index>)."""
+    op = names[fn.instruction_id(i)]
+    args = [f"w{a}" for a in fn.instruction_input(i)]
+    result = fn.instruction_output(i)
+    if op == "OP_INPUT":
+        nz = fn.instruction_input(i)[1]
+        lanes = ", ".join(f"x[(k+{lane})*{n_in}+{nz}]" for lane in reversed(range(LANES)))
+        return f"w{result[0]} = _mm256_set_pd({lanes});"
+    if op == "OP_OUTPUT":
+        which, nz = result
+        stores = " ".join(f"out[{which}][(k+{lane})*{n_out[which]}+{nz}] = buf[{lane}];"
+                          for lane in range(LANES))
+        return f"_mm256_storeu_pd(buf, {args[0]}); {stores}"
+    if op == "OP_CONST":
+        return f"w{result[0]} = {_constant(fn.instruction_constant(i))};"
+    if op in _BINARY:
+        return f"w{result[0]} = {_BINARY[op].format(*args)};"
+    if op in _UNARY:
+        return f"w{result[0]} = {_UNARY[op].format(args[0])};"
+    raise NotImplementedError(f"{fn.name()}: operation {op} has no SIMD form")
+
+
+def _reads_writes(fn: ca.Function, i: int, names: dict) -> tuple[list[int], list[int]]:
+    op = names[fn.instruction_id(i)]
+    reads = [] if op in ("OP_INPUT", "OP_CONST") else list(fn.instruction_input(i))
+    writes = [] if op == "OP_OUTPUT" else [fn.instruction_output(i)[0]]
+    return reads, writes
+
+
+def _chunk(fn, indices, names, n_in, n_out, symbol) -> str:
+    """A function evaluating instructions ``indices``; values crossing chunks live in W."""
+    live_in, written = [], []
+    for i in indices:
+        reads, writes = _reads_writes(fn, i, names)
+        live_in += [r for r in reads if r not in written and r not in live_in]
+        written += [w for w in writes if w not in written]
+    used = sorted(set(live_in) | set(written))
+    body = [f"static void {symbol}(const double* x, double** out, long k, __m256d* W) {{",
+            "  double buf[4];"]
+    body += [f"  __m256d {', '.join(f'w{j}' for j in used[s:s + 12])};"
+             for s in range(0, len(used), 12)]
+    body += [f"  w{j} = W[{j}];" for j in live_in]
+    body += [f"  {_instruction(fn, i, names, n_in, n_out)}" for i in indices]
+    body += [f"  W[{j}] = w{j};" for j in written]
+    return "\n".join(body + ["}", ""])
+
+
+def simd_source(fn: ca.Function, symbol: str) -> str:
+    """C source of ``void symbol(const double* x, double** out, long n)``: inputs and outputs
+    of the single-input SX function ``fn``, frames first, n a multiple of LANES. The
+    instructions are split into functions of CHUNK, so the compiler's register allocation stays
+    fast on models of any size."""
+    names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
+    n_in, n_out = fn.nnz_in(0), [fn.nnz_out(i) for i in range(fn.n_out())]
+    total = fn.n_instructions()
+    chunks = [range(s, min(s + CHUNK, total)) for s in range(0, total, CHUNK)]
+    parts = [_chunk(fn, c, names, n_in, n_out, f"{symbol}_{j}") for j, c in enumerate(chunks)]
+    calls = [f"    {symbol}_{j}(x, out, k, W);" for j in range(len(chunks))]
+    main = [f"void {symbol}(const double* x, double** out, long n) {{",
+            f"  static __thread __m256d W[{fn.sz_w()}];",
+            f"  for (long k = 0; k < n; k += {LANES}) {{", *calls, "  }", "}", ""]
+    return "\n".join([_PRELUDE, *parts, *main])
+
+
+@dataclass(frozen=True)
+class BatchFunction:
+    """Evaluates an SX function of one input at many frames: x (N, n_in) -> one dense array
+    (N, rows, cols) per output."""
+
+    library: ctypes.CDLL
+    symbol: str
+    n_in: int
+    n_out: tuple[int, ...]
+    patterns: tuple[tuple[int, int, np.ndarray, np.ndarray], ...]   # rows, cols, nz rows, nz cols
+    threads: int = 2
+
+    def __call__(self, x: np.ndarray) -> list[np.ndarray]:
+        x = np.ascontiguousarray(x, dtype=float)
+        n = len(x)
+        padded = -(-n // LANES) * LANES
+        if padded != n:
+            x = np.vstack([x, np.repeat(x[-1:], padded - n, axis=0)])
+        outs = [np.empty((padded, size)) for size in self.n_out]
+        chunks = np.array_split(np.arange(padded // LANES), max(1, self.threads))
+        work = [threading.Thread(target=self._run, args=(x, outs, c[0] * LANES,
+                                                         len(c) * LANES))
+                for c in chunks if len(c)]
+        for t in work:
+            t.start()
+        for t in work:
+            t.join()
+        return [self._dense(o[:n], pattern) for o, pattern in zip(outs, self.patterns, strict=True)]
+
+    @staticmethod
+    def _dense(values, pattern):
+        rows, cols, nz_rows, nz_cols = pattern
+        dense = np.zeros((len(values), rows, cols))
+        dense[:, nz_rows, nz_cols] = values
+        return dense
+
+    def _run(self, x, outs, start, count):
+        pointers = (ctypes.POINTER(ctypes.c_double) * len(outs))(
+            *[o[start:].ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for o in outs])
+        getattr(self.library, self.symbol)(
+            x[start:].ctypes.data_as(ctypes.POINTER(ctypes.c_double)), pointers,
+            ctypes.c_long(count))
+
+
+def simd_batch(fn: ca.Function) -> BatchFunction:
+    """Compile ``fn`` (SX, one dense input) for four-lane batched evaluation, cached on disk."""
+    symbol = f"{fn.name()}_simd"
+    source = simd_source(fn, symbol)
+    digest = hashlib.sha256(source.encode() + " ".join(FLAGS).encode()).hexdigest()[:20]
+    cache = cache_dir()
+    cache.mkdir(parents=True, exist_ok=True)
+    library = cache / f"{symbol}_{digest}.so"
+    if not library.exists():
+        with tempfile.TemporaryDirectory(dir=cache) as tmp:
+            c_file, built = Path(tmp) / f"{symbol}.c", Path(tmp) / "lib.so"
+            c_file.write_text(source)
+            subprocess.run([compiler(), *FLAGS, str(c_file), "-o", str(built), "-lmvec", "-lm"],
+                           check=True, capture_output=True)
+            os.replace(built, library)
+    lib = ctypes.CDLL(str(library))
+    getattr(lib, symbol).restype = None
+    patterns = tuple((sp.size1(), sp.size2(), np.array(sp.row(), int), np.array(sp.get_col(), int))
+                     for sp in (fn.sparsity_out(i) for i in range(fn.n_out())))
+    return BatchFunction(lib, symbol, fn.nnz_in(0), tuple(fn.nnz_out(i) for i in range(fn.n_out())),
+                         patterns)
