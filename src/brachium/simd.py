@@ -60,6 +60,7 @@ _UNARY.update({f"OP_{name.upper()}": f"_ZGVdN4v_{name}({{0}})" for name in _LIBM
 
 _PRELUDE = """#include <immintrin.h>
 #include <math.h>
+#include <stdlib.h>
 #define TRUTH(m) _mm256_and_pd((m), ONE)
 #define NONZERO(a) _mm256_cmp_pd((a), ZERO, _CMP_NEQ_UQ)
 """ + "".join(f"__m256d _ZGVdN4v_{n}(__m256d);\n" for n in _LIBMVEC) + """
@@ -161,8 +162,8 @@ def simd_source(fn: ca.Function, symbol: str) -> str:
     parts = [_chunk(fn, c, names, n_in, n_out, f"{symbol}_{j}") for j, c in enumerate(chunks)]
     calls = [f"    {symbol}_{j}(x, out, k, W);" for j in range(len(chunks))]
     main = [f"void {symbol}(const double* x, double** out, long n) {{",
-            f"  static __thread __m256d W[{fn.sz_w()}];",
-            f"  for (long k = 0; k < n; k += {LANES}) {{", *calls, "  }", "}", ""]
+            f"  __m256d* W = aligned_alloc(32, sizeof(__m256d) * {max(fn.sz_w(), 1)});",
+            f"  for (long k = 0; k < n; k += {LANES}) {{", *calls, "  }", "  free(W);", "}", ""]
     return "\n".join([_PRELUDE, *parts, *main])
 
 
