@@ -61,7 +61,10 @@ def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> Com
     geometry_fn = ca.Function("geometry", [q], [total, moment_arms], ["q"],
                               ["lengths", "moment_arms"], {"cse": True})
     if jit and simd_available():
-        return CompiledModel(model, lengths_fn, geometry_fn, simd_batch(geometry_fn))
+        try:
+            return CompiledModel(model, lengths_fn, geometry_fn, simd_batch(geometry_fn))
+        except NotImplementedError:      # an operation without a four-lane form: scalar C
+            pass
     if jit and compiler() is not None:
         geometry_fn = native(geometry_fn)             # one library; lengths come out of it
         q_mx = ca.MX.sym("q", q.shape[0])
