@@ -13,6 +13,10 @@ from .analysis import (
     moment_arms,
     muscle_tendon_lengths,
 )
+from .analysis.calibration import CalibrationResult, TorqueCurve, calibrate, read_torque_curves
+from .analysis.geometric_moment_arm import geometric_moment_arms
+from .analysis.protocols import Protocol, run_protocol
+from .builtin import PROTOCOLS
 from .compile import compile_model
 from .errors import InputError, ModelError, OsimError
 from .loading import load_model
@@ -21,7 +25,9 @@ from .model import Model
 __version__ = "0.1.0"
 
 __all__ = [
-    "InputError", "IsometricStrength", "Model", "ModelError", "OsimError", "compile_model",
+    "PROTOCOLS", "CalibrationResult", "InputError", "IsometricStrength", "Model", "ModelError",
+    "OsimError", "Protocol", "TorqueCurve", "calibrate", "compile_model", "geometric_moment_arms",
+    "read_torque_curves", "run_protocol",
     "lengthening_velocities", "lengths_and_moment_arms", "load_model", "max_isometric_moment", "moment_arms",
     "muscle_tendon_lengths",
 ]

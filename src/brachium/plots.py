@@ -25,3 +25,64 @@ def plot_curves(x_deg: np.ndarray, curves: dict[str, np.ndarray], *, xlabel: str
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return Path(path)
+
+
+def plot_protocol_grid(results, path: str | Path, *, columns: int = 4) -> Path:
+    """One panel per protocol: the maximum isometric moment and each contributing muscle."""
+    rows = -(-len(results) // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(3.6 * columns, 3.0 * rows),
+                             constrained_layout=True, squeeze=False)
+    for ax, result in zip(axes.flat, results, strict=False):
+        p = result.protocol
+        for j, name in enumerate(result.muscle_names):
+            if np.any(result.muscle_moment[:, j] != 0):
+                ax.plot(result.angles_deg, result.muscle_moment[:, j], lw=1.0, label=name)
+        ax.plot(result.angles_deg, result.moment, "k", lw=2.2, label="total")
+        fixed = ", ".join(f"{k} {v:g}°" for k, v in p.fixed_deg.items())
+        ax.set(title=f"{p.name.replace('_', ' ')}\n({fixed})", xlabel=f"{p.sweep} (deg)",
+               ylabel="moment (N m)")
+        ax.title.set_fontsize(9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6, ncol=2)
+    for ax in list(axes.flat)[len(results):]:
+        ax.set_visible(False)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_ranges(names: list[str], low: np.ndarray, high: np.ndarray, *, limits: tuple[float, float],
+                xlabel: str, title: str, path: str | Path) -> Path:
+    """Horizontal bars from low to high per name, with the admissible limits dashed."""
+    fig, ax = plt.subplots(figsize=(6.5, 0.45 * len(names) + 1.5), constrained_layout=True)
+    y = np.arange(len(names))
+    ax.barh(y, high - low, left=low, color="tab:blue", alpha=0.7)
+    for limit in limits:
+        ax.axvline(limit, color="tab:red", ls="--", lw=1)
+    ax.set(yticks=y, yticklabels=names, xlabel=xlabel, title=title)
+    ax.grid(alpha=0.3, axis="x")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def plot_calibration(curves: dict, path: str | Path) -> Path:
+    """Per protocol: measured torques (markers), the model before (dashed) and after the fit."""
+    n = len(curves)
+    columns = min(n, 4)
+    rows = -(-n // columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(3.8 * columns, 3.2 * rows),
+                             constrained_layout=True, squeeze=False)
+    for ax, (name, (angles, data, before, after)) in zip(axes.flat, curves.items(), strict=False):
+        ax.plot(angles, data, "ko", ms=3, label="measured")
+        ax.plot(angles, before, "--", color="tab:gray", label="before")
+        ax.plot(angles, after, "-", color="tab:red", label="after")
+        ax.set(title=name.replace("_", " "), xlabel="angle (deg)", ylabel="moment (N m)")
+        ax.title.set_fontsize(9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    for ax in list(axes.flat)[n:]:
+        ax.set_visible(False)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)

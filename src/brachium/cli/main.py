@@ -149,3 +149,59 @@ def strength(
     if not result.success:
         typer.echo(f"warning: {result.message}", err=True)
         raise typer.Exit(1)
+
+
+@app.command()
+def demo(output: Path = typer.Option(Path("brachium-demo"), help="Folder for the results.")):
+    """The built-in elbow joint complex: moment arms, the 8 isometric torque-angle protocols and
+    fibre-length ranges, as CSV, figures and a summary (offline, well under a minute).
+
+    Example: brachium demo --output demo-results
+    """
+    from ..demo import run_demo
+
+    summary = run_demo(output, progress=typer.echo)
+    typer.echo(summary.read_text())
+    typer.echo(f"wrote {summary}")
+
+
+@app.command()
+def calibrate(
+    model: str = typer.Argument(..., help=MODEL_HELP),
+    data: Path = typer.Argument(..., help="CSV: protocol, angle_deg, torque_Nm."),
+    muscles: str = typer.Option(..., help="Muscles to fit, comma separated."),
+    force: str = typer.Option("proportional", help="'proportional' (one F_o factor) or 'free'."),
+    bounds: float = typer.Option(0.5, help="Each parameter stays within (1 ± bounds) x initial."),
+    output: Path = typer.Option(Path("calibration"), help="Folder for the results."),
+):
+    """Fit optimal fibre length, tendon slack length and peak isometric force of chosen muscles
+    to measured isometric torque-angle curves (protocols: built-in names such as
+    flexion_supinated for ejc, or 'coordinate+@other=deg').
+
+    Example: brachium calibrate ejc torques.csv --muscles BIC,BRA,BRD,PRT --output fit
+    """
+    from ..analysis.calibration import calibrate as fit
+    from ..analysis.calibration import read_torque_curves
+    from ..builtin import PROTOCOLS
+    from ..plots import plot_calibration
+
+    m = _load(model)
+    try:
+        curves = read_torque_curves(data, m, PROTOCOLS.get(model, {}))
+        result = fit(m, curves, [s.strip() for s in muscles.split(",")], force=force,
+                     bounds=bounds)
+    except (InputError, ModelError) as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    output.mkdir(parents=True, exist_ok=True)
+    written = [write_csv_atomic(result.parameters, output / "fitted_parameters.csv"),
+               write_csv_atomic(result.errors, output / "errors.csv"),
+               plot_calibration(result.curves, output / "calibration.png")]
+    typer.echo(result.errors.to_string(index=False))
+    lo, hi = result.fiber_length_range
+    typer.echo(f"fitted muscles' normalised fibre length: {lo:.3f} .. {hi:.3f}")
+    for path in written:
+        typer.echo(f"wrote {path}")
+    if not result.success:
+        typer.echo(f"warning: {result.message}", err=True)
+        raise typer.Exit(1)

@@ -1,0 +1,117 @@
+"""``brachium demo``: the built-in elbow model end to end, offline, into one output folder.
+
+Each step is a function ``step(context) -> list of written paths``; later work (a minimum-time
+movement) adds steps to ``STEPS``. The context holds the model, the output folder and results
+earlier steps leave for the summary.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .analysis.geometry import lengths_and_moment_arms
+from .analysis.protocols import run_protocol
+from .builtin import PROTOCOLS
+from .io.tables import write_csv_atomic
+from .loading import load_model
+from .model import Model
+from .plots import plot_curves, plot_protocol_grid, plot_ranges
+
+FIBER_LIMITS = (0.5, 1.5)
+
+
+@dataclass
+class DemoContext:
+    """What the steps share: the model, the output folder, summary lines, protocol results."""
+
+    model: Model
+    output: Path
+    summary: list[str] = field(default_factory=list)
+    results: list = field(default_factory=list)
+
+
+def _moment_arms(ctx: DemoContext) -> list[Path]:
+    m, out = ctx.model, ctx.output
+    written = []
+    for sweep, fixed, about in (("elbow_flexion", {"pro_sup": 0.0}, "elbow_flexion"),
+                                ("pro_sup", {"elbow_flexion": 90.0}, "pro_sup")):
+        lo, hi = np.degrees(m.coordinate(sweep).range)
+        angles = np.arange(np.ceil(lo), np.floor(hi) + 0.5, 1.0)
+        q = np.tile([c.default_value for c in m.coordinates], (len(angles), 1))
+        for name, value in fixed.items():
+            q[:, m.coordinate_index(name)] = np.radians(value)
+        q[:, m.coordinate_index(sweep)] = np.radians(angles)
+        _, arms = lengths_and_moment_arms(m, q)
+        mm = 1000 * arms[:, :, m.coordinate_index(about)]
+        held = ", ".join(f"{k} {v:g}°" for k, v in fixed.items())
+        table = pd.DataFrame({f"{sweep}_deg": angles, **{f"{n}_mm": mm[:, j]
+                                                          for j, n in enumerate(m.muscle_names)}})
+        written.append(write_csv_atomic(table, out / f"moment_arms_{about}.csv"))
+        written.append(plot_curves(angles, dict(zip(m.muscle_names, mm.T, strict=True)),
+                                   xlabel=f"{sweep} (deg)", ylabel=f"moment arm about {about} (mm)",
+                                   title=f"EJC moment arms ({held})",
+                                   path=out / f"moment_arms_{about}.png"))
+        ranges = ", ".join(f"{n} {abs(mm[:, j]).min():.0f}-{abs(mm[:, j]).max():.0f}"
+                           for j, n in enumerate(m.muscle_names))
+        ctx.summary.append(f"moment arms about {about} (|mm|, {sweep} sweep): {ranges}")
+    return written
+
+
+def _protocols(ctx: DemoContext) -> list[Path]:
+    results = [run_protocol(ctx.model, p) for p in PROTOCOLS["ejc"].values()]
+    ctx.results = results
+    table = pd.concat([r.to_dataframe() for r in results], ignore_index=True)
+    written = [write_csv_atomic(table, ctx.output / "torque_angle_protocols.csv"),
+               plot_protocol_grid(results, ctx.output / "torque_angle_protocols.png")]
+    for r in results:
+        k = int(np.argmax(np.abs(r.moment)))
+        ctx.summary.append(f"{r.protocol.name}: peak {r.moment[k]:+.1f} N m at "
+                           f"{r.protocol.sweep} {r.angles_deg[k]:g} deg")
+    return written
+
+
+def _fiber_lengths(ctx: DemoContext) -> list[Path]:
+    lceN = np.vstack([r.normalized_fiber_length for r in ctx.results])
+    names = ctx.model.muscle_names
+    low, high = lceN.min(axis=0), lceN.max(axis=0)
+    table = pd.DataFrame({"muscle": names, "min_normalized_fiber_length": low,
+                          "max_normalized_fiber_length": high})
+    ctx.summary.append("normalised fibre length over the protocols: " + ", ".join(
+        f"{n} {a:.2f}-{b:.2f}" for n, a, b in zip(names, low, high, strict=True)))
+    return [write_csv_atomic(table, ctx.output / "fiber_length_ranges.csv"),
+            plot_ranges(names, low, high, limits=FIBER_LIMITS, xlabel="normalised fibre length",
+                        title="EJC fibre lengths over the 8 protocols (activation 1)",
+                        path=ctx.output / "fiber_length_ranges.png")]
+
+
+STEPS: list[tuple[str, Callable[[DemoContext], list[Path]]]] = [
+    ("moment arms about both coordinates", _moment_arms),
+    ("8 isometric torque-angle protocols", _protocols),
+    ("normalised fibre-length ranges", _fiber_lengths),
+]
+
+
+def run_demo(output: str | Path, progress: Callable[[str], None] = print) -> Path:
+    """Run every step on the built-in ``ejc`` model; returns the summary file's path."""
+    output = Path(output)
+    output.mkdir(parents=True, exist_ok=True)
+    ctx = DemoContext(load_model("ejc"), output)
+    files = []
+    for number, (label, step) in enumerate(STEPS, start=1):
+        start = time.perf_counter()
+        progress(f"[{number}/{len(STEPS)}] {label} ...")
+        files += step(ctx)
+        progress(f"      done in {time.perf_counter() - start:.1f} s")
+    summary = output / "summary.txt"
+    text = ["brachium demo: elbow joint complex (Gonzalez et al.), built-in model 'ejc'",
+            f"coordinates: {', '.join(ctx.model.coordinate_names)}; muscles: "
+            f"{', '.join(ctx.model.muscle_names)}", "", *ctx.summary, "", "files:",
+            *[f"  {f}" for f in files]]
+    summary.write_text("\n".join(text) + "\n")
+    return summary
