@@ -67,3 +67,32 @@ def test_bad_postures_file_names_row(reference, tmp_path):
                                  "--postures", str(postures)])
     assert result.exit_code == 2
     assert "row 3" in result.output
+
+
+def test_calibrate_command_on_ejc(tmp_path):
+    import brachium
+    from brachium.analysis.protocols import run_protocol
+
+    ejc = brachium.load_model("ejc")
+    protocol = brachium.PROTOCOLS["ejc"]["flexion_supinated"]
+    measured = 1.1 * run_protocol(ejc, protocol).moment          # a 10 % stronger subject
+    data = tmp_path / "torques.csv"
+    pd.DataFrame({"protocol": protocol.name, "angle_deg": protocol.angles_deg,
+                  "torque_Nm": measured}).to_csv(data, index=False)
+    result = runner.invoke(app, ["calibrate", "ejc", str(data), "--muscles", "BIC,BRA,BRD,PRT",
+                                 "--output", str(tmp_path / "fit")])
+    assert result.exit_code == 0, result.output
+    errors = pd.read_csv(tmp_path / "fit" / "errors.csv")
+    assert errors.rms_after_Nm.iloc[0] < 0.05 * errors.rms_before_Nm.iloc[0]
+    assert (tmp_path / "fit" / "calibration.png").stat().st_size > 10_000
+    fitted = pd.read_csv(tmp_path / "fit" / "fitted_parameters.csv")
+    force = fitted[fitted.parameter == "max_isometric_force"]
+    np.testing.assert_allclose(force.fitted / force.initial, 1.1, rtol=0.02)
+
+
+def test_calibrate_command_reports_bad_file(tmp_path):
+    data = tmp_path / "torques.csv"
+    data.write_text("protocol,angle\nflexion_supinated,10\n")
+    result = runner.invoke(app, ["calibrate", "ejc", str(data), "--muscles", "BIC"])
+    assert result.exit_code == 2
+    assert "missing column(s)" in result.output and "torques.csv" in result.output
