@@ -55,24 +55,26 @@ def main():
     protocol = dataclasses.replace(brachium.PROTOCOLS["ejc"]["flexion_supinated"],
                                    angles_deg=tuple(float(a) for a in range(0, 141)))
     start = time.perf_counter()
-    run_protocol(ejc, protocol)
+    run_protocol(ejc, protocol, jit=True)
     first = time.perf_counter() - start
-    t_ejc, result = best_of(lambda: run_protocol(ejc, protocol))
+    t_vm, _ = best_of(lambda: run_protocol(ejc, protocol))
+    t_ejc, result = best_of(lambda: run_protocol(ejc, protocol, jit=True))
     k = int(result.moment.argmax())
-    print(f"ejc flexion at full supination, 141 angles: first call {first:.2f} s, then "
-          f"{t_ejc * 1e3:.1f} ms ({t_ejc / 141 * 1e6:.0f} us/angle); peak "
-          f"{result.moment[k]:.1f} N m at {result.angles_deg[k]:g} deg")
+    print(f"ejc flexion at full supination, 141 angles: first call (jit build) {first:.2f} s, "
+          f"then {t_ejc * 1e3:.1f} ms with jit=True ({t_ejc / 141 * 1e6:.0f} us/angle), "
+          f"{t_vm * 1e3:.1f} ms without; peak {result.moment[k]:.1f} N m at "
+          f"{result.angles_deg[k]:g} deg")
 
     arm26 = brachium.load_model(args.reference / "models" / "arm26.osim")
     angles = np.arange(0.0, 131.0)
     q = np.column_stack([np.zeros_like(angles), np.radians(angles)])
     groups = {"flexors": FLEXORS}
-    brachium.max_isometric_moment(arm26, q, "r_elbow_flex", groups=groups)
-    t_ours, strength = best_of(lambda: brachium.max_isometric_moment(arm26, q, "r_elbow_flex",
-                                                                    groups=groups))
+    brachium.max_isometric_moment(arm26, q, "r_elbow_flex", groups=groups, jit=True)
+    t_ours, strength = best_of(lambda: brachium.max_isometric_moment(
+        arm26, q, "r_elbow_flex", groups=groups, jit=True))
     ours = strength.group_moment["flexors"]
-    print(f"arm26 flexor curve, 131 angles: brachium {t_ours * 1e3:.1f} ms "
-          f"({t_ours / 131 * 1e6:.0f} us/angle)")
+    print(f"arm26 flexor curve, 131 angles: brachium (jit=True, compiled library cached) "
+          f"{t_ours * 1e3:.1f} ms ({t_ours / 131 * 1e6:.0f} us/angle)")
     try:
         t_osim, theirs = opensim_flexor_curve(args.reference / "models" / "arm26.osim", angles)
     except ImportError as err:

@@ -9,7 +9,7 @@ from ..errors import InputError
 from ..model import Model
 
 PARALLEL_THREADS = 2
-PARALLEL_MIN_FRAMES = 2000
+PARALLEL_MIN_FRAMES = 64
 
 
 def as_postures(model: Model, q, what: str = "q") -> np.ndarray:

@@ -63,11 +63,12 @@ class ProtocolResult:
         return pd.DataFrame(columns)
 
 
-def run_protocol(model: Model, protocol: Protocol, angles_deg=None) -> ProtocolResult:
+def run_protocol(model: Model, protocol: Protocol, angles_deg=None, *,
+                 jit: bool = False) -> ProtocolResult:
     """Every muscle at full activation; the moment sums the muscles whose moment arm points
     in the protocol's direction (antagonists are taken as inactive)."""
     q = protocol.postures(model, angles_deg)
-    strength = max_isometric_moment(model, q, protocol.coordinate)
+    strength = max_isometric_moment(model, q, protocol.coordinate, jit=jit)
     acting = protocol.direction * strength.moment_arm > 0
     muscle_moment = np.where(acting, strength.moment, 0.0)
     return ProtocolResult(protocol, np.degrees(q[:, model.coordinate_index(protocol.sweep)]),

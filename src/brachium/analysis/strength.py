@@ -83,16 +83,17 @@ def _default_groups(model: Model, arms: np.ndarray, coordinate: str) -> dict[str
 
 
 def max_isometric_moment(model: Model, q, coordinate: str, *, activations=None,
-                         groups: Mapping[str, list[str]] | None = None) -> IsometricStrength:
+                         groups: Mapping[str, list[str]] | None = None,
+                         jit: bool = False) -> IsometricStrength:
     """Isometric moment of every muscle about ``coordinate`` at postures q (N, C), rad.
 
     activations: None (all 1), a mapping muscle -> a, or an array broadcastable to (N, M).
     groups: name -> muscle names; default groups muscles by the sign of their mean moment arm
     ("flexors"/"extensors" for a coordinate whose name contains "flex", else
-    "positive"/"negative")."""
+    "positive"/"negative"). jit=True: native geometry code (see ``compile_model``)."""
     q = as_postures(model, q)
     column = model.coordinate_index(coordinate)
-    lengths, arms = evaluate_geometry(compile_model(model), q)
+    lengths, arms = evaluate_geometry(compile_model(model, jit=jit), q)
     arm = arms[:, :, column]
     a = _activations(model, activations, len(q))
     state = solve_isometric_equilibrium(list(model.muscles), lengths, a)

@@ -9,7 +9,7 @@ so that f_T(0) = 0, and kT = ln(6)/tendon_strain_at_one_norm_force (35 in the pa
 
 from __future__ import annotations
 
-import math
+import numpy as np
 
 from .. import mathops as mo
 from ..model import DeGrooteFregly2016Curves
@@ -36,14 +36,14 @@ def active_force_length(lceN, p: DeGrooteFregly2016Curves | None = None):
 def passive_force_length(lceN, p: DeGrooteFregly2016Curves):
     """Exponential, 0 at l = 0.2 and 1 at l = 1 + passive strain."""
     e0 = p.passive_fiber_strain_at_one_norm_force
-    offset = math.exp(PASSIVE_SHAPE * (PASSIVE_MIN_LENGTH - 1.0) / e0)
+    offset = np.exp(PASSIVE_SHAPE * (PASSIVE_MIN_LENGTH - 1.0) / e0)
     return ((mo.exp(PASSIVE_SHAPE * (lceN - 1.0) / e0) - offset)
-            / (math.exp(PASSIVE_SHAPE) - offset))
+            / (np.exp(PASSIVE_SHAPE) - offset))
 
 
 def tendon_stiffness(p: DeGrooteFregly2016Curves) -> float:
     """kT such that f_T(tendon_strain_at_one_norm_force) = 1."""
-    return math.log((1.0 + TENDON_C3) / TENDON_C1) / p.tendon_strain_at_one_norm_force
+    return np.log((1.0 + TENDON_C3) / TENDON_C1) / p.tendon_strain_at_one_norm_force
 
 
 def tendon_force_length(strain, p: DeGrooteFregly2016Curves):

@@ -9,11 +9,12 @@ the bracket and never returns NaN. Frames whose residual stays above tolerance a
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
-from ..model import Muscle
-from .families import clamp_activation, curve_family
+from ..model import Muscle, Thelen2003Curves
+from .families import curve_family
 from .pennation import (
     fiber_length_along_tendon,
     fiber_length_from_projection,
@@ -52,57 +53,84 @@ class MuscleState:
                 for f, c in zip(frames, cols, strict=True)]
 
 
-def _fiber_state(muscle: Muscle, mt_length, fiber_length, activation):
-    """Pennation, tendon strain and normalised forces for a given fibre length."""
-    family = curve_family(muscle)
-    width = muscle.fiber_width
-    alpha = pennation_angle(fiber_length, width, muscle.maximum_pennation_angle)
-    cos_alpha = np.cos(alpha)
-    tendon_length = mt_length - fiber_length * cos_alpha
-    strain = tendon_length / muscle.tendon_slack_length - 1.0
-    lceN = fiber_length / muscle.optimal_fiber_length
+@dataclass(frozen=True)
+class _Stack:
+    """Muscles of one curve family as parameter arrays of shape (K,), so the solve runs on
+    (N, K) arrays at once. Attribute names follow :class:`Muscle`."""
+
+    family: object
+    curves: SimpleNamespace
+    max_isometric_force: np.ndarray
+    optimal_fiber_length: np.ndarray
+    tendon_slack_length: np.ndarray
+    pennation_angle_at_optimal: np.ndarray
+    maximum_pennation_angle: np.ndarray
+    minimum_activation: np.ndarray
+    rigid: np.ndarray
+
+    @staticmethod
+    def of(muscles: list[Muscle]) -> _Stack:
+        first = muscles[0].curves
+        curves = SimpleNamespace(**{name: np.array([getattr(m.curves, name) for m in muscles])
+                                    for name in first.__dataclass_fields__})
+        column = lambda name: np.array([getattr(m, name) for m in muscles], float)  # noqa: E731
+        return _Stack(curve_family(muscles[0]), curves, column("max_isometric_force"),
+                      column("optimal_fiber_length"), column("tendon_slack_length"),
+                      column("pennation_angle_at_optimal"), column("maximum_pennation_angle"),
+                      column("minimum_activation"),
+                      np.array([m.ignore_tendon_compliance for m in muscles]))
+
+    @property
+    def fiber_width(self) -> np.ndarray:
+        return self.optimal_fiber_length * np.sin(self.pennation_angle_at_optimal)
+
+
+def _fiber_state(stack: _Stack, mt_length, fiber_length, activation):
+    """Pennation, tendon strain and normalised forces for given fibre lengths (N, K)."""
+    alpha = pennation_angle(fiber_length, stack.fiber_width, stack.maximum_pennation_angle)
+    tendon_length = mt_length - fiber_length * np.cos(alpha)
+    strain = tendon_length / stack.tendon_slack_length - 1.0
+    lceN = fiber_length / stack.optimal_fiber_length
     with np.errstate(over="ignore", invalid="ignore"):
-        active = activation * family.active_force_length(lceN, muscle.curves)
-        passive = family.passive_force_length(lceN, muscle.curves)
-        tendon = family.tendon_force_length(strain, muscle.curves)
+        active = activation * stack.family.active_force_length(lceN, stack.curves)
+        passive = stack.family.passive_force_length(lceN, stack.curves)
+        tendon = stack.family.tendon_force_length(strain, stack.curves)
     return alpha, tendon_length, strain, active, passive, tendon
 
 
-def _residual(muscle, mt_length, fiber_length, activation):
-    alpha, _, _, active, passive, tendon = _fiber_state(muscle, mt_length, fiber_length, activation)
+def _residual(stack, mt_length, fiber_length, activation):
+    alpha, _, _, active, passive, tendon = _fiber_state(stack, mt_length, fiber_length, activation)
     return (active + passive) * np.cos(alpha) - tendon
 
 
-def _bracket(muscle: Muscle, mt_length):
-    """Shortest admissible fibre length and the fibre length with a slack tendon (m)."""
-    width = muscle.fiber_width
-    l_min = float(minimum_fiber_length(muscle.optimal_fiber_length,
-                                       muscle.pennation_angle_at_optimal,
-                                       muscle.maximum_pennation_angle))
-    l_min = max(l_min, 1e-6 * muscle.optimal_fiber_length)
-    projected_min = float(fiber_length_along_tendon(l_min, width))
-    slack = np.maximum(mt_length - muscle.tendon_slack_length, projected_min)
-    return np.full_like(mt_length, l_min), fiber_length_from_projection(slack, width)
+def _bracket(stack: _Stack, mt_length):
+    """Shortest admissible fibre length and the fibre length with a slack tendon (m), (N, K)."""
+    width = stack.fiber_width
+    l_min = minimum_fiber_length(stack.optimal_fiber_length, stack.pennation_angle_at_optimal,
+                                 stack.maximum_pennation_angle)
+    l_min = np.maximum(l_min, 1e-6 * stack.optimal_fiber_length)
+    projected_min = fiber_length_along_tendon(l_min, width)
+    slack = np.maximum(mt_length - stack.tendon_slack_length, projected_min)
+    return np.broadcast_to(l_min, mt_length.shape).copy(), fiber_length_from_projection(slack, width)
 
 
-def _solve_column(muscle: Muscle, mt_length, activation):
-    """Fibre length (m) and convergence/lower-bound flags for one muscle over N frames."""
-    lo, hi = _bracket(muscle, mt_length)
-    if muscle.ignore_tendon_compliance:
-        return hi, np.ones_like(hi, bool), hi <= lo
-    f_lo = _residual(muscle, mt_length, lo, activation)
-    f_hi = _residual(muscle, mt_length, hi, activation)
-    at_bound = f_lo >= 0.0
+def _solve(stack: _Stack, mt_length, activation):
+    """Fibre lengths (m) and convergence / lower-bound flags, (N, K)."""
+    lo, hi = _bracket(stack, mt_length)
+    rigid = np.broadcast_to(stack.rigid, lo.shape)
+    f_lo = _residual(stack, mt_length, lo, activation)
+    f_hi = _residual(stack, mt_length, hi, activation)
+    at_bound = (f_lo >= 0.0) & ~rigid
     x = np.where(at_bound, lo, hi)
-    fx = np.where(at_bound, 0.0, f_hi)
-    active = ~at_bound & (np.abs(f_hi) > FORCE_TOLERANCE)
+    fx = np.where(at_bound | rigid, 0.0, f_hi)
+    active = ~at_bound & ~rigid & (np.abs(f_hi) > FORCE_TOLERANCE)
     side = np.zeros_like(x)          # Illinois bookkeeping: which end was kept last time
     for _ in range(MAX_ITERATIONS):
         if not active.any():
             break
         x_new = np.where(active, (lo * f_hi - hi * f_lo) / np.where(f_hi != f_lo, f_hi - f_lo, 1), x)
         x_new = np.where(np.isfinite(x_new) & (x_new > lo) & (x_new < hi), x_new, 0.5 * (lo + hi))
-        f_new = _residual(muscle, mt_length, x_new, activation)
+        f_new = _residual(stack, mt_length, x_new, activation)
         upper = f_new > 0.0
         keep_lo, keep_hi = active & upper, active & ~upper
         f_lo = np.where(keep_lo & (side == -1), 0.5 * f_lo, f_lo)
@@ -112,8 +140,22 @@ def _solve_column(muscle: Muscle, mt_length, activation):
         side = np.where(keep_lo, -1, np.where(keep_hi, 1, side))
         x, fx = np.where(active, x_new, x), np.where(active, f_new, fx)
         active &= (np.abs(fx) > FORCE_TOLERANCE) & (hi - lo > LENGTH_TOLERANCE)
-    converged = at_bound | (np.abs(fx) <= FORCE_TOLERANCE) | (hi - lo <= LENGTH_TOLERANCE)
-    return x, converged, at_bound
+    converged = rigid | at_bound | (np.abs(fx) <= FORCE_TOLERANCE) | (hi - lo <= LENGTH_TOLERANCE)
+    return x, converged, at_bound | (rigid & (hi <= lo))
+
+
+def _equilibrate_group(muscles: list[Muscle], mt_length, activation) -> list[np.ndarray]:
+    stack = _Stack.of(muscles)
+    if isinstance(muscles[0].curves, Thelen2003Curves):
+        a = np.clip(activation, stack.minimum_activation, 1.0)   # OpenSim's activation floor
+    else:
+        a = np.clip(activation, 0.0, 1.0)
+    lce, ok, at_bound = _solve(stack, mt_length, a)
+    alpha, tl, strain, act, pas, ten = _fiber_state(stack, mt_length, lce, a)
+    fo = stack.max_isometric_force
+    tendon_force = np.where(stack.rigid, (act + pas) * np.cos(alpha), ten) * fo
+    return [lce, lce / stack.optimal_fiber_length, alpha, tl, strain, tendon_force, act * fo,
+            pas * fo, ok, at_bound]
 
 
 def solve_isometric_equilibrium(muscles: list[Muscle], mt_length, activation) -> MuscleState:
@@ -121,19 +163,18 @@ def solve_isometric_equilibrium(muscles: list[Muscle], mt_length, activation) ->
 
     mt_length: (N, M) muscle-tendon lengths (m); activation: broadcastable to (N, M), in [0, 1]
     (Thelen muscles use max(a, minimum_activation), as OpenSim). Muscles with
-    ``ignore_tendon_compliance`` use a rigid tendon of slack length."""
+    ``ignore_tendon_compliance`` use a rigid tendon of slack length. Muscles of one curve family
+    are solved together."""
     mt_length = np.atleast_2d(np.asarray(mt_length, float))
     activation = np.broadcast_to(np.asarray(activation, float), mt_length.shape)
-    columns = []
+    fields = [np.zeros(mt_length.shape) for _ in range(8)] + [
+        np.zeros(mt_length.shape, bool) for _ in range(2)]
+    groups: dict[type, list[int]] = {}
     for j, muscle in enumerate(muscles):
-        a = np.asarray(clamp_activation(muscle, activation[:, j]), float)
-        lce, ok, at_bound = _solve_column(muscle, mt_length[:, j], a)
-        alpha, tl, strain, act, pas, ten = _fiber_state(muscle, mt_length[:, j], lce, a)
-        fo = muscle.max_isometric_force
-        tendon_force = (act + pas) * np.cos(alpha) * fo if muscle.ignore_tendon_compliance \
-            else ten * fo
-        columns.append((lce, lce / muscle.optimal_fiber_length, alpha, tl, strain, tendon_force,
-                        act * fo, pas * fo, ok, at_bound))
-    stacked = [np.column_stack(c) if columns else np.zeros(mt_length.shape) for c in zip(*columns,
-                                                                                      strict=True)]
-    return MuscleState(*stacked)
+        groups.setdefault(type(muscle.curves), []).append(j)
+    for columns in groups.values():
+        values = _equilibrate_group([muscles[j] for j in columns], mt_length[:, columns],
+                                    activation[:, columns])
+        for field_array, value in zip(fields, values, strict=True):
+            field_array[:, columns] = value
+    return MuscleState(*fields)

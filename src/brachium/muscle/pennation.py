@@ -25,7 +25,7 @@ def minimum_fiber_length(optimal_fiber_length, pennation_at_optimal, maximum_pen
 def pennation_angle(fiber_length, width, maximum_pennation=math.acos(0.1)):
     """alpha = asin(w / l^M), capped at the maximum pennation angle."""
     ratio = width / fiber_length
-    return mo.where(ratio < math.sin(maximum_pennation), mo.arcsin(mo.fmin(ratio, 1.0)),
+    return mo.where(ratio < np.sin(maximum_pennation), mo.arcsin(mo.fmin(ratio, 1.0)),
                     maximum_pennation + 0.0 * ratio)
 
 

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .. import mathops as mo
 from ..model import Thelen2003Curves
 
@@ -36,12 +38,12 @@ def passive_force_length(lceN, p: Thelen2003Curves):
     """f_P = (exp(Kpe (l - 1)/e0M) - 1)/(exp(Kpe) - 1) for l > 1, else 0; f_P(1 + e0M) = 1."""
     kpe, e0 = p.KshapePassive, p.FmaxMuscleStrain
     stretched = mo.fmax(lceN, 1.0)
-    return (mo.exp(kpe * (stretched - 1.0) / e0) - 1.0) / (math.exp(kpe) - 1.0)
+    return (mo.exp(kpe * (stretched - 1.0) / e0) - 1.0) / (np.exp(kpe) - 1.0)
 
 
 def passive_force_length_derivative(lceN, p: Thelen2003Curves):
     kpe, e0 = p.KshapePassive, p.FmaxMuscleStrain
-    slope = kpe / e0 * mo.exp(kpe * (mo.fmax(lceN, 1.0) - 1.0) / e0) / (math.exp(kpe) - 1.0)
+    slope = kpe / e0 * mo.exp(kpe * (mo.fmax(lceN, 1.0) - 1.0) / e0) / (np.exp(kpe) - 1.0)
     return mo.where(lceN > 1.0, slope, 0.0)
 
 
