@@ -140,3 +140,65 @@ def test_non_numeric_property(tmp_path):
 def test_missing_file():
     with pytest.raises(OsimError, match="no such model file"):
         read_osim("/nonexistent/model.osim")
+
+
+
+SPLINE_JOINT = (
+    '<SpatialTransform><TransformAxis name="rotation1"><coordinates>elev</coordinates>'
+    '<axis>0 0 1</axis><SimmSpline name="function"><x>0 1 0.5</x><y>0 1 2</y></SimmSpline>'
+    '</TransformAxis></SpatialTransform></CustomJoint>'
+)
+COUPLER = (
+    '<ConstraintSet name="constraintset"><objects><CoordinateCouplerConstraint name="c">'
+    '<coupled_coordinates_function><LinearFunction><coefficients>1 0</coefficients>'
+    '</LinearFunction></coupled_coordinates_function>'
+    '<independent_coordinate_names>shrug</independent_coordinate_names>'
+    '<dependent_coordinate_name>elev</dependent_coordinate_name>'
+    '</CoordinateCouplerConstraint></objects></ConstraintSet>'
+)
+MOVING = (
+    '<MovingPathPoint name="m"><socket_parent_frame>/bodyset/arm</socket_parent_frame>'
+    '<socket_x_coordinate>/jointset/shoulder/elev</socket_x_coordinate>'
+    '<socket_y_coordinate>/jointset/shoulder/elev</socket_y_coordinate>'
+    '<socket_z_coordinate>/jointset/shoulder/elev</socket_z_coordinate>'
+    '<x_location><LinearFunction><coefficients>0.1 0.02</coefficients></LinearFunction>'
+    '</x_location><y_location><Constant><value>-0.2</value></Constant></y_location>'
+    '<z_location><Constant><value>0</value></Constant></z_location></MovingPathPoint>'
+)
+
+
+def test_spline_with_unsorted_knots_names_the_element(tmp_path):
+    text = MINIMAL.replace('<PinJoint name="shoulder">', '<CustomJoint name="shoulder">')
+    text = text.replace("</PinJoint>", SPLINE_JOINT)
+    with pytest.raises(OsimError, match=r'<SimmSpline name="function">: SimmSpline: x values '
+                                        "must increase strictly"):
+        read_osim(_write(tmp_path, text))
+
+
+def test_coupler_with_unknown_independent_coordinate(tmp_path):
+    text = MINIMAL.replace("<ForceSet", COUPLER + "<ForceSet")
+    with pytest.raises(OsimError, match="coupler 'c' names unknown coordinate 'shrug'"):
+        read_osim(_write(tmp_path, text))
+
+
+def test_moving_path_point_follows_its_coordinate(tmp_path):
+    import numpy as np
+
+    import brachium
+
+    text = MINIMAL.replace('<ConditionalPathPoint name="c">', MOVING + '<ConditionalPathPoint name="c">')
+    start, end = text.index("<PathWrapSet>"), text.index("</PathWrapSet>") + len("</PathWrapSet>")
+    model = read_osim(_write(tmp_path, text[:start] + text[end:]))      # straight segments only
+    point = model.muscle("flexor").path.points[1]
+    assert type(point).__name__ == "MovingPathPoint" and point.coordinates == ["elev"] * 3
+    # the straight path o -> m: m = (0.1 q + 0.02, -0.2, 0) on the arm, which rotates by q
+    q = np.linspace(-0.9, -0.1, 5)[:, None]      # conditional point c inactive (range 0..1)
+    origin = np.array([0.02, 0.9, 0.0])
+    m = np.stack([np.cos(q[:, 0]) * (0.1 * q[:, 0] + 0.02) + 0.2 * np.sin(q[:, 0]),
+                  1.0 + np.sin(q[:, 0]) * (0.1 * q[:, 0] + 0.02) - 0.2 * np.cos(q[:, 0]),
+                  np.zeros(5)], axis=1)
+    insertion = np.stack([0.01 * np.cos(q[:, 0]) + 0.25 * np.sin(q[:, 0]),
+                          1.0 + 0.01 * np.sin(q[:, 0]) - 0.25 * np.cos(q[:, 0]), np.zeros(5)], axis=1)
+    expected = np.linalg.norm(m - origin, axis=1) + np.linalg.norm(insertion - m, axis=1)
+    ours = brachium.muscle_tendon_lengths(model, q)[:, 0]
+    np.testing.assert_allclose(ours, expected, rtol=1e-12)

@@ -12,11 +12,11 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .kinematics import body_transforms
+from .kinematics import body_transforms, coordinate_values
 from .kinematics.transforms import body_fixed_xyz
 from .model import ConditionalPathPoint, Model, WrapCylinder
 from .native import compiler, native
-from .path.geometry_path import path_length
+from .path.geometry_path import path_length, point_position
 from .simd import BatchFunction, simd_available, simd_batch
 
 SAMPLED_POSTURES = 400      # postures used to decide which segments a wrap may act on
@@ -89,7 +89,8 @@ def _segment_reach(model: Model, q, poses) -> dict:
     samples = sample_postures(model, SAMPLED_POSTURES)
     reach = {}
     for m, muscle in enumerate(model.muscles):
-        points = [poses[p.body].apply(ca.DM(p.location)) for p in muscle.path.points]
+        values = coordinate_values(model, q)
+        points = [point_position(p, poses, values) for p in muscle.path.points]
         reach[m] = {}
         for w, assignment in enumerate(muscle.path.wraps):
             obj = model.wrap_object(assignment.wrap_object)

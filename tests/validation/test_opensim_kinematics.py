@@ -7,10 +7,12 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import brachium
 
 WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_geometry_worker.py"
+KINEMATICS_WORKER = WORKER.with_name("opensim_kinematics_worker.py")
 
 
 def _axis(name, coordinate, axis, slope=1.0, intercept=0.0):
@@ -74,3 +76,42 @@ def test_custom_joint_matches_opensim(opensim_python, tmp_path):
     # straight path: OpenSim's computeMomentArm is -dL/dq here too
     np.testing.assert_allclose(brachium.moment_arms(model, q)[:, 0, :], theirs[:, 0, 1:],
                                atol=1e-9)
+
+
+def _body_origins(model, q):
+    import casadi as ca
+
+    from brachium.kinematics import body_transforms
+
+    qs = ca.SX.sym("q", len(model.coordinates))
+    poses = body_transforms(model, qs)
+    f = ca.Function("origins", [qs], [ca.horzcat(*[poses[b.name].p for b in model.bodies])])
+    return np.array(f.map(len(q))(q.T)).reshape(3, len(model.bodies), len(q), order="F").transpose(2, 1, 0)
+
+
+@pytest.mark.parametrize("name", ["MOBL_ARMS_41.osim", "wrist.osim"])
+def test_spline_joints_and_couplers_match_opensim(name, reference, opensim_python, tmp_path):
+    """MoBL-ARMS (12 CustomJoints with splines, 13 coordinate couplers) and wrist.osim: every
+    body origin at 50 random postures of the independent coordinates, OpenSim assembling the
+    dependent ones at accuracy 1e-12."""
+    import warnings
+
+    from brachium.io import OsimWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OsimWarning)     # muscles not read yet (issue 4)
+        model = brachium.load_model(reference / "models" / name)
+    q = np.tile([c.default_value for c in model.coordinates], (50, 1))
+    rng = np.random.default_rng(4)
+    ground_free = {"r_x", "r_y", "r_z", "t_x", "t_y", "t_z"}
+    for coordinate in model.independent_coordinate_names:
+        c = model.coordinate(coordinate)
+        if not c.locked and coordinate not in ground_free:
+            i = model.coordinate_index(coordinate)
+            q[:, i] = c.range[0] + (c.range[1] - c.range[0]) * rng.random(50)
+    np.save(tmp_path / "q.npy", q)
+    subprocess.run([opensim_python, str(KINEMATICS_WORKER), str(reference / "models" / name),
+                    str(tmp_path / "q.npy"), str(tmp_path / "out.npy")], check=True,
+                   capture_output=True)
+    theirs = np.load(tmp_path / "out.npy")
+    np.testing.assert_allclose(_body_origins(model, q), theirs, atol=1e-9)

@@ -14,16 +14,25 @@ import warnings
 from pathlib import Path
 
 from ..errors import ModelError, OsimError
-from ..functions import Constant, LinearFunction
+from ..functions import (
+    Constant,
+    LinearFunction,
+    MultiplierFunction,
+    NaturalCubicSpline,
+    PiecewiseLinearFunction,
+    SimmSpline,
+)
 from ..model import (
     GROUND,
     Body,
     ConditionalPathPoint,
     Coordinate,
+    CoordinateCoupler,
     GeometryPath,
     Joint,
     Marker,
     Model,
+    MovingPathPoint,
     Muscle,
     OffsetFrame,
     PathPoint,
@@ -37,6 +46,8 @@ from .xmltree import Node, parse
 
 MIN_VERSION = 40000
 SUPPORTED_JOINTS = ("CustomJoint", "PinJoint", "WeldJoint")
+SPLINES = {"SimmSpline": SimmSpline, "NaturalCubicSpline": NaturalCubicSpline,
+           "PiecewiseLinearFunction": PiecewiseLinearFunction}
 
 
 class OsimWarning(UserWarning):
@@ -118,8 +129,13 @@ class _Reader:
         if ground is not None:
             wraps += self.wrap_objects(ground, GROUND)
         wrap_names = {w.name for w in wraps}
+        couplers = []
         for constraint in self.objects(node, "ConstraintSet"):
-            self.warn(constraint, "constraints are not supported yet; skipped")
+            if constraint.tag == "CoordinateCouplerConstraint" and self.flag(constraint,
+                                                                                "isEnforced", True):
+                couplers.append(self.coupler(constraint))
+            else:
+                self.warn(constraint, f"{constraint.tag} is not supported yet; skipped")
         return Model(
             name=node.name,
             bodies=tuple(bodies),
@@ -128,6 +144,7 @@ class _Reader:
                           if (m := self.force(f, wrap_names)) is not None),
             wrap_objects=tuple(wraps),
             markers=tuple(self.marker(m) for m in self.objects(node, "MarkerSet")),
+            couplers=tuple(couplers),
             gravity=self.numbers(node, "gravity", 3, (0.0, -9.80665, 0.0)),
             source=str(self.path),
         )
@@ -136,6 +153,18 @@ class _Reader:
         return Body(node.name, self.number(node, "mass", 0.0),
                     self.numbers(node, "mass_center", 3, (0, 0, 0)),
                     self.numbers(node, "inertia", 6, (0,) * 6))
+
+    def coupler(self, node: Node) -> CoordinateCoupler:
+        holder = node.find("coupled_coordinates_function")
+        if holder is None:
+            raise self.fail(node, "missing <coupled_coordinates_function>")
+        independents = tuple((node.child_text("independent_coordinate_names", "") or "").split())
+        try:
+            return CoordinateCoupler(node.name, node.child_text("dependent_coordinate_name", ""),
+                                     independents, self.function(holder, skip=()),
+                                     self.number(node, "scale_factor", 1.0))
+        except ModelError as err:
+            raise self.fail(node, str(err)) from None
 
     def marker(self, node: Node) -> Marker:
         return Marker(node.name, self.body_name(node.child_text("socket_parent_frame", "")),
@@ -214,17 +243,32 @@ class _Reader:
             names = ()
         return TransformAxis(kind, self.numbers(node, "axis", 3), names, function)
 
-    def function(self, axis: Node):
-        node = next((c for c in axis.children if c.tag not in ("coordinates", "axis")), None)
+    def function(self, owner: Node, skip=("coordinates", "axis")):
+        """The Function element inside ``owner`` (its first child not named in ``skip``)."""
+        node = next((c for c in owner.children if c.tag not in skip), None)
         if node is None:
             return Constant(0.0)
+        try:
+            return self.parse_function(node)
+        except ModelError as err:
+            raise self.fail(node, str(err)) from None
+
+    def parse_function(self, node: Node):
         if node.tag == "LinearFunction":
             slope, intercept = self.numbers(node, "coefficients", 2)
             return LinearFunction(slope, intercept)
         if node.tag == "Constant":
             return Constant(self.number(node, "value"))
-        raise self.fail(node, f"transform function {node.tag} is not supported yet "
-                              "(supported: LinearFunction, Constant)")
+        if node.tag in SPLINES:
+            return SPLINES[node.tag](self.numbers(node, "x", None), self.numbers(node, "y", None))
+        if node.tag == "MultiplierFunction":
+            inner = node.find("function")
+            if inner is None or not inner.children:
+                raise self.fail(node, "MultiplierFunction without <function>")
+            return MultiplierFunction(self.parse_function(inner.children[0]),
+                                      self.number(node, "scale", 1.0))
+        raise self.fail(node, f"function type {node.tag} is not supported (supported: "
+                              f"LinearFunction, Constant, {', '.join(SPLINES)}, MultiplierFunction)")
 
     # -- muscles -------------------------------------------------------------------------------
     def force(self, node: Node, wrap_names: set[str]) -> Muscle | None:
@@ -264,7 +308,7 @@ class _Reader:
             raise self.fail(muscle, "missing <GeometryPath>")
         points = []
         for point in self.objects(node, "PathPointSet"):
-            if point.tag not in ("PathPoint", "ConditionalPathPoint"):
+            if point.tag not in ("PathPoint", "ConditionalPathPoint", "MovingPathPoint"):
                 self.warn(muscle, f"path point '{point.name}' is a {point.tag}, not supported yet; "
                                   "muscle skipped")
                 return None
@@ -285,9 +329,24 @@ class _Reader:
 
     def path_point(self, node: Node) -> PathPoint:
         body = self.body_name(node.child_text("socket_parent_frame", "") or "")
+        if node.tag == "MovingPathPoint":
+            return self.moving_point(node, body)
         location = self.numbers(node, "location", 3)
         if node.tag == "PathPoint":
             return PathPoint(node.name, body, location)
         coordinate = self.body_name(node.child_text("socket_coordinate", "") or "")
         return ConditionalPathPoint(node.name, body, location, coordinate,
                                     self.numbers(node, "range", 2))
+
+    def moving_point(self, node: Node, body: str) -> MovingPathPoint:
+        """x/y/z_location functions of the coordinates named by socket_x/y/z_coordinate."""
+        entries = []
+        for axis in "xyz":
+            holder = node.find(f"{axis}_location")
+            if holder is None or not holder.children:
+                entries.append(None)
+                continue
+            coordinate = self.body_name(node.child_text(f"socket_{axis}_coordinate", "") or "")
+            entries.append((coordinate, self.function(holder, skip=())))
+        location = self.numbers(node, "location", 3, (0.0, 0.0, 0.0))
+        return MovingPathPoint(node.name, body, location, tuple(entries))

@@ -25,9 +25,29 @@ def joint_transform(joint: Joint, values: dict[str, ca.SX]) -> Transform:
     return Transform(R, p)
 
 
+def coordinate_values(model: Model, q: ca.SX) -> dict[str, ca.SX]:
+    """Every coordinate's value: q for independent coordinates (the default value for a locked
+    one), the couplers' functions of them for dependent ones (resolved in dependency order)."""
+    values = {c.name: ca.DM(c.default_value) if c.locked else q[i]
+              for i, c in enumerate(model.coordinates)}
+    pending = list(model.couplers)
+    resolved = set(model.independent_coordinate_names)
+    while pending:
+        ready = [c for c in pending if all(n in resolved for n in c.independents)]
+        if not ready:
+            raise ModelError(f"model '{model.name}': couplers {[c.name for c in pending]} depend "
+                             "on each other in a cycle")
+        for c in ready:
+            values[c.dependent] = c.scale_factor * c.function(*(values[n] for n in c.independents))
+            resolved.add(c.dependent)
+            pending.remove(c)
+    return values
+
+
 def body_transforms(model: Model, q: ca.SX) -> dict[str, Transform]:
-    """X_GB for every body: ground-from-body transforms, q ordered as model.coordinate_names."""
-    values = {name: q[i] for i, name in enumerate(model.coordinate_names)}
+    """X_GB for every body: ground-from-body transforms, q ordered as model.coordinate_names
+    (dependent coordinates are computed from the couplers)."""
+    values = coordinate_values(model, q)
     poses = {GROUND: Transform.identity()}
     pending = list(model.joints)
     while pending:

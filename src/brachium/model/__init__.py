@@ -2,12 +2,22 @@
 
 from .model import Model
 from .muscle import DeGrooteFregly2016Curves, Muscle, Thelen2003Curves
-from .path import ConditionalPathPoint, GeometryPath, PathPoint, PathWrap
-from .skeleton import GROUND, Body, Coordinate, Joint, Marker, OffsetFrame, TransformAxis
+from .path import ConditionalPathPoint, GeometryPath, MovingPathPoint, PathPoint, PathWrap
+from .skeleton import (
+    GROUND,
+    Body,
+    Coordinate,
+    CoordinateCoupler,
+    Joint,
+    Marker,
+    OffsetFrame,
+    TransformAxis,
+)
 from .wrap import WrapCylinder, WrapEllipsoid, WrapObject
 
 __all__ = [
-    "GROUND", "Body", "ConditionalPathPoint", "Coordinate", "DeGrooteFregly2016Curves",
+    "GROUND", "Body", "ConditionalPathPoint", "Coordinate", "CoordinateCoupler",
+    "DeGrooteFregly2016Curves", "MovingPathPoint",
     "GeometryPath", "Joint", "Marker", "Model", "Muscle", "OffsetFrame", "PathPoint", "PathWrap",
     "Thelen2003Curves", "TransformAxis", "WrapCylinder", "WrapEllipsoid", "WrapObject",
 ]

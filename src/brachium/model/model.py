@@ -6,8 +6,8 @@ from dataclasses import dataclass, field
 
 from ..errors import ModelError
 from .muscle import Muscle
-from .path import ConditionalPathPoint
-from .skeleton import GROUND, Body, Coordinate, Joint, Marker
+from .path import ConditionalPathPoint, MovingPathPoint
+from .skeleton import GROUND, Body, Coordinate, CoordinateCoupler, Joint, Marker
 from .wrap import WrapObject
 
 
@@ -23,6 +23,7 @@ class Model:
     muscles: tuple[Muscle, ...] = ()
     wrap_objects: tuple[WrapObject, ...] = ()
     markers: tuple[Marker, ...] = ()
+    couplers: tuple[CoordinateCoupler, ...] = ()
     gravity: tuple[float, float, float] = (0.0, -9.80665, 0.0)
     source: str = field(default="", compare=False)
 
@@ -48,6 +49,12 @@ class Model:
                                  f"'{marker.body}'")
         for muscle in self.muscles:
             self._check_path(where, muscle, bodies)
+        names = set(self.coordinate_names)
+        for coupler in self.couplers:
+            for name in (coupler.dependent, *coupler.independents):
+                if name not in names:
+                    raise ModelError(f"{where}: coupler '{coupler.name}' names unknown coordinate "
+                                     f"'{name}'")
 
     def _check_path(self, where: str, muscle: Muscle, bodies: set[str]) -> None:
         coordinates = set(self.coordinate_names)
@@ -57,9 +64,12 @@ class Model:
             if point.body not in bodies:
                 raise ModelError(f"{where}: muscle '{muscle.name}', path point '{point.name}' is on "
                                  f"unknown body '{point.body}' (known: {sorted(bodies)})")
-            if isinstance(point, ConditionalPathPoint) and point.coordinate not in coordinates:
-                raise ModelError(f"{where}: muscle '{muscle.name}', conditional path point "
-                                 f"'{point.name}' depends on unknown coordinate '{point.coordinate}'")
+            needed = [point.coordinate] if isinstance(point, ConditionalPathPoint) else (
+                point.coordinates if isinstance(point, MovingPathPoint) else [])
+            for name in needed:
+                if name not in coordinates:
+                    raise ModelError(f"{where}: muscle '{muscle.name}', path point '{point.name}' "
+                                     f"depends on unknown coordinate '{name}'")
         for wrap in muscle.path.wraps:
             if wrap.wrap_object not in wraps:
                 raise ModelError(f"{where}: muscle '{muscle.name}' wraps over unknown wrap object "
@@ -77,6 +87,13 @@ class Model:
     @property
     def coordinate_names(self) -> list[str]:
         return [c.name for c in self.coordinates]
+
+    @property
+    def independent_coordinate_names(self) -> list[str]:
+        """Coordinates not set by a coupler (their values in q are used; dependent ones are
+        computed, and moment arms about them are zero)."""
+        dependent = {c.dependent for c in self.couplers}
+        return [n for n in self.coordinate_names if n not in dependent]
 
     @property
     def muscle_names(self) -> list[str]:

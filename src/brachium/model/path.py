@@ -31,6 +31,23 @@ class ConditionalPathPoint(PathPoint):
 
 
 @dataclass(frozen=True)
+class MovingPathPoint(PathPoint):
+    """A path point whose x, y, z in the body frame (m) are functions of coordinates, as
+    OpenSim's ``MovingPathPoint``: ``functions`` holds (coordinate, function) per axis, or None
+    to keep that component of ``location``."""
+
+    functions: tuple = (None, None, None)
+
+    def __post_init__(self):
+        if len(self.functions) != 3:
+            raise ModelError(f"moving path point '{self.name}': needs x, y and z entries")
+
+    @property
+    def coordinates(self) -> list[str]:
+        return [entry[0] for entry in self.functions if entry is not None]
+
+
+@dataclass(frozen=True)
 class PathWrap:
     """Assigns a wrap object to a path. ``range`` is the 1-based first and last path point the wrap
     may act between; -1 means the path's first (or last) point. ``method`` is used by ellipsoids

@@ -113,3 +113,20 @@ class Marker:
     name: str
     body: str
     location: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class CoordinateCoupler:
+    """A dependent coordinate that follows independent ones: q_dep = scale_factor ·
+    function(q_indep...) (OpenSim ``CoordinateCouplerConstraint``)."""
+
+    name: str
+    dependent: str
+    independents: tuple[str, ...]
+    function: CoordinateFunction
+    scale_factor: float = 1.0
+
+    def __post_init__(self):
+        if len(self.independents) != self.function.n_arguments:
+            raise ModelError(f"coupler '{self.name}': a {type(self.function).__name__} takes "
+                             f"{self.function.n_arguments} coordinate(s), got {len(self.independents)}")

@@ -26,12 +26,13 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from ..kinematics import Transform
+from ..kinematics import Transform, coordinate_values
 from ..kinematics.transforms import body_fixed_xyz
 from ..model import (
     ConditionalPathPoint,
     GeometryPath,
     Model,
+    MovingPathPoint,
     PathWrap,
     WrapCylinder,
     WrapEllipsoid,
@@ -76,16 +77,24 @@ def path_length(model: Model, path: GeometryPath, poses: dict[str, Transform], q
     return _length(nodes)
 
 
+def point_position(point, poses, values) -> ca.SX:
+    """A path point in ground; a moving point's location follows its coordinates."""
+    location = ca.DM(point.location)
+    if isinstance(point, MovingPathPoint):
+        location = ca.vertcat(*[point.location[k] if entry is None else entry[1](values[entry[0]])
+                                for k, entry in enumerate(point.functions)])
+    return poses[point.body].apply(location)
+
+
 def _point_nodes(model, path, poses, q) -> list[_Node]:
     nodes = []
-    names = model.coordinate_names
+    values = coordinate_values(model, q)
     for i, point in enumerate(path.points):
-        position = poses[point.body].apply(ca.DM(point.location))
         active = ca.DM(1)
         if isinstance(point, ConditionalPathPoint):
-            value = q[names.index(point.coordinate)]
+            value = values[point.coordinate]
             active = (value >= point.range[0]) * (value <= point.range[1])
-        nodes.append(_Node(position, active, i))
+        nodes.append(_Node(point_position(point, poses, values), active, i))
     return nodes
 
 
