@@ -14,7 +14,7 @@ import numpy as np
 
 from .kinematics import body_transforms, coordinate_values
 from .kinematics.transforms import body_fixed_xyz
-from .model import ConditionalPathPoint, Model, WrapCylinder
+from .model import GROUND, ConditionalPathPoint, Model, WrapCylinder
 from .native import compiler, native
 from .path.geometry_path import path_length, point_position
 from .simd import BatchFunction, simd_available, simd_batch
@@ -39,9 +39,16 @@ class CompiledModel:
         return len(self.model.coordinates)
 
 
-@functools.lru_cache(maxsize=16)
 def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> CompiledModel:
-    """Build the length and moment-arm functions of every muscle (cached per model).
+    """Build the length and moment-arm functions of every muscle (cached per model and options).
+
+    See :func:`_compile`."""
+    return _compile(model, prune, jit)
+
+
+@functools.lru_cache(maxsize=16)
+def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
+    """Build the length and moment-arm functions of every muscle.
 
     jit=True compiles them to machine code with the system C compiler (seconds the first time,
     then cached on disk): four postures per instruction where AVX2 is available
@@ -55,7 +62,7 @@ def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> Com
         may_wrap = (lambda w, end, m=m: reach[m][w][end]) if prune else None
         lengths.append(path_length(model, muscle.path, poses, q, may_wrap))
     total = ca.vertcat(*lengths) if lengths else ca.DM(0, 1)
-    moment_arms = -ca.jacobian(total, q)
+    moment_arms = _moment_arms(model, total, q)
     lengths_fn = ca.Function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"],
                              {"cse": True})
     geometry_fn = ca.Function("geometry", [q], [total, moment_arms], ["q"],
@@ -71,6 +78,30 @@ def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> Com
         lengths_fn = ca.Function("muscle_tendon_lengths", [q_mx], [geometry_fn(q_mx)[0]], ["q"],
                                  ["lengths"])
     return CompiledModel(model=model, lengths=lengths_fn, geometry=geometry_fn)
+
+
+def length_coordinates(model: Model) -> list[int]:
+    """Indices of the coordinates that can change a muscle-tendon length: not set by a coupler,
+    not locked, and not a coordinate of a joint to ground when no path point or wrap object is
+    on ground (moving the whole model rigidly changes no length)."""
+    independent = set(model.independent_coordinate_names)
+    on_ground = any(p.body == GROUND for m in model.muscles for p in m.path.points) or any(
+        w.body == GROUND for w in model.wrap_objects)
+    rigid = set() if on_ground else {c.name for j in model.joints if j.parent.body == GROUND
+                                      for c in j.coordinates}
+    return [i for i, c in enumerate(model.coordinates)
+            if c.name in independent and not c.locked and c.name not in rigid]
+
+
+def _moment_arms(model: Model, lengths, q):
+    """-dl/dq (M x C); columns of coordinates that cannot change a length are exactly zero."""
+    columns = length_coordinates(model)
+    arms = ca.SX.zeros(lengths.shape[0], q.shape[0])
+    if columns and lengths.shape[0]:
+        jac = -ca.jacobian(lengths, ca.vertcat(*[q[i] for i in columns]))
+        for k, i in enumerate(columns):
+            arms[:, i] = jac[:, k]
+    return arms
 
 
 def sample_postures(model: Model, n: int, seed: int = 0) -> np.ndarray:
@@ -125,3 +156,6 @@ def _near(obj, a: np.ndarray, b: np.ndarray) -> np.ndarray:
                 & (np.abs(pts[:, 2]) < obj.length / 2 + NEAR_MARGIN)).any(axis=0)
     size = 2 * np.asarray(obj.dimensions)[None, :, None] + NEAR_MARGIN
     return (((pts / size) ** 2).sum(axis=1) < 1).any(axis=0)
+
+
+compile_model.cache_clear = _compile.cache_clear

@@ -39,6 +39,7 @@ from ..model import (
     PathWrap,
     Thelen2003Curves,
     TransformAxis,
+    UnsupportedCurves,
     WrapCylinder,
     WrapEllipsoid,
 )
@@ -46,6 +47,7 @@ from .xmltree import Node, parse
 
 MIN_VERSION = 40000
 SUPPORTED_JOINTS = ("CustomJoint", "PinJoint", "WeldJoint")
+PATH_ONLY_MUSCLES = ("Millard2012EquilibriumMuscle", "Schutte1993Muscle_Deprecated")
 SPLINES = {"SimmSpline": SimmSpline, "NaturalCubicSpline": NaturalCubicSpline,
            "PiecewiseLinearFunction": PiecewiseLinearFunction}
 
@@ -272,16 +274,20 @@ class _Reader:
 
     # -- muscles -------------------------------------------------------------------------------
     def force(self, node: Node, wrap_names: set[str]) -> Muscle | None:
-        if node.tag != "Thelen2003Muscle":
+        if node.tag not in ("Thelen2003Muscle", *PATH_ONLY_MUSCLES):
             self.warn(node, f"force type {node.tag} is not supported yet; skipped")
             return None
         path = self.geometry_path(node, wrap_names)
         if path is None:
             return None
-        curves = Thelen2003Curves(**{
-            key: self.number(node, key, getattr(Thelen2003Curves(), key))
-            for key in Thelen2003Curves.__dataclass_fields__
-        })
+        if node.tag == "Thelen2003Muscle":
+            curves = Thelen2003Curves(**{
+                key: self.number(node, key, getattr(Thelen2003Curves(), key))
+                for key in Thelen2003Curves.__dataclass_fields__
+            })
+        else:
+            self.warn(node, f"{node.tag}: path read; its force curves are not implemented yet")
+            curves = UnsupportedCurves(node.tag)
         get = lambda tag, default=None: self.number(node, tag, default)  # noqa: E731
         try:
             return Muscle(

@@ -1,7 +1,7 @@
 """The model as frozen data: skeleton, paths, wrap objects, muscles."""
 
 from .model import Model
-from .muscle import DeGrooteFregly2016Curves, Muscle, Thelen2003Curves
+from .muscle import DeGrooteFregly2016Curves, Muscle, Thelen2003Curves, UnsupportedCurves
 from .path import ConditionalPathPoint, GeometryPath, MovingPathPoint, PathPoint, PathWrap
 from .skeleton import (
     GROUND,
@@ -19,5 +19,5 @@ __all__ = [
     "GROUND", "Body", "ConditionalPathPoint", "Coordinate", "CoordinateCoupler",
     "DeGrooteFregly2016Curves", "MovingPathPoint",
     "GeometryPath", "Joint", "Marker", "Model", "Muscle", "OffsetFrame", "PathPoint", "PathWrap",
-    "Thelen2003Curves", "TransformAxis", "WrapCylinder", "WrapEllipsoid", "WrapObject",
+    "Thelen2003Curves", "TransformAxis", "UnsupportedCurves", "WrapCylinder", "WrapEllipsoid", "WrapObject",
 ]

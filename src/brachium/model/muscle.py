@@ -38,6 +38,14 @@ class DeGrooteFregly2016Curves:
 
 
 @dataclass(frozen=True)
+class UnsupportedCurves:
+    """Stands for a muscle model whose force curves brachium does not evaluate yet (``kind``,
+    the OpenSim class name): its path (lengths, moment arms) works; force analyses raise."""
+
+    kind: str
+
+
+@dataclass(frozen=True)
 class Muscle:
     """A Hill-type musculotendon unit.
 
@@ -56,7 +64,8 @@ class Muscle:
     minimum_activation: float = 0.01
     maximum_pennation_angle: float = math.acos(0.1)
     ignore_tendon_compliance: bool = False
-    curves: Thelen2003Curves | DeGrooteFregly2016Curves = field(default_factory=Thelen2003Curves)
+    curves: Thelen2003Curves | DeGrooteFregly2016Curves | UnsupportedCurves = field(
+        default_factory=Thelen2003Curves)
     default_activation: float = 0.05
 
     def __post_init__(self):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from types import ModuleType
 
+from ..errors import ModelError
 from ..model import DeGrooteFregly2016Curves, Muscle, Thelen2003Curves
 from . import degroote2016, thelen2003
 
@@ -16,7 +17,11 @@ FAMILIES: dict[type, ModuleType] = {
 def curve_family(muscle: Muscle) -> ModuleType:
     """The module with ``active_force_length``, ``passive_force_length`` and
     ``tendon_force_length`` for this muscle's curves."""
-    return FAMILIES[type(muscle.curves)]
+    family = FAMILIES.get(type(muscle.curves))
+    if family is None:
+        raise ModelError(f"muscle '{muscle.name}': {muscle.curves.kind} force curves are not "
+                         "implemented yet; its path (lengths, moment arms) is available")
+    return family
 
 
 def clamp_activation(muscle: Muscle, activation):
