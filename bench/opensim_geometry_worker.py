@@ -5,7 +5,8 @@ so the benchmark starts this worker: it reads postures (N, C) from an .npy file,
 computeMomentArm about every coordinate for every muscle, writes (N, M, 1 + C) to an .npy file
 and prints the wall time in seconds. With --path-length it also writes out_path.npy (N, M): the
 length of the path OpenSim has built (its points and surface arcs), which can differ from the
-length it reports.
+length it reports. Models with coordinate couplers are assembled (accuracy 1e-12) after the
+coordinates are set, so dependent coordinates follow the independent ones.
 
     python bench/opensim_geometry_worker.py MODEL.osim postures.npy out.npy [--path-length]
 """
@@ -37,7 +38,9 @@ def path_sum(path, state) -> float:
 def main(model_path, postures_path, out_path, *flags):
     osim.Logger.setLevelString("error")
     model = osim.Model(model_path)
+    model.set_assembly_accuracy(1e-12)
     state = model.initSystem()
+    coupled = model.getConstraintSet().getSize() > 0
     coord_set = model.getCoordinateSet()
     coords = [coord_set.get(i) for i in range(coord_set.getSize())]
     muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
@@ -47,6 +50,8 @@ def main(model_path, postures_path, out_path, *flags):
     for n, posture in enumerate(q):
         for c, value in zip(coords, posture, strict=True):
             c.setValue(state, float(value), False)
+        if coupled:
+            model.assemble(state)        # dependent coordinates follow their couplers
         model.realizePosition(state)
         for j, m in enumerate(muscles):
             out[n, j, 0] = m.getGeometryPath().getLength(state)
@@ -59,6 +64,8 @@ def main(model_path, postures_path, out_path, *flags):
         for n, posture in enumerate(q):
             for c, value in zip(coords, posture, strict=True):
                 c.setValue(state, float(value), False)
+            if coupled:
+                model.assemble(state)
             model.realizePosition(state)
             sums[n] = [path_sum(m.getGeometryPath(), state) for m in muscles]
         np.save(str(out_path).removesuffix(".npy") + "_path.npy", sums)

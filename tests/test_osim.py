@@ -85,7 +85,8 @@ def test_reads_every_supported_element(tmp_path):
         warnings.simplefilter("always")
         model = read_osim(_write(tmp_path, MINIMAL))
     messages = " ".join(str(w.message) for w in caught if issubclass(w.category, OsimWarning))
-    assert "WrapSphere" in messages and "CoordinateActuator" in messages
+    assert "CoordinateActuator" in messages and "WrapSphere" not in messages
+    assert model_radius(tmp_path) == 0.02
     assert model.name == "tiny" and model.gravity == (0.0, -9.81, 0.0)
     assert model.coordinate_names == ["elev"]
     c = model.coordinate("elev")
@@ -102,6 +103,10 @@ def test_reads_every_supported_element(tmp_path):
     assert muscle.path.wraps[0].wrap_object == "cyl"
     assert model.wrap_object("cyl").quadrant == "-x"
     assert model.markers[0].name == "elbow"
+
+
+def model_radius(tmp_path):
+    return read_osim(tmp_path / "tiny.osim").wrap_object("ball").radius
 
 
 def test_truncated_file_names_the_line(tmp_path):

@@ -14,7 +14,14 @@ import numpy as np
 
 from .kinematics import body_transforms, coordinate_values
 from .kinematics.transforms import body_fixed_xyz
-from .model import GROUND, ConditionalPathPoint, Model, WrapCylinder
+from .model import (
+    GROUND,
+    ConditionalPathPoint,
+    Model,
+    WrapCylinder,
+    WrapEllipsoid,
+    WrapSphere,
+)
 from .native import compiler, native
 from .path.geometry_path import path_length, point_position
 from .simd import BatchFunction, simd_available, simd_batch
@@ -154,8 +161,11 @@ def _near(obj, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         radial = np.hypot(pts[:, 0], pts[:, 1])
         return ((radial < 2 * obj.radius + NEAR_MARGIN)
                 & (np.abs(pts[:, 2]) < obj.length / 2 + NEAR_MARGIN)).any(axis=0)
-    size = 2 * np.asarray(obj.dimensions)[None, :, None] + NEAR_MARGIN
-    return (((pts / size) ** 2).sum(axis=1) < 1).any(axis=0)
+    if isinstance(obj, WrapEllipsoid):
+        size = 2 * np.asarray(obj.dimensions)[None, :, None] + NEAR_MARGIN
+        return (((pts / size) ** 2).sum(axis=1) < 1).any(axis=0)
+    extent = obj.radius if isinstance(obj, WrapSphere) else obj.outer_radius + obj.inner_radius
+    return (np.linalg.norm(pts, axis=1) < 2 * extent + NEAR_MARGIN).any(axis=0)
 
 
 compile_model.cache_clear = _compile.cache_clear

@@ -42,6 +42,8 @@ from ..model import (
     UnsupportedCurves,
     WrapCylinder,
     WrapEllipsoid,
+    WrapSphere,
+    WrapTorus,
 )
 from .xmltree import Node, parse
 
@@ -186,6 +188,11 @@ class _Reader:
                                           length=self.number(node, "length", 1.0)))
             elif node.tag == "WrapEllipsoid":
                 found.append(WrapEllipsoid(**common, dimensions=self.numbers(node, "dimensions", 3)))
+            elif node.tag == "WrapSphere":
+                found.append(WrapSphere(**common, radius=self.number(node, "radius")))
+            elif node.tag == "WrapTorus":
+                found.append(WrapTorus(**common, inner_radius=self.number(node, "inner_radius"),
+                                       outer_radius=self.number(node, "outer_radius")))
             else:
                 self.warn(node, f"{node.tag} is not supported yet; paths wrapping over it ignore it")
         return found

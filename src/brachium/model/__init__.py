@@ -13,11 +13,12 @@ from .skeleton import (
     OffsetFrame,
     TransformAxis,
 )
-from .wrap import WrapCylinder, WrapEllipsoid, WrapObject
+from .wrap import WrapCylinder, WrapEllipsoid, WrapObject, WrapSphere, WrapTorus
 
 __all__ = [
     "GROUND", "Body", "ConditionalPathPoint", "Coordinate", "CoordinateCoupler",
     "DeGrooteFregly2016Curves", "MovingPathPoint",
     "GeometryPath", "Joint", "Marker", "Model", "Muscle", "OffsetFrame", "PathPoint", "PathWrap",
-    "Thelen2003Curves", "TransformAxis", "UnsupportedCurves", "WrapCylinder", "WrapEllipsoid", "WrapObject",
+    "Thelen2003Curves", "TransformAxis", "UnsupportedCurves", "WrapCylinder", "WrapEllipsoid",
+    "WrapObject", "WrapSphere", "WrapTorus",
 ]

@@ -57,3 +57,29 @@ class WrapEllipsoid(WrapObject):
             raise ModelError(
                 f"wrap ellipsoid '{self.name}': dimensions must be > 0 m, got {self.dimensions}"
             )
+
+
+@dataclass(frozen=True)
+class WrapSphere(WrapObject):
+    """A sphere of ``radius`` (m) centred on the wrap frame's origin."""
+
+    radius: float = 0.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.radius <= 0:
+            raise ModelError(f"wrap sphere '{self.name}': radius must be > 0 m, got {self.radius}")
+
+
+@dataclass(frozen=True)
+class WrapTorus(WrapObject):
+    """A torus about the wrap frame's z axis: tube (inner) and centre-line (outer) radii (m)."""
+
+    inner_radius: float = 0.0
+    outer_radius: float = 0.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        if not 0 < self.inner_radius < self.outer_radius:
+            raise ModelError(f"wrap torus '{self.name}': need 0 < inner_radius < outer_radius, "
+                             f"got {self.inner_radius}, {self.outer_radius}")

@@ -37,10 +37,14 @@ from ..model import (
     WrapCylinder,
     WrapEllipsoid,
     WrapObject,
+    WrapSphere,
+    WrapTorus,
 )
 from .segment_wrap import SegmentWrap
 from .wrap_cylinder import wrap_cylinder
 from .wrap_ellipsoid import ellipsoid_code, wrap_ellipsoid
+from .wrap_sphere import wrap_sphere
+from .wrap_torus import wrap_torus
 
 MANDATORY, WRAPPED = 3, 2
 PASSES = 3   # passes over the wrap set for paths with several wraps (see the module docstring)
@@ -117,6 +121,11 @@ def _segment_wrap(obj: WrapObject, assignment: PathWrap, p1, p2, single: bool) -
     if isinstance(obj, WrapCylinder):
         return wrap_cylinder(p1, p2, radius=obj.radius, length=obj.length, quadrant=obj.quadrant,
                              single_wrap=single)
+    if isinstance(obj, WrapSphere):
+        return wrap_sphere(p1, p2, radius=obj.radius, quadrant=obj.quadrant)
+    if isinstance(obj, WrapTorus):
+        return wrap_torus(p1, p2, inner_radius=obj.inner_radius, outer_radius=obj.outer_radius,
+                          quadrant=obj.quadrant, single_wrap=single)
     return wrap_ellipsoid(p1, p2, dimensions=obj.dimensions, quadrant=obj.quadrant,
                           method=assignment.method)
 

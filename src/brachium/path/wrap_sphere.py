@@ -20,8 +20,10 @@ Departures from OpenSim:
   the previous wrap's tangent points (state history); we compute the tangent points anyway (the
   wrapping plane is then ill-defined).
 * The acos argument is clamped to [-1, 1] (OpenSim returns NaN for rounded values above 1).
-Measured on MoBL-ARMS (4 spheres, random postures; see the module's validation notes in the
-project report): segment length P1-r1-arc-r2-P2 within 1e-12 m of OpenSim, codes identical.
+Measured on MoBL-ARMS (4 spheres, 300 random postures, as modelled and with the spheres' quadrants
+set to +-x/y/z): r1, r2 within 2e-16 m and the segment length P1-r1-arc-r2-P2 within 8e-15 m of
+OpenSim over 808 wrapped samples; no wrap wherever OpenSim has none (8192 samples). The 15
+far-side wraps have arc exactly minus OpenSim's.
 """
 
 from __future__ import annotations

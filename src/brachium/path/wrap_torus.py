@@ -26,9 +26,15 @@ Departures from OpenSim:
   previous wrap's tangent points (state history); on a path with several candidate segments such a
   segment can then win OpenSim's least-length-change choice and suppress a genuine wrap on another
   segment. We report NO_WRAP there.
-* Newton instead of lmdif: lmdif stops once its relative step falls under 1e-4, so its root differs
-  from the converged one by about that much relative to u. Measured effect on MoBL-ARMS (see the
-  project report): segment length within a few 1e-9 m of OpenSim.
+* Damped Newton instead of lmdif. Where the residual has a root near the start both find it to
+  rounding. Where it has none (a line nearly along the torus axis), lmdif stalls at a local minimum
+  of |residual| that depends on its trust-region history, and ours stalls elsewhere; the cylinder
+  is then placed differently. Measured on MoBL-ARMS (11 tori, 300 random postures, neighbours of
+  the wrap not moved by other wrap objects): 2758 wrapped samples, median length error 2e-14 m,
+  42 above 1e-7 m and 15 above 1e-5 m (up to 6 cm, 5 of them not wrapped by us); with quadrants set
+  to +-x/y/z, 112 of 1719 and 160 of 1222 above 1e-5 m. Emulating lmdif's 1-D iteration brings
+  the unconstrained failures to 6 (scipy's MINPACK ``leastsq`` as a stand-in).
+* Multi-wrap paths inherit ``wrap_cylinder``'s closed-form tangency: up to 1.9e-6 m in length.
 """
 
 from __future__ import annotations
