@@ -51,3 +51,12 @@ def test_nan_posture_names_frame_and_coordinate():
 def test_wrong_shape_names_coordinates():
     with pytest.raises(InputError, match=r"shape \(N, 1\) for coordinates \['flex'\]"):
         brachium.muscle_tendon_lengths(hinge_model(), np.zeros((3, 2)))
+
+
+def test_posture_outside_a_range_is_refused_naming_frame_and_coordinate():
+    model = hinge_model()          # flex range is -pi .. pi
+    with pytest.raises(InputError, match=r"frame 1, coordinate 'flex' = 200 deg is outside its "
+                                         r"range -180 .. 180 deg"):
+        brachium.moment_arms(model, np.radians([[10.0], [200.0]]))
+    # speeds are not postures: no range applies
+    brachium.lengthening_velocities(model, [[0.0]], [[50.0]])

@@ -12,8 +12,14 @@ PARALLEL_THREADS = 2
 PARALLEL_MIN_FRAMES = 64
 
 
-def as_postures(model: Model, q, what: str = "q") -> np.ndarray:
-    """Check and shape postures: (N, C) radians/metres, frames first; a single posture is (C,)."""
+RANGE_TOLERANCE = 1e-6      # rad or m beyond a coordinate's range still accepted
+
+
+def as_postures(model: Model, q, what: str = "q", *, check_range: bool = True) -> np.ndarray:
+    """Check and shape postures: (N, C) radians/metres, frames first; a single posture is (C,).
+
+    A value outside its coordinate's range is refused (not clamped), naming the frame; columns
+    of coupled (dependent) and locked coordinates are not used and not checked."""
     array = np.atleast_2d(np.asarray(q, dtype=float))
     n_coords = len(model.coordinates)
     if array.ndim != 2 or array.shape[1] != n_coords:
@@ -24,7 +30,24 @@ def as_postures(model: Model, q, what: str = "q") -> np.ndarray:
         frame, col = np.argwhere(bad)[0]
         raise InputError(f"{what}: frame {frame}, coordinate '{model.coordinate_names[col]}' is "
                          f"{array[frame, col]} (every value must be finite)")
+    if check_range:
+        _check_ranges(model, array, what)
     return array
+
+
+def _check_ranges(model: Model, q: np.ndarray, what: str) -> None:
+    used = set(model.independent_coordinate_names)
+    for i, c in enumerate(model.coordinates):
+        if c.name not in used or c.locked:
+            continue
+        outside = np.flatnonzero((q[:, i] < c.range[0] - RANGE_TOLERANCE)
+                                 | (q[:, i] > c.range[1] + RANGE_TOLERANCE))
+        if outside.size:
+            frame = outside[0]
+            unit, scale = ("deg", np.degrees) if c.motion_type == "rotational" else ("m", float)
+            raise InputError(f"{what}: frame {frame}, coordinate '{c.name}' = "
+                             f"{scale(q[frame, i]):.6g} {unit} is outside its range "
+                             f"{scale(c.range[0]):.6g} .. {scale(c.range[1]):.6g} {unit}")
 
 
 def evaluate_geometry(compiled: CompiledModel, q: np.ndarray, *, with_moment_arms: bool = True):
@@ -67,6 +90,6 @@ def lengths_and_moment_arms(model: Model, q, *, jit: bool = False):
 def lengthening_velocities(model: Model, q, qdot) -> np.ndarray:
     """Muscle-tendon lengthening speeds dl/dt = -r(q)·qdot (m/s), shape (N, M)."""
     q = as_postures(model, q)
-    qdot = as_postures(model, qdot, "qdot")
+    qdot = as_postures(model, qdot, "qdot", check_range=False)
     arms = evaluate_geometry(compile_model(model), q)[1]
     return -np.einsum("nmc,nc->nm", arms, qdot)
