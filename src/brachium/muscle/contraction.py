@@ -8,8 +8,7 @@ and CasADi symbols (for forward simulation and optimal control).
 from __future__ import annotations
 
 from .. import mathops as mo
-from ..model import Muscle, Thelen2003Curves
-from . import degroote2016, thelen2003
+from ..model import Muscle
 from .families import clamp_activation, curve_family
 from .pennation import minimum_fiber_length, pennation_angle
 
@@ -20,7 +19,7 @@ def fiber_velocity(muscle: Muscle, activation, mt_length, fiber_length):
     Thelen muscles use OpenSim's inverted, extrapolated force-velocity curve; a fibre at its
     minimum length cannot shorten further (velocity clamped at 0 there)."""
     family = curve_family(muscle)
-    a = clamp_activation(muscle, activation)
+    a = clamp_activation(family, muscle.minimum_activation, activation)
     l_min = float(minimum_fiber_length(muscle.optimal_fiber_length,
                                        muscle.pennation_angle_at_optimal,
                                        muscle.maximum_pennation_angle))
@@ -31,9 +30,6 @@ def fiber_velocity(muscle: Muscle, activation, mt_length, fiber_length):
     tendon = family.tendon_force_length(strain, muscle.curves)
     fal = family.active_force_length(lceN, muscle.curves)
     active = tendon / mo.cos(alpha) - family.passive_force_length(lceN, muscle.curves)
-    if isinstance(muscle.curves, Thelen2003Curves):
-        vN = thelen2003.fiber_velocity(a, fal, active, muscle.curves)
-    else:
-        vN = degroote2016.force_velocity_inverse(active / (a * fal))
+    vN = family.fiber_velocity(a, fal, active, muscle.curves)
     vN = mo.where((fiber_length <= l_min) * (vN <= 0), 0.0 * vN, vN)
     return vN * muscle.max_contraction_velocity * muscle.optimal_fiber_length

@@ -14,6 +14,7 @@ import numpy as np
 from .. import mathops as mo
 from ..model import DeGrooteFregly2016Curves
 
+ACTIVATION_FLOOR = False           # activation used as given (clipped to [0, 1])
 ACTIVE_GAUSSIANS = (
     (0.8150671134243542, 1.055033428970575, 0.162384573599574, 0.063303448465465),
     (0.433004984392647, 0.716775413397760, -0.029947116970696, 0.200356847296188),
@@ -64,3 +65,8 @@ def force_velocity(vN):
 def force_velocity_inverse(fv):
     """Normalised fibre velocity giving f_V = fv."""
     return (mo.sinh((fv - FV_D4) / FV_D1) - FV_D3) / FV_D2
+
+
+def fiber_velocity(activation, fal, force, p: DeGrooteFregly2016Curves | None = None):
+    """Normalised fibre velocity at which a·f_L·f_V equals the active force multiplier F."""
+    return force_velocity_inverse(force / (activation * fal))

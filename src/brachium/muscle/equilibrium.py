@@ -13,8 +13,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..model import Muscle, Thelen2003Curves
-from .families import curve_family
+from ..model import Muscle
+from .families import clamp_activation, curve_family
 from .pennation import (
     fiber_length_along_tendon,
     fiber_length_from_projection,
@@ -146,10 +146,7 @@ def _solve(stack: _Stack, mt_length, activation):
 
 def _equilibrate_group(muscles: list[Muscle], mt_length, activation) -> list[np.ndarray]:
     stack = _Stack.of(muscles)
-    if isinstance(muscles[0].curves, Thelen2003Curves):
-        a = np.clip(activation, stack.minimum_activation, 1.0)   # OpenSim's activation floor
-    else:
-        a = np.clip(activation, 0.0, 1.0)
+    a = clamp_activation(stack.family, stack.minimum_activation, activation)
     lce, ok, at_bound = _solve(stack, mt_length, a)
     alpha, tl, strain, act, pas, ten = _fiber_state(stack, mt_length, lce, a)
     fo = stack.max_isometric_force

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from types import ModuleType
 
+from .. import mathops as mo
 from ..errors import ModelError
 from ..model import DeGrooteFregly2016Curves, Muscle, Thelen2003Curves
 from . import degroote2016, thelen2003
@@ -24,10 +25,8 @@ def curve_family(muscle: Muscle) -> ModuleType:
     return family
 
 
-def clamp_activation(muscle: Muscle, activation):
-    """Thelen muscles use max(a, minimum_activation) as OpenSim does; others use a as given."""
-    from .. import mathops as mo
-
-    if isinstance(muscle.curves, Thelen2003Curves):
-        return mo.clip(activation, muscle.minimum_activation, 1.0)
-    return mo.clip(activation, 0.0, 1.0)
+def clamp_activation(family: ModuleType, minimum_activation, activation):
+    """Activation as the family uses it: within [minimum_activation, 1] where the family has an
+    activation floor (Thelen, as OpenSim), else within [0, 1]. Works on arrays and symbols."""
+    floor = minimum_activation if family.ACTIVATION_FLOOR else 0.0
+    return mo.clip(activation, floor, 1.0)

@@ -21,6 +21,7 @@ import numpy as np
 from .. import mathops as mo
 from ..model import Thelen2003Curves
 
+ACTIVATION_FLOOR = True  # activation is used as max(a, minimum_activation), as in OpenSim
 TOE_SHAPE = 3.0          # kToe
 TOE_FORCE = 0.33         # normalised force at the end of the toe region
 
