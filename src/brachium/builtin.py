@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from importlib.resources import files
 from pathlib import Path
 
@@ -30,6 +31,7 @@ EJC_PROTOCOLS = (
 PROTOCOLS = {"ejc": {p.name: p for p in EJC_PROTOCOLS}}
 
 
+@functools.cache
 def builtin_model(name: str) -> Model:
-    """Read a built-in model from its data file."""
+    """Read a built-in model from its data file (once per process; models are immutable)."""
     return read_osim(Path(str(files("brachium") / "models" / MODEL_FILES[name])))

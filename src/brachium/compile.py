@@ -125,24 +125,31 @@ def _segment_reach(model: Model, q, poses) -> dict:
     point comes near the wrap surface at some sampled posture (within twice its size plus
     NEAR_MARGIN)."""
     samples = sample_postures(model, SAMPLED_POSTURES)
+    values = coordinate_values(model, q)
     reach = {}
     for m, muscle in enumerate(model.muscles):
-        values = coordinate_values(model, q)
-        points = [point_position(p, poses, values) for p in muscle.path.points]
         reach[m] = {}
-        for w, assignment in enumerate(muscle.path.wraps):
-            obj = model.wrap_object(assignment.wrap_object)
-            X = poses[obj.body]
-            R = ca.DM(body_fixed_xyz(obj.xyz_body_rotation))
-            local = [ca.mtimes(R.T, ca.mtimes(X.R.T, p - X.p) - ca.DM(obj.translation))
-                     for p in points]
-            f = ca.Function("local", [q], [ca.horzcat(*local)])
-            coords = np.array(f.map(len(samples))(samples.T)).reshape(3, len(points), -1,
-                                                                       order="F")
+        if not muscle.path.wraps:
+            continue
+        points = [point_position(p, poses, values) for p in muscle.path.points]
+        objects = [model.wrap_object(w.wrap_object) for w in muscle.path.wraps]
+        local = ca.Function("local", [q], [ca.horzcat(*[_in_wrap_frame(obj, poses, p) for p in points])
+                                           for obj in objects])
+        mapped = local.map(len(samples))(samples.T)
+        for w, (obj, coords) in enumerate(zip(objects, mapped if len(objects) > 1 else [mapped],
+                                              strict=True)):
+            coords = np.array(coords).reshape(3, len(points), -1, order="F")
             reach[m][w] = {end: any(_near(obj, coords[:, start], coords[:, end]).any()
                                     for start in _segment_starts(muscle.path, end))
                            for end in range(1, len(points))}
     return reach
+
+
+def _in_wrap_frame(obj, poses, point):
+    """A ground point in the wrap object's frame."""
+    X = poses[obj.body]
+    R = ca.DM(body_fixed_xyz(obj.xyz_body_rotation))
+    return ca.mtimes(R.T, ca.mtimes(X.R.T, point - X.p) - ca.DM(obj.translation))
 
 
 def _segment_starts(path, end: int) -> range:

@@ -10,13 +10,16 @@ moment arm sums the segments that cross the joint.
 
 from __future__ import annotations
 
+import functools
+
 import casadi as ca
 import numpy as np
 
 from ..errors import ModelError
-from ..kinematics import body_transforms
+from ..kinematics import body_transforms, coordinate_values
 from ..kinematics.transforms import offset_transform
 from ..model import ConditionalPathPoint, Model
+from ..path.geometry_path import point_position
 from .geometry import as_postures
 
 
@@ -50,10 +53,18 @@ def geometric_moment_arms(model: Model, q, coordinate: str, *, perpendicular: bo
     perpendicular=True gives eq. 5 as printed, |u × (c - A)| with the sign of the axial
     moment. Muscles with wrap objects or conditional points get NaN (use moment_arms)."""
     q = as_postures(model, q)
+    f = _geometric_function(model, coordinate, perpendicular)
+    return np.array(f.map(len(q))(q.T)).T
+
+
+@functools.lru_cache(maxsize=32)
+def _geometric_function(model: Model, coordinate: str, perpendicular: bool) -> ca.Function:
+    """q -> geometric moment arms (M), built once per model, coordinate and variant."""
     joint, axis = _hinge(model, coordinate)
     distal = _distal_bodies(model, joint)
     qs = ca.SX.sym("q", len(model.coordinates))
     poses = body_transforms(model, qs)
+    values = coordinate_values(model, qs)
     X_GF = poses[joint.parent.body] @ offset_transform(joint.parent.translation,
                                                        joint.parent.orientation)
     centre = X_GF.p
@@ -68,8 +79,7 @@ def geometric_moment_arms(model: Model, q, coordinate: str, *, perpendicular: bo
         for a, b in zip(points[:-1], points[1:], strict=True):
             if (a.body in distal) == (b.body in distal):
                 continue
-            A = poses[a.body].apply(ca.DM(a.location))
-            B = poses[b.body].apply(ca.DM(b.location))
+            A, B = point_position(a, poses, values), point_position(b, poses, values)
             sign = 1.0 if b.body in distal else -1.0          # u from the proximal point
             u = sign * (B - A) / ca.norm_2(B - A)
             proximal = A if sign > 0 else B
@@ -77,5 +87,4 @@ def geometric_moment_arms(model: Model, q, coordinate: str, *, perpendicular: bo
             axial = ca.dot(k, lever)
             total += ca.sign(axial) * ca.norm_2(lever) if perpendicular else axial
         arms.append(total)
-    f = ca.Function("geometric_moment_arms", [qs], [ca.vertcat(*arms)])
-    return np.array(f.map(len(q))(q.T)).T
+    return ca.Function("geometric_moment_arms", [qs], [ca.vertcat(*arms)])
