@@ -41,10 +41,6 @@ class CompiledModel:
     geometry: ca.Function
     batch: BatchFunction | None = None
 
-    @property
-    def n_coordinates(self) -> int:
-        return len(self.model.coordinates)
-
 
 def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> CompiledModel:
     """Build the length and moment-arm functions of every muscle (cached per model and options).

@@ -28,18 +28,11 @@ def _pick(name):
 
 
 exp = _pick("exp")
-log = _pick("log")
 sqrt = _pick("sqrt")
-sin = _pick("sin")
 cos = _pick("cos")
-tan = _pick("tan")
 arcsin = _pick("arcsin")
-arccos = _pick("arccos")
-arctan2 = _pick("arctan2")
 sinh = _pick("sinh")
 arcsinh = _pick("arcsinh")
-tanh = _pick("tanh")
-fabs = _pick("fabs")
 fmin = _pick("fmin")
 fmax = _pick("fmax")
 
