@@ -60,3 +60,11 @@ def test_posture_outside_a_range_is_refused_naming_frame_and_coordinate():
         brachium.moment_arms(model, np.radians([[10.0], [200.0]]))
     # speeds are not postures: no range applies
     brachium.lengthening_velocities(model, [[0.0]], [[50.0]])
+
+
+def test_protocol_outside_the_range_names_the_protocol():
+    from brachium.analysis.protocols import Protocol, run_protocol
+
+    protocol = Protocol("too_far", "flex", 1, "flex", (0.0, 90.0, 190.0))
+    with pytest.raises(InputError, match=r"protocol 'too_far': frame 2, coordinate 'flex' = 190 deg"):
+        run_protocol(hinge_model(), protocol)

@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ..errors import InputError
 from ..model import Model
+from .geometry import as_postures
 from .strength import max_isometric_moment
 
 
@@ -31,14 +31,8 @@ class Protocol:
         q = np.tile([c.default_value for c in model.coordinates], (len(angles), 1))
         for name, value in self.fixed_deg.items():
             q[:, model.coordinate_index(name)] = np.radians(value)
-        column = model.coordinate_index(self.sweep)
-        lo, hi = np.degrees(model.coordinate(self.sweep).range)
-        outside = angles[(angles < lo - 1e-9) | (angles > hi + 1e-9)]
-        if outside.size:
-            raise InputError(f"protocol '{self.name}': {self.sweep} = {outside[0]:g} deg is outside "
-                             f"the model's range {lo:g}..{hi:g} deg")
-        q[:, column] = np.radians(angles)
-        return q
+        q[:, model.coordinate_index(self.sweep)] = np.radians(angles)
+        return as_postures(model, q, f"protocol '{self.name}'")      # refuses out-of-range
 
 
 @dataclass(frozen=True)
