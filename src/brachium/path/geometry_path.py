@@ -7,20 +7,27 @@ inserting its two tangent points; with several wraps the wrap set is applied in 
 that each wrap sees the tangent points of the others. The length is the sum of straight segments
 plus the surface arcs.
 
-Discrete choices (which points are active, which segment a wrap takes) are ``if_else`` branches,
-so one expression covers every posture. To keep it small, a wrap is only offered segments whose
-straight line comes near its surface somewhere in the coordinate ranges (checked on sampled
-postures when the model is compiled); ``prune=False`` offers every segment in range.
+Discrete choices are ``if_else`` branches, so one expression covers every posture. A wrap's two
+tangent points are one pair of nodes wherever it lands: its place along the path is a symbolic
+order key (between the keys of the segment's ends), and each node's successor is the active
+node with the next larger key. So a wrap is evaluated once per candidate segment per pass, and
+the expression grows linearly with the number of wraps and passes. An ellipsoid wraps the first
+segment that crosses it: it is chosen by the cheap crossing test and wrapped once. To keep the
+expression small, a wrap is only offered segments whose straight line comes near its surface
+somewhere in the coordinate ranges (checked on sampled postures when the model is compiled);
+``prune=False`` offers every segment in range.
 
 Departures from OpenSim: OpenSim repeats the wrap set (up to 8 passes) until its length value
 changes by less than 0.5 mm, but that value is not always the length of the path it built (see
 the README); we run 3 passes, which reproduce OpenSim's built TRIlong path to 0.024 mm at 300
 random arm26 postures (2 passes leave 0.57 mm, 4 passes 0.46 mm). OpenSim's swap of the first
-two wraps after a failed first pass is not reproduced.
+two wraps after a failed first pass is not reproduced. Where two candidate segments lengthen the
+path by exactly the same amount, the one met first in our enumeration wins.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -49,21 +56,40 @@ from .wrap_torus import wrap_torus
 MANDATORY, WRAPPED = 3, 2
 PASSES = 3   # passes over the wrap set for paths with several wraps (see the module docstring)
 
+Scalar = ca.SX | float
+
 
 @dataclass(frozen=True)
 class _Node:
-    """A point of the current path: ground position, 0/1 activity, and bookkeeping.
-
-    ``point`` is the index of the original path point it is, or (for wrap tangent points) of the
-    original point it precedes; ``second`` marks the second tangent point of a wrap, whose segment
-    from the first is the surface arc ``arc``."""
+    """A point of the current path: ground position, 0/1 activity, order key along the path, and
+    the original path point it is or (for wrap tangent points) precedes; ``bounds`` hold every value
+    the key can take and ``segments`` every original point it can be or precede. ``owner`` is the wrap
+    of a tangent point; ``first`` marks a wrap's first tangent point, followed by the surface arc
+    ``arc`` to its second."""
 
     position: ca.SX
-    active: ca.SX
-    point: int
+    active: Scalar
+    key: Scalar
+    segment: Scalar
+    bounds: tuple[float, float]
+    segments: frozenset[int]
     owner: int | None = None
-    second: bool = False
-    arc: ca.SX | float = 0.0
+    first: bool = False
+    arc: Scalar = 0.0
+
+
+@dataclass(frozen=True)
+class _Slot:
+    """A candidate segment: start node, the successor's position, key, original point and key
+    bounds, and 0/1 validity."""
+
+    start: _Node
+    end: ca.SX
+    end_key: Scalar
+    end_segment: Scalar
+    end_bounds: tuple[float, float]
+    end_segments: frozenset[int]
+    valid: Scalar
 
 
 SegmentFilter = Callable[[int, int], bool]   # (wrap index, original end point) -> may wrap there
@@ -72,13 +98,20 @@ SegmentFilter = Callable[[int, int], bool]   # (wrap index, original end point) 
 def path_length(model: Model, path: GeometryPath, poses: dict[str, Transform], q: ca.SX,
                 may_wrap: SegmentFilter | None = None) -> ca.SX:
     """Length (m) of ``path`` at the posture whose body poses are ``poses``."""
-    nodes = _point_nodes(model, path, poses, q)
+    points = _point_nodes(model, path, poses, q)
     wraps = [w for w in path.wraps if model.wrap_object(w.wrap_object).active]
+    allowed = may_wrap or (lambda index, end: True)
+    placed: dict[int, tuple[_Node, _Node]] = {}
     passes = PASSES if len(wraps) > 1 else 1
     for _ in range(passes):
         for index, wrap in enumerate(wraps):
-            nodes = _apply_wrap(model, path, nodes, index, wrap, poses, len(wraps) == 1, may_wrap)
-    return _length(nodes)
+            placed.pop(index, None)
+            nodes = _current(points, placed)
+            slots = _slots(path, nodes, wrap, lambda end, i=index: allowed(i, end))
+            pair = _place(model, wrap, slots, poses, index, len(wraps) == 1)
+            if pair is not None:
+                placed[index] = pair
+    return _length(_current(points, placed))
 
 
 def point_position(point, poses, values) -> ca.SX:
@@ -94,25 +127,130 @@ def _point_nodes(model, path, poses, q) -> list[_Node]:
     nodes = []
     values = coordinate_values(model, q)
     for i, point in enumerate(path.points):
-        active = ca.DM(1)
+        active: Scalar = 1.0
         if isinstance(point, ConditionalPathPoint):
             value = values[point.coordinate]
             active = (value >= point.range[0]) * (value <= point.range[1])
-        nodes.append(_Node(point_position(point, poses, values), active, i))
+        nodes.append(_Node(point_position(point, poses, values), active, float(i), i,
+                           (float(i), float(i)), frozenset([i])))
     return nodes
+
+
+def _current(points, placed) -> list[_Node]:
+    return points + [node for pair in placed.values() for node in pair]
+
+
+def _static(x) -> bool:
+    return isinstance(x, int | float)
+
+
+def _successor(node: _Node, nodes: list[_Node]):
+    """(position, key, original point, 0/1 found) of the active node that follows ``node``.
+
+    A second tangent point only ever follows its first, so only original points and first
+    tangent points compete; nodes whose key bounds put them before ``node``, or after an
+    original point that is always active and always follows it, never are next."""
+    low, high = node.bounds
+    cap = min((o.key for o in nodes if o.owner is None and o.key > high and _static(o.active)),
+              default=math.inf)
+    best_key: Scalar = math.inf
+    position, segment, found = ca.SX.zeros(3), -1.0, 0.0
+    for other in nodes:
+        if other is node or (other.owner is not None and not other.first):
+            continue
+        if other.bounds[1] <= low or other.bounds[0] > cap:
+            continue
+        take = other.active if other.bounds[0] > high else other.active * (other.key > node.key)
+        if not (_static(found) and found == 0):
+            take = take * (other.key < best_key)
+        if _static(take) and take == 0:
+            continue
+        if _static(take):          # surely there and first so far
+            best_key, position, segment, found = other.key, other.position, other.segment, take
+            continue
+        best_key = ca.if_else(take, other.key, best_key)
+        position = ca.if_else(take, other.position, position)
+        segment = ca.if_else(take, other.segment, segment)
+        found = ca.fmax(found, take)
+    return position, best_key, segment, found
 
 
 def _length(nodes: list[_Node]) -> ca.SX:
     total = ca.DM(0)
-    previous = nodes[0].position
-    for node in nodes[1:]:
-        piece = node.arc if node.second else ca.norm_2(node.position - previous)
-        total = total + ca.if_else(node.active, piece, 0.0)   # an unused wrap point may be NaN
-        previous = ca.if_else(node.active, node.position, previous)
+    for node in nodes:
+        if node.first:
+            total = total + ca.if_else(node.active, node.arc, 0.0)   # unused points may be NaN
+            continue
+        position, _, _, found = _successor(node, nodes)
+        if _static(found) and found == 0:
+            continue
+        piece = ca.norm_2(position - node.position)
+        total = total + ca.if_else(node.active * found, piece, 0.0)
     return total
 
 
-def _wrap_frame(model: Model, wrap: WrapObject, poses) -> Transform:
+def _range(path: GeometryPath, wrap: PathWrap) -> tuple[int, int]:
+    first, last = wrap.range
+    n = len(path.points)
+    return (first - 1 if first >= 1 else 0), (last - 1 if last >= 1 else n - 1)
+
+
+def _within(value: Scalar, low: int, high: int) -> Scalar:
+    """0/1: low <= value <= high (folded when value is a number)."""
+    if _static(value):
+        return float(low <= value <= high)
+    return (value >= low) * (value <= high)
+
+
+def _one_of(value: Scalar, options: list[int]) -> Scalar:
+    if _static(value):
+        return float(value in options)
+    total = ca.DM(0)
+    for option in options:
+        total = total + (value == option)
+    return total
+
+
+def _slots(path, nodes, wrap, allowed) -> list[_Slot]:
+    """Every segment this wrap may take: from a node in its range to the next active node, the
+    end's original point in range and allowed (not the arc between a wrap's tangent points)."""
+    first, last = _range(path, wrap)
+    ends = {e for e in range(first + 1, last + 1) if allowed(e)}
+    slots = []
+    for node in nodes:
+        starts = {p for p in node.segments if first <= p <= last}
+        reachable = ends & set().union(*[_following(path, p, node.owner is None) for p in starts])
+        if node.first or not starts or not reachable:
+            continue
+        position, key, segment, found = _successor(node, nodes)
+        valid = (node.active * found * _within(node.segment, first, last)
+                 * _one_of(segment, sorted(reachable)))
+        if _static(valid) and valid == 0:
+            continue
+        slots.append(_Slot(node, position, key, segment, _end_bounds(node, nodes),
+                           frozenset(reachable), valid))
+    return slots
+
+
+def _end_bounds(node: _Node, nodes: list[_Node]) -> tuple[float, float]:
+    """Bounds of the key of the node that can follow ``node``."""
+    later = [o.key for o in nodes if o.owner is None and o.key > node.bounds[1]]
+    return node.bounds[0], max(later, default=node.bounds[1])
+
+
+def _following(path, point: int, is_point: bool) -> set[int]:
+    """Original points that can end a segment starting at original point ``point``
+    (``is_point``) or at a tangent point preceding it: up to the next one that is not
+    conditional."""
+    end = point + 1 if is_point else point
+    found = {end}
+    while end < len(path.points) - 1 and isinstance(path.points[end], ConditionalPathPoint):
+        end += 1
+        found.add(end)
+    return found
+
+
+def _wrap_frame(wrap: WrapObject, poses) -> Transform:
     X_BW = Transform(body_fixed_xyz(wrap.xyz_body_rotation), ca.DM(wrap.translation))
     return poses[wrap.body] @ X_BW
 
@@ -130,99 +268,70 @@ def _segment_wrap(obj: WrapObject, assignment: PathWrap, p1, p2, single: bool) -
                           method=assignment.method)
 
 
-def _range(path: GeometryPath, wrap: PathWrap) -> tuple[int, int]:
-    first, last = wrap.range
-    n = len(path.points)
-    return (first - 1 if first >= 1 else 0), (last - 1 if last >= 1 else n - 1)
-
-
-def _apply_wrap(model, path, nodes, index, wrap, poses, single, may_wrap) -> list[_Node]:
-    """Remove this wrap's tangent points, find the segment it wraps, insert new tangent points."""
-    nodes = [n for n in nodes if n.owner != index]
+def _place(model, wrap, slots, poses, index, single):
+    """The wrap's tangent-point pair on the segment OpenSim's rule chooses (inactive if none)."""
+    if not slots:
+        return None
     obj = model.wrap_object(wrap.wrap_object)
-    X_GW = _wrap_frame(model, obj, poses)
+    X_GW = _wrap_frame(obj, poses)
     X_WG = X_GW.inverse()
-    segments = _candidate_segments(path, nodes, wrap, index, may_wrap)
     if isinstance(obj, WrapEllipsoid):
-        placed = _place_ellipsoid(obj, wrap, segments, X_GW, X_WG)
+        codes = [ellipsoid_code(X_WG.apply(s.start.position), X_WG.apply(s.end),
+                                dimensions=obj.dimensions) for s in slots]
+        weights = _selection(slots, codes, [ca.DM(0)] * len(slots))
+        start, end = _choose(weights, [s.start.position for s in slots], [s.end for s in slots])
+        result = _segment_wrap(obj, wrap, X_WG.apply(start), X_WG.apply(end), False)
+        r1, r2, arc = X_GW.apply(result.r1), X_GW.apply(result.r2), result.arc_length
     else:
-        placed = _place_each(obj, wrap, segments, X_GW, X_WG, single)
-    return _insert(nodes, placed, index)
+        results, codes, changes = [], [], []
+        for slot in slots:
+            start, end = slot.start.position, slot.end
+            result = _segment_wrap(obj, wrap, X_WG.apply(start), X_WG.apply(end), single)
+            r1, r2 = X_GW.apply(result.r1), X_GW.apply(result.r2)
+            changes.append(ca.norm_2(start - r1) + result.arc_length + ca.norm_2(r2 - end)
+                           - ca.norm_2(start - end))
+            codes.append(result.code)
+            results.append((r1, r2, result.arc_length))
+        weights = _selection(slots, codes, changes)
+        r1, r2, arc = _choose(weights, *zip(*results, strict=True))
+    key_start, key_end, segment = _choose(
+        weights, [s.start.key for s in slots], [s.end_key for s in slots],
+        [s.end_segment for s in slots])
+    active = ca.DM(0)
+    for weight in weights:
+        active = active + weight
+    first_key = key_start + (key_end - key_start) / 3
+    second_key = key_start + 2 * (key_end - key_start) / 3
+    bounds = (min(s.start.bounds[0] for s in slots), max(s.end_bounds[1] for s in slots))
+    segments = frozenset().union(*[s.end_segments for s in slots])
+    if len(segments) == 1:
+        segment = next(iter(segments))
+    return (_Node(r1, active, first_key, segment, bounds, segments, index, True, arc),
+            _Node(r2, active, second_key, segment, bounds, segments, index))
 
 
-def _candidate_segments(path, nodes, wrap, index, may_wrap):
-    """(list position of the segment's end node, start point, end point, 0/1 validity) for every
-    segment between consecutive active points within the wrap's range."""
-    first, last = _range(path, wrap)
-    segments = []
-    previous, has_previous = None, ca.DM(0)
-    for k, node in enumerate(nodes):
-        if node.point < first or node.point > last:
-            continue
-        offered = previous is not None and not node.second and node.point > first and (
-            may_wrap is None or may_wrap(index, node.point))
-        if offered:
-            segments.append((k, previous, node.position, node.active * has_previous))
-        previous = node.position if previous is None else ca.if_else(node.active, node.position,
-                                                                     previous)
-        has_previous = ca.fmax(has_previous, node.active)
-    return segments
+def _choose(weights, *options):
+    """For each option list, the entry whose 0/1 weight is set (the last entry if none)."""
+    chosen = []
+    for values in options:
+        out = values[-1]
+        for weight, value in zip(weights[:-1], values[:-1], strict=True):
+            out = ca.if_else(weight, value, out)
+        chosen.append(out)
+    return chosen
 
 
-def _place_each(obj, wrap, segments, X_GW, X_WG, single):
-    """Wrap every candidate segment and choose by OpenSim's rule (cylinders: cheap, and a
-    constrained cylinder's choice needs each candidate's length change)."""
-    results, codes, changes = [], [], []
-    for _, start, end, _ in segments:
-        result = _segment_wrap(obj, wrap, X_WG.apply(start), X_WG.apply(end), single)
-        r1, r2 = X_GW.apply(result.r1), X_GW.apply(result.r2)
-        changes.append(ca.norm_2(start - r1) + result.arc_length + ca.norm_2(r2 - end)
-                       - ca.norm_2(start - end))
-        codes.append(result.code)
-        results.append((r1, r2, result.arc_length))
-    weights = _selection([s[3] for s in segments], codes, changes)
-    return [(s[0], w, *r) for s, w, r in zip(segments, weights, results, strict=True)]
-
-
-def _place_ellipsoid(obj, wrap, segments, X_GW, X_WG):
-    """An ellipsoid wraps the first candidate segment that crosses it: choose by the cheap
-    crossing test, then wrap only the chosen segment."""
-    if not segments:
-        return []
-    codes = [ellipsoid_code(X_WG.apply(start), X_WG.apply(end), dimensions=obj.dimensions)
-             for _, start, end, _ in segments]
-    weights = _selection([s[3] for s in segments], codes, [ca.DM(0)] * len(segments))
-    start, end = segments[-1][1], segments[-1][2]
-    for (_, s_start, s_end, _), weight in zip(segments[:-1], weights[:-1], strict=True):
-        start = ca.if_else(weight, s_start, start)
-        end = ca.if_else(weight, s_end, end)
-    result = _segment_wrap(obj, wrap, X_WG.apply(start), X_WG.apply(end), False)
-    r1, r2 = X_GW.apply(result.r1), X_GW.apply(result.r2)
-    return [(s[0], w, r1, r2, result.arc_length) for s, w in zip(segments, weights, strict=True)]
-
-
-def _selection(valid, codes, changes) -> list[ca.SX]:
-    """OpenSim's rule as 0/1 weights: the first mandatory wrap, else the least length change."""
-    takes, found_mandatory, best = [], ca.DM(0), ca.DM(ca.inf)
-    for ok, code, change in zip(valid, codes, changes, strict=True):
-        mandatory = ok * (code == MANDATORY) * (1 - found_mandatory)
-        better = ok * (code == WRAPPED) * (1 - found_mandatory) * (change < best)
-        take = ca.fmax(mandatory, better)
-        takes.append(take)
-        found_mandatory = ca.fmax(found_mandatory, mandatory)
-        best = ca.if_else(take, change, best)
-    weights, later = [], ca.DM(0)
-    for take in reversed(takes):
-        weights.append(take * (1 - later))
-        later = ca.fmax(later, take)
-    return weights[::-1]
-
-
-def _insert(nodes, placed, index) -> list[_Node]:
-    """Insert each candidate's tangent points before its end node, active with its weight."""
-    out = list(nodes)
-    for k, weight, r1, r2, arc in sorted(placed, key=lambda c: -c[0]):
-        point = nodes[k].point
-        out[k:k] = [_Node(r1, weight, point, owner=index),
-                    _Node(r2, weight, point, owner=index, second=True, arc=arc)]
-    return out
+def _selection(slots, codes, changes) -> list[ca.SX]:
+    """OpenSim's rule as 0/1 weights: the first (smallest key) mandatory wrap, else the wrapped
+    segment with the least length change."""
+    mandatory_key, mandatory_at = ca.DM(ca.inf), ca.DM(-1)
+    best_change, best_at = ca.DM(ca.inf), ca.DM(-1)
+    for k, (slot, code, change) in enumerate(zip(slots, codes, changes, strict=True)):
+        mandatory = slot.valid * (code == MANDATORY) * (slot.start.key < mandatory_key)
+        mandatory_key = ca.if_else(mandatory, slot.start.key, mandatory_key)
+        mandatory_at = ca.if_else(mandatory, k, mandatory_at)
+        better = slot.valid * (code == WRAPPED) * (change < best_change)
+        best_change = ca.if_else(better, change, best_change)
+        best_at = ca.if_else(better, k, best_at)
+    chosen = ca.if_else(mandatory_at >= 0, mandatory_at, best_at)
+    return [chosen == k for k in range(len(slots))]
