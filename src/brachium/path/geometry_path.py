@@ -56,6 +56,8 @@ from .wrap_torus import wrap_torus
 MANDATORY, WRAPPED = 3, 2
 PASSES = 3   # passes over the wrap set for paths with several wraps (see the module docstring)
 
+COINCIDENT = 1e-15   # m: below this, two points count as one (for the derivative)
+
 Scalar = ca.SX | float
 
 
@@ -184,9 +186,14 @@ def _length(nodes: list[_Node]) -> ca.SX:
         position, _, _, found = _successor(node, nodes)
         if _static(found) and found == 0:
             continue
-        piece = ca.norm_2(position - node.position)
-        total = total + ca.if_else(node.active * found, piece, 0.0)
+        total = total + ca.if_else(node.active * found, _distance(position, node.position), 0.0)
     return total
+
+
+def _distance(a, b) -> ca.SX:
+    """|a - b| (m), with a zero (not NaN) derivative where the points coincide (a model may put
+    two active points at the same place)."""
+    return ca.sqrt(ca.fmax(ca.sumsqr(a - b), COINCIDENT ** 2))
 
 
 def _range(path: GeometryPath, wrap: PathWrap) -> tuple[int, int]:
@@ -213,7 +220,9 @@ def _one_of(value: Scalar, options: list[int]) -> Scalar:
 
 def _slots(path, nodes, wrap, allowed) -> list[_Slot]:
     """Every segment this wrap may take: from a node in its range to the next active node, the
-    end's original point in range and allowed (not the arc between a wrap's tangent points)."""
+    end's original point in range and allowed (not the arc between a wrap's tangent points).
+    A segment of zero length (two points at one place) is not wrapped; it is replaced by a
+    dummy 1 m segment so that no NaN enters the derivatives through the unused branch."""
     first, last = _range(path, wrap)
     ends = {e for e in range(first + 1, last + 1) if allowed(e)}
     slots = []
@@ -223,7 +232,9 @@ def _slots(path, nodes, wrap, allowed) -> list[_Slot]:
         if node.first or not starts or not reachable:
             continue
         position, key, segment, found = _successor(node, nodes)
-        valid = (node.active * found * _within(node.segment, first, last)
+        apart = ca.sumsqr(position - node.position) > COINCIDENT ** 2
+        position = ca.if_else(apart, position, node.position + ca.DM([1.0, 0.0, 0.0]))
+        valid = (node.active * found * apart * _within(node.segment, first, last)
                  * _one_of(segment, sorted(reachable)))
         if _static(valid) and valid == 0:
             continue

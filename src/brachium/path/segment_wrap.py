@@ -42,6 +42,28 @@ def on_side(x, sign: int):
     return x >= 0 if sign > 0 else x < 0
 
 
+SAFE = 1e-30
+"""Floor under the arguments of sqrt and norms: an unused branch (a point inside a surface, a
+segment of zero length) then has finite derivatives, which CasADi's if_else would otherwise
+carry into the derivative of the chosen branch as NaN."""
+
+
+def safe_sqrt(x):
+    """sqrt(max(x, SAFE)): equal to sqrt(x) above 1e-15, finite derivative everywhere."""
+    return ca.sqrt(ca.fmax(x, SAFE))
+
+
+def safe_acos(x):
+    """acos of x clamped just inside [-1, 1] (angle error below 5e-8 rad)."""
+    limit = 1 - 1e-15
+    return ca.acos(ca.fmax(-limit, ca.fmin(limit, x)))
+
+
+def norm(v):
+    """|v| with a finite derivative at v = 0."""
+    return safe_sqrt(ca.sumsqr(v))
+
+
 def unit(v):
     """v / |v|."""
-    return v / ca.norm_2(v)
+    return v / norm(v)

@@ -33,7 +33,10 @@ from .segment_wrap import (
     QUADRANT_AXIS_SIGN,
     WRAPPED,
     SegmentWrap,
+    norm,
     on_side,
+    safe_acos,
+    safe_sqrt,
     unit,
 )
 
@@ -68,16 +71,16 @@ def _axial(p):
 
 def _tangent_points(p, radius):
     """The two 2D tangent points from p to the circle at height p.z; p's axis distance."""
-    d = ca.norm_2(p[:2])
+    d = norm(p[:2])
     v = ca.vertcat(p[0], p[1], 0) / d
     u = ca.vertcat(-v[1], v[0], 0)
     foot = _axial(p) + (radius**2 / d) * v
-    h = ca.sqrt(radius**2 - (radius**2 / d) ** 2)
+    h = safe_sqrt(radius**2 - (radius**2 / d) ** 2)
     return foot + h * u, foot - h * u, d
 
 
 def _angle(a, b):
-    return ca.acos(ca.fmax(-1, ca.fmin(1, ca.dot(a, b) / (ca.norm_2(a) * ca.norm_2(b)))))
+    return safe_acos(ca.dot(a, b) / (norm(a) * norm(b)))
 
 
 def _choose_unconstrained(r1a, r1b, r2a, r2b, p11, p22):
@@ -137,8 +140,8 @@ def _helix_angle(r1, r2, long_wrap):
 
 def _geodesic_heights(p1, p2, r1, r2, d1, d2, radius, theta):
     """Axial heights of r1, r2 at which the lines P1-r1 and r2-P2 are tangent to the helix."""
-    t1 = ca.sqrt(d1**2 - radius**2)
-    t2 = ca.sqrt(d2**2 - radius**2)
+    t1 = safe_sqrt(d1**2 - radius**2)
+    t2 = safe_sqrt(d2**2 - radius**2)
     slope = (p2[2] - p1[2]) / (t1 + radius * ca.fabs(theta) + t2)
     return p1[2] + slope * t1, p2[2] - slope * t2
 
@@ -185,11 +188,11 @@ def wrap_cylinder(
     code = ca.if_else(inside, INSIDE_RADIUS, ca.if_else(beyond, NO_WRAP, code))
 
     theta = _helix_angle(r1, r2, long_wrap)
-    arc = ca.sqrt((radius * theta) ** 2 + (r2[2] - r1[2]) ** 2)
+    arc = safe_sqrt((radius * theta) ** 2 + (r2[2] - r1[2]) ** 2)
     if not single_wrap:
         z1, z2 = _geodesic_heights(p1, p2, r1, r2, d1, d2, radius, theta)
         adjust = arc >= ADJUST_MIN_LENGTH
         r1 = ca.vertcat(r1[0], r1[1], ca.if_else(adjust, z1, r1[2]))
         r2 = ca.vertcat(r2[0], r2[1], ca.if_else(adjust, z2, r2[2]))
-        arc = ca.sqrt((radius * theta) ** 2 + (r2[2] - r1[2]) ** 2)
+        arc = safe_sqrt((radius * theta) ** 2 + (r2[2] - r1[2]) ** 2)
     return SegmentWrap(code=code, r1=r1, r2=r2, arc_length=arc)

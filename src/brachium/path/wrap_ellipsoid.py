@@ -51,7 +51,10 @@ from .segment_wrap import (
     NO_WRAP,
     QUADRANT_AXIS_SIGN,
     SegmentWrap,
+    norm,
     on_side,
+    safe_acos,
+    safe_sqrt,
     unit,
 )
 
@@ -144,7 +147,7 @@ def _frans(r1, e, a, axis_conds):
 
 def _unit_or_zero(v):
     """v / |v|, or about 0 (OpenSim: exactly 0) where |v| is below FAN_TINY."""
-    return v / ca.fmax(ca.norm_2(v), FAN_TINY)
+    return v / ca.fmax(norm(v), FAN_TINY)
 
 
 def _fan_nodes(r1, e, a):
@@ -166,7 +169,7 @@ def _fan_nodes(r1, e, a):
         qe = ca.vertcat(*[e[i] for i in across])
         qq = ca.fmax(ca.dot(qe, qe), FAN_TINY)
         t_star = ca.fmax(-1, ca.fmin(2, -ca.dot(q1, qe) / qq))
-        delta = ca.fmax(FAN_TINY, ca.norm_2(q1 + t_star * qe) / ca.sqrt(qq))
+        delta = ca.fmax(FAN_TINY, norm(q1 + t_star * qe) / ca.sqrt(qq))
         u0, u1 = ca.asinh(-t_star / delta), ca.asinh((1 - t_star) / delta)
         us = [0.5 * (u0 + u1) + 0.5 * (u1 - u0) * x for x in gl_x]
         ts = [t_star + delta * ca.sinh(u) for u in us]
@@ -246,7 +249,7 @@ def _tangent_point(p, pe, n, h, a, seed):
     ws = ca.vertcat(*[w[i] / a[i] for i in range(3)])
     xs = ca.vertcat(*[x0[i] / a[i] for i in range(3)])
     qa, qb, qc = ca.dot(ws, ws), 2 * ca.dot(ws, xs), ca.dot(xs, xs) - 1
-    root = ca.sqrt(ca.fmax(0, qb**2 - 4 * qa * qc))
+    root = safe_sqrt(qb**2 - 4 * qa * qc)
     side = ca.if_else(ca.dot(seed - x0, w) > 0, 1, -1)
     r = x0 + ((-qb + side * root) / (2 * qa)) * w
     return ca.if_else(ca.fabs(pe) < SURFACE_TOLERANCE, p, r)
@@ -260,17 +263,17 @@ def _arc_points(a0, ar1, vy, a, phis):
         d = ca.cos(phi) * ar1 + ca.sin(phi) * vy
         ds = ca.vertcat(*[d[i] / a[i] for i in range(3)])
         qa, qb, qc = ca.dot(ds, ds), 2 * ca.dot(ds, a0s), ca.dot(a0s, a0s) - 1
-        pts.append(a0 + ((-qb + ca.sqrt(qb**2 - 4 * qa * qc)) / (2 * qa)) * d)
+        pts.append(a0 + ((-qb + safe_sqrt(qb**2 - 4 * qa * qc)) / (2 * qa)) * d)
     return pts
 
 
 def _polyline(pts):
-    return sum(ca.norm_2(q - p) for p, q in zip(pts[:-1], pts[1:], strict=True))
+    return sum(norm(q - p) for p, q in zip(pts[:-1], pts[1:], strict=True))
 
 
 def _arc(r1, r2, n, h, p1, p2, a, factor, constrained):
     """OpenSim's surface length r1 -> r2 in the plane n.x = h (physical units)."""
-    chord = ca.norm_2(r1 - r2) / factor
+    chord = norm(r1 - r2) / factor
     nseg = ca.fmin(MAX_SEGMENTS, ca.fmax(1, ca.floor(chord / SEG_LENGTH)))
     is0, is1 = _argmax3(ca.fabs(n))
     a0 = _select(
@@ -278,7 +281,7 @@ def _arc(r1, r2, n, h, p1, p2, a, factor, constrained):
         [ca.vertcat(h / n[0], 0, 0), ca.vertcat(0, h / n[1], 0), ca.vertcat(0, 0, h / n[2])],
     )
     ar1, ar2 = unit(r1 - a0), unit(r2 - a0)
-    phi0 = ca.acos(ca.fmax(-1, ca.fmin(1, ca.dot(ar1, ar2))))
+    phi0 = safe_acos(ca.dot(ar1, ar2))
     vy = ca.cross(unit(ca.cross(ar1, ar2)), ar1)
     span = phi0
     if constrained:
@@ -307,7 +310,7 @@ def _intersection(p1, p2, a):
     f2 = ca.vertcat(*[p2[i] / a[i] for i in range(3)])
     qa, qb, qc = ca.dot(f1, f1), 2 * ca.dot(f1, f2), ca.dot(f2, f2) - 1
     disc = qb**2 - 4 * qa * qc
-    root = ca.sqrt(ca.fmax(0, disc))
+    root = safe_sqrt(disc)
     l1, l2 = (-qb + root) / (2 * qa), (-qb - root) / (2 * qa)
     crosses = ca.logic_and(
         disc >= 0, ca.logic_and(ca.logic_and(l1 > 0, l1 < 1), ca.logic_and(l2 > 0, l2 < 1))

@@ -39,7 +39,10 @@ from .segment_wrap import (
     QUADRANT_AXIS_SIGN,
     WRAPPED,
     SegmentWrap,
+    norm,
     on_side,
+    safe_acos,
+    safe_sqrt,
     unit,
 )
 
@@ -63,17 +66,17 @@ def _crosses(p1, p2, radius):
     a = ca.sumsqr(d)
     b = 2 * ca.dot(p2, d)
     disc = b**2 - 4 * a * (ca.sumsqr(p2) - radius**2)
-    root = ca.sqrt(ca.fmax(disc, 0))
+    root = safe_sqrt(disc)
     l1, l2 = (-b + root) / (2 * a), (-b - root) / (2 * a)
     return _all(disc >= 0, l1 > 0, l1 < 1, l2 > 0, l2 < 1)
 
 
 def _tangent_points(p, n, radius):
     """The two tangent points from p to the great circle in the plane with normal n."""
-    dist = ca.norm_2(p)
+    dist = norm(p)
     toward = -p / dist
     side = ca.cross(n, toward)
-    t = ca.sqrt(dist**2 - radius**2)
+    t = safe_sqrt(dist**2 - radius**2)
     along, across = t * t / dist, t * radius / dist
     return p + along * toward - across * side, p + along * toward + across * side
 
@@ -134,6 +137,6 @@ def wrap_sphere(p1, p2, *, radius: float, quadrant: str) -> SegmentWrap:
         far = ca.logic_and(ca.logic_not(both_on_side), c_far)
     code = ca.if_else(inside, INSIDE_RADIUS, ca.if_else(_crosses(p1, p2, radius), code, NO_WRAP))
     cos_angle = ca.fmax(-1, ca.fmin(1, ca.dot(unit(r1), unit(r2))))
-    angle = ca.acos(cos_angle)
+    angle = safe_acos(cos_angle)
     angle = ca.if_else(far, 2 * math.pi - angle, angle)
     return SegmentWrap(code=code, r1=r1, r2=r2, arc_length=radius * angle)

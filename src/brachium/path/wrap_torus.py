@@ -41,7 +41,15 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .segment_wrap import NO_WRAP, QUADRANT_AXIS_SIGN, WRAPPED, SegmentWrap, on_side
+from .segment_wrap import (
+    NO_WRAP,
+    QUADRANT_AXIS_SIGN,
+    WRAPPED,
+    SegmentWrap,
+    norm,
+    on_side,
+    safe_sqrt,
+)
 from .wrap_cylinder import wrap_cylinder
 
 __all__ = ["SegmentWrap", "wrap_torus"]
@@ -60,7 +68,7 @@ STEP_HALVINGS = 4
 
 def _residual(u, c2, c3, c4, c5, k):
     """OpenSim's closest-point residual at u and its derivative."""
-    rho = ca.sqrt(c4 * u**2 + 2 * c3 * u + c5)
+    rho = safe_sqrt(c4 * u**2 + 2 * c3 * u + c5)
     lin = c4 * u + c3
     return c2 + 2 * u - k * lin / rho, 2 - k * (c4 * rho**2 - lin**2) / rho**3
 
@@ -70,7 +78,7 @@ def _search(start, end, radius):
     steps on the residual, each the longest of step / 2**j (j <= STEP_HALVINGS) that lowers
     |residual| (none: stay), so that like lmdif it descends |residual| and stalls where it has a
     local minimum instead of a root."""
-    n = (end - start) / ca.norm_2(end - start)
+    n = (end - start) / norm(end - start)
     coefficients = (
         2 * ca.dot(start, n),
         start[0] * n[0] + start[1] * n[1],
@@ -88,8 +96,8 @@ def _search(start, end, radius):
             new = ca.if_else(ca.fabs(_residual(trial, *coefficients)[0]) < ca.fabs(g), trial, new)
         u = new
     a = start + u * n
-    rho = ca.norm_2(a[:2])
-    distance = ca.sqrt(ca.fmax(0, ca.sumsqr(a) + radius**2 - 2 * radius * rho))
+    rho = norm(a[:2])
+    distance = safe_sqrt(ca.sumsqr(a) + radius**2 - 2 * radius * rho)
     return a, distance
 
 
@@ -105,7 +113,7 @@ def _choose(a1, d1, a2, d2, axis, sign):
 
 def _cylinder_rotation(a):
     """Rows: the stand-in cylinder's axes in the torus frame (x towards the torus axis, y = -z)."""
-    x = -ca.vertcat(a[0], a[1], 0) / ca.norm_2(a[:2])
+    x = -ca.vertcat(a[0], a[1], 0) / norm(a[:2])
     return ca.vertcat(
         ca.horzcat(x[0], x[1], 0), ca.horzcat(0, 0, -1), ca.horzcat(-x[1], x[0], 0)
     )

@@ -1,0 +1,68 @@
+"""OpenSim 4.6 oracle for lengths and moment arms of a coupled model, run in its own process.
+
+For each posture of the named coordinates (the others at their defaults, dependent coordinates
+assembled through the model's constraints at accuracy 1e-12) it records every muscle's reported
+length, the length of the path OpenSim built (``path_sum``), the full assembled coordinate
+vector, and the reported lengths with each named coordinate moved by -h and +h and the model
+re-assembled, for central differences. ``computeMomentArm`` is not used: it is wrong on paths
+with moving points (see ../shared/reference/README.md).
+
+    python bench/opensim_fd_worker.py MODEL.osim postures.npy names.txt out.npz [h]
+
+Writes out.npz with ``length`` (N, M), ``path_length`` (N, M), ``q`` (N, C),
+``stencil`` (N, M, K, 2) and ``muscles``, ``coordinates``; prints the wall time in seconds.
+"""
+
+import sys
+import time
+
+import numpy as np
+import opensim as osim
+
+from opensim_geometry_worker import path_sum
+
+
+def main(model_path, postures_path, names_path, out_path, h="1e-4"):
+    h = float(h)
+    osim.Logger.setLevelString("error")
+    model = osim.Model(model_path)
+    model.set_assembly_accuracy(1e-12)
+    state = model.initSystem()
+    coord_set = model.getCoordinateSet()
+    all_coords = [coord_set.get(i) for i in range(coord_set.getSize())]
+    names = open(names_path).read().split()
+    coords = [coord_set.get(name) for name in names]
+    muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
+    postures = np.load(postures_path)
+    n, m, k = len(postures), len(muscles), len(coords)
+    length, built = np.zeros((n, m)), np.zeros((n, m))
+    q_full, stencil = np.zeros((n, len(all_coords))), np.zeros((n, m, k, 2))
+
+    def pose(values):
+        for c in all_coords:
+            c.setValue(state, c.getDefaultValue(), False)
+        for c, value in zip(coords, values, strict=True):
+            c.setValue(state, float(value), False)
+        model.assemble(state)
+        model.realizePosition(state)
+
+    start = time.perf_counter()
+    for i, posture in enumerate(postures):
+        pose(posture)
+        length[i] = [mu.getLength(state) for mu in muscles]
+        built[i] = [path_sum(mu.getGeometryPath(), state) for mu in muscles]
+        q_full[i] = [c.getValue(state) for c in all_coords]
+        for j in range(k):
+            for s, step in enumerate((-h, h)):
+                moved = np.array(posture, float)
+                moved[j] += step
+                pose(moved)
+                stencil[i, :, j, s] = [mu.getLength(state) for mu in muscles]
+    print(time.perf_counter() - start)
+    np.savez(out_path, length=length, path_length=built, q=q_full, stencil=stencil,
+             muscles=np.array([mu.getName() for mu in muscles]),
+             coordinates=np.array([c.getName() for c in all_coords]))
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:])
