@@ -1,7 +1,18 @@
 """The model as frozen data: skeleton, paths, wrap objects, muscles."""
 
 from .model import Model
-from .muscle import DeGrooteFregly2016Curves, Muscle, Thelen2003Curves, UnsupportedCurves
+from .muscle import (
+    ActiveForceLengthCurve,
+    DeGrooteFregly2016Curves,
+    FiberForceLengthCurve,
+    ForceVelocityCurve,
+    Millard2012Curves,
+    Muscle,
+    Schutte1993Curves,
+    TendonForceLengthCurve,
+    Thelen2003Curves,
+    UnsupportedCurves,
+)
 from .path import ConditionalPathPoint, GeometryPath, MovingPathPoint, PathPoint, PathWrap
 from .skeleton import (
     GROUND,
@@ -16,8 +27,9 @@ from .skeleton import (
 from .wrap import WrapCylinder, WrapEllipsoid, WrapObject, WrapSphere, WrapTorus
 
 __all__ = [
-    "GROUND", "Body", "ConditionalPathPoint", "Coordinate", "CoordinateCoupler",
-    "DeGrooteFregly2016Curves", "MovingPathPoint",
+    "GROUND", "ActiveForceLengthCurve", "Body", "ConditionalPathPoint", "Coordinate",
+    "CoordinateCoupler", "DeGrooteFregly2016Curves", "FiberForceLengthCurve", "ForceVelocityCurve",
+    "Millard2012Curves", "MovingPathPoint", "Schutte1993Curves", "TendonForceLengthCurve",
     "GeometryPath", "Joint", "Marker", "Model", "Muscle", "OffsetFrame", "PathPoint", "PathWrap",
     "Thelen2003Curves", "TransformAxis", "UnsupportedCurves", "WrapCylinder", "WrapEllipsoid",
     "WrapObject", "WrapSphere", "WrapTorus",
