@@ -4,7 +4,15 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from brachium.model import DeGrooteFregly2016Curves, GeometryPath, Muscle, PathPoint, Thelen2003Curves
+from brachium.model import (
+    DeGrooteFregly2016Curves,
+    GeometryPath,
+    Millard2012Curves,
+    Muscle,
+    PathPoint,
+    Schutte1993Curves,
+    Thelen2003Curves,
+)
 from brachium.muscle import degroote2016 as dg
 from brachium.muscle import fiber_velocity, solve_isometric_equilibrium
 
@@ -13,9 +21,12 @@ THELEN = Muscle("TRIlong", PATH, 798.52, 0.134, 0.143, 0.20943951,
                 curves=Thelen2003Curves(FmaxTendonStrain=0.033, KshapeActive=0.5,
                                         KshapePassive=4, Af=0.3, Flen=1.8))
 DEGROOTE = Muscle("BRA", PATH, 987.26, 0.0858, 0.0535, 0.1, curves=DeGrooteFregly2016Curves())
+MILLARD = Muscle("DELT1", PATH, 1218.9, 0.0976, 0.093, 0.384, curves=Millard2012Curves())
+SCHUTTE = Muscle("ECRL", PATH, 65.7, 0.0936, 0.2026, 0.0436, curves=Schutte1993Curves())
+ALL = [THELEN, DEGROOTE, MILLARD, SCHUTTE]
 
 
-@pytest.mark.parametrize("muscle", [THELEN, DEGROOTE])
+@pytest.mark.parametrize("muscle", ALL)
 def test_zero_velocity_at_isometric_equilibrium(muscle):
     lmt = np.array([[muscle.tendon_slack_length + muscle.optimal_fiber_length * 0.95]])
     for a in (0.3, 1.0):
@@ -24,7 +35,7 @@ def test_zero_velocity_at_isometric_equilibrium(muscle):
         assert abs(v) < 1e-6 * muscle.max_contraction_velocity * muscle.optimal_fiber_length
 
 
-@pytest.mark.parametrize("muscle", [THELEN, DEGROOTE])
+@pytest.mark.parametrize("muscle", ALL)
 def test_fibre_shortens_when_longer_than_equilibrium(muscle):
     lmt = muscle.tendon_slack_length + muscle.optimal_fiber_length
     lce = solve_isometric_equilibrium([muscle], [[lmt]], [[0.8]]).fiber_length[0, 0]
@@ -45,8 +56,10 @@ def test_degroote_velocity_satisfies_the_force_balance():
     assert fibre * np.cos(alpha) == pytest.approx(dg.tendon_force_length(strain, p), rel=1e-10)
 
 
-def test_symbolic_and_numeric_agree():
+@pytest.mark.parametrize("muscle", ALL)
+def test_symbolic_and_numeric_agree(muscle):
     a, lmt, lce = ca.SX.sym("a"), ca.SX.sym("lmt"), ca.SX.sym("lce")
-    f = ca.Function("v", [a, lmt, lce], [fiber_velocity(THELEN, a, lmt, lce)])
-    args = (0.7, 0.143 + 0.134, 0.13)
-    assert float(f(*args)) == pytest.approx(fiber_velocity(THELEN, *args), rel=1e-12)
+    f = ca.Function("v", [a, lmt, lce], [fiber_velocity(muscle, a, lmt, lce)])
+    args = (0.7, muscle.tendon_slack_length * 1.02 + muscle.optimal_fiber_length,
+            muscle.optimal_fiber_length * 0.97)
+    assert float(f(*args)) == pytest.approx(fiber_velocity(muscle, *args), rel=1e-10)

@@ -1,12 +1,20 @@
-"""Isometric equilibrium: force balance over random (activation, length) pairs, bounds, rigid."""
+"""Isometric equilibrium: force balance over random (activation, length) pairs, bounds, rigid,
+Millard's fibre floor, families mixed in one call."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
-from brachium.model import GeometryPath, Muscle, PathPoint, Thelen2003Curves
-from brachium.muscle import solve_isometric_equilibrium, thelen2003
+from brachium.model import (
+    ActiveForceLengthCurve,
+    GeometryPath,
+    Millard2012Curves,
+    Muscle,
+    PathPoint,
+    Thelen2003Curves,
+)
+from brachium.muscle import millard2012, solve_isometric_equilibrium, thelen2003
 from brachium.muscle.pennation import pennation_angle
 
 PATH = GeometryPath((PathPoint("o", "ground", (0, 0, 0)), PathPoint("i", "ground", (0, 1, 0))))
@@ -61,3 +69,37 @@ def test_rigid_tendon_option():
     expected = (thelen2003.active_force_length(1.1, CURVES)
                 + thelen2003.passive_force_length(1.1, CURVES)) * rigid.max_isometric_force
     assert s.tendon_force[0, 0] == pytest.approx(expected)
+
+
+MILLARD = Muscle("BIClong", PATH, 485.8, 0.1157, 0.2723, 0.0, minimum_activation=0.0,
+                 curves=Millard2012Curves(ActiveForceLengthCurve(0.4327, 0.728, 1.595, 0.4613,
+                                                                 0.0)))
+
+
+def test_millard_fibre_stops_at_the_start_of_its_active_curve():
+    lmt = MILLARD.tendon_slack_length + MILLARD.optimal_fiber_length * np.array([0.2, 0.43, 0.6])
+    s = solve_isometric_equilibrium([MILLARD], lmt[:, None], [[1.0]])
+    np.testing.assert_allclose(s.normalized_fiber_length[:2, 0], 0.4327)
+    assert s.at_lower_bound[:2, 0].all() and not s.at_lower_bound[2, 0]
+    assert (s.tendon_force[:2, 0] == 0).all()             # the tendon is slack there
+
+
+def test_millard_rigid_tendon_pushed_below_the_floor_carries_no_force():
+    rigid = dataclasses.replace(MILLARD, ignore_tendon_compliance=True)
+    lmt = rigid.tendon_slack_length + rigid.optimal_fiber_length * np.array([0.3, 0.9])
+    s = solve_isometric_equilibrium([rigid], lmt[:, None], [[1.0]])
+    assert s.tendon_force[0, 0] == 0 and s.at_lower_bound[0, 0]
+    expected = (millard2012.active_force_length(0.9, rigid.curves)
+                + millard2012.passive_force_length(0.9, rigid.curves))
+    assert s.tendon_force[1, 0] == pytest.approx(expected * rigid.max_isometric_force)
+
+
+def test_families_mixed_in_one_call_match_separate_calls():
+    muscles = [PENNATED, MILLARD, PARALLEL]
+    rng = np.random.default_rng(4)
+    lmt = np.array([m.tendon_slack_length + m.optimal_fiber_length for m in muscles])
+    lmt = lmt * rng.uniform(0.9, 1.1, (30, 3))
+    together = solve_isometric_equilibrium(muscles, lmt, 0.8)
+    for j, m in enumerate(muscles):
+        alone = solve_isometric_equilibrium([m], lmt[:, [j]], 0.8)
+        np.testing.assert_array_equal(together.tendon_force[:, j], alone.tendon_force[:, 0])

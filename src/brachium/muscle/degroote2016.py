@@ -15,6 +15,7 @@ from .. import mathops as mo
 from ..model import DeGrooteFregly2016Curves
 
 ACTIVATION_FLOOR = False           # activation used as given (clipped to [0, 1])
+RIGID_TENDON_SLACK_AT_MINIMUM = False  # rigid tendon, fibre at its floor: fibre force
 ACTIVE_GAUSSIANS = (
     (0.8150671134243542, 1.055033428970575, 0.162384573599574, 0.063303448465465),
     (0.433004984392647, 0.716775413397760, -0.029947116970696, 0.200356847296188),
@@ -24,6 +25,16 @@ PASSIVE_SHAPE = 4.0                  # kPE
 PASSIVE_MIN_LENGTH = 0.2             # normalised fibre length where f_P = 0
 TENDON_C1, TENDON_C2, TENDON_C3 = 0.2, 1.0, 0.2
 FV_D1, FV_D2, FV_D3, FV_D4 = -0.3211346127989808, -8.149, -0.374, 0.8825327733249912
+
+
+def minimum_normalized_fiber_length(p) -> float:
+    """No floor of the family's own: only the pennation limit bounds the fibre length."""
+    return 0.0
+
+
+def velocity_unit(muscle) -> float:
+    """m/s per unit of normalised fibre velocity."""
+    return muscle.max_contraction_velocity * muscle.optimal_fiber_length
 
 
 def active_force_length(lceN, p: DeGrooteFregly2016Curves | None = None):

@@ -9,18 +9,12 @@ the bracket and never returns NaN. Frames whose residual stays above tolerance a
 from __future__ import annotations
 
 from dataclasses import dataclass
-from types import SimpleNamespace
 
 import numpy as np
 
 from ..model import Muscle
-from .families import clamp_activation, curve_family
-from .pennation import (
-    fiber_length_along_tendon,
-    fiber_length_from_projection,
-    minimum_fiber_length,
-    pennation_angle,
-)
+from .families import clamp_activation, curve_family, minimum_fiber_length, stack_curves
+from .pennation import fiber_length_along_tendon, fiber_length_from_projection, pennation_angle
 
 FORCE_TOLERANCE = 1e-8   # residual, in units of max isometric force (as OpenSim)
 LENGTH_TOLERANCE = 1e-13  # bracket width (m)
@@ -56,28 +50,29 @@ class MuscleState:
 @dataclass(frozen=True)
 class _Stack:
     """Muscles of one curve family as parameter arrays of shape (K,), so the solve runs on
-    (N, K) arrays at once. Attribute names follow :class:`Muscle`."""
+    (N, K) arrays at once. Attribute names follow :class:`Muscle`; minimum_fiber_length is the
+    shortest admissible fibre (pennation limit, the family's own floor, 1e-6 l_o), in m."""
 
     family: object
-    curves: SimpleNamespace
+    curves: object
     max_isometric_force: np.ndarray
     optimal_fiber_length: np.ndarray
     tendon_slack_length: np.ndarray
     pennation_angle_at_optimal: np.ndarray
     maximum_pennation_angle: np.ndarray
     minimum_activation: np.ndarray
+    minimum_fiber_length: np.ndarray
     rigid: np.ndarray
 
     @staticmethod
     def of(muscles: list[Muscle]) -> _Stack:
-        first = muscles[0].curves
-        curves = SimpleNamespace(**{name: np.array([getattr(m.curves, name) for m in muscles])
-                                    for name in first.__dataclass_fields__})
+        family = curve_family(muscles[0])
         column = lambda name: np.array([getattr(m, name) for m in muscles], float)  # noqa: E731
-        return _Stack(curve_family(muscles[0]), curves, column("max_isometric_force"),
+        return _Stack(family, stack_curves(family, muscles), column("max_isometric_force"),
                       column("optimal_fiber_length"), column("tendon_slack_length"),
                       column("pennation_angle_at_optimal"), column("maximum_pennation_angle"),
                       column("minimum_activation"),
+                      np.array([minimum_fiber_length(m) for m in muscles]),
                       np.array([m.ignore_tendon_compliance for m in muscles]))
 
     @property
@@ -104,14 +99,13 @@ def _residual(stack, mt_length, fiber_length, activation):
 
 
 def _bracket(stack: _Stack, mt_length):
-    """Shortest admissible fibre length and the fibre length with a slack tendon (m), (N, K)."""
-    width = stack.fiber_width
-    l_min = minimum_fiber_length(stack.optimal_fiber_length, stack.pennation_angle_at_optimal,
-                                 stack.maximum_pennation_angle)
-    l_min = np.maximum(l_min, 1e-6 * stack.optimal_fiber_length)
+    """Shortest admissible fibre length and the fibre length with a slack tendon (m), (N, K);
+    the latter is the former wherever a slack tendon leaves too little room for the fibre."""
+    width, l_min = stack.fiber_width, stack.minimum_fiber_length
     projected_min = fiber_length_along_tendon(l_min, width)
-    slack = np.maximum(mt_length - stack.tendon_slack_length, projected_min)
-    return np.broadcast_to(l_min, mt_length.shape).copy(), fiber_length_from_projection(slack, width)
+    slack = mt_length - stack.tendon_slack_length
+    hi = np.where(slack > projected_min, fiber_length_from_projection(slack, width), l_min)
+    return np.broadcast_to(l_min, mt_length.shape).copy(), np.maximum(hi, l_min)
 
 
 def _solve(stack: _Stack, mt_length, activation):
@@ -150,7 +144,10 @@ def _equilibrate_group(muscles: list[Muscle], mt_length, activation) -> list[np.
     lce, ok, at_bound = _solve(stack, mt_length, a)
     alpha, tl, strain, act, pas, ten = _fiber_state(stack, mt_length, lce, a)
     fo = stack.max_isometric_force
-    tendon_force = np.where(stack.rigid, (act + pas) * np.cos(alpha), ten) * fo
+    rigid_force = (act + pas) * np.cos(alpha)
+    if stack.family.RIGID_TENDON_SLACK_AT_MINIMUM:
+        rigid_force = np.where(at_bound, 0.0, rigid_force)
+    tendon_force = np.where(stack.rigid, rigid_force, ten) * fo
     return [lce, lce / stack.optimal_fiber_length, alpha, tl, strain, tendon_force, act * fo,
             pas * fo, ok, at_bound]
 
@@ -159,9 +156,10 @@ def solve_isometric_equilibrium(muscles: list[Muscle], mt_length, activation) ->
     """Equilibrate M muscles at N frames.
 
     mt_length: (N, M) muscle-tendon lengths (m); activation: broadcastable to (N, M), in [0, 1]
-    (Thelen muscles use max(a, minimum_activation), as OpenSim). Muscles with
-    ``ignore_tendon_compliance`` use a rigid tendon of slack length. Muscles of one curve family
-    are solved together."""
+    (Thelen and Millard muscles use max(a, minimum_activation), as OpenSim). Muscles with
+    ``ignore_tendon_compliance`` use a rigid tendon of slack length (a Millard fibre that the
+    rigid tendon would push below its minimum length carries no force, as OpenSim). Muscles of
+    one curve family are solved together."""
     mt_length = np.atleast_2d(np.asarray(mt_length, float))
     activation = np.broadcast_to(np.asarray(activation, float), mt_length.shape)
     fields = [np.zeros(mt_length.shape) for _ in range(8)] + [

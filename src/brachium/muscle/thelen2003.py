@@ -22,8 +22,19 @@ from .. import mathops as mo
 from ..model import Thelen2003Curves
 
 ACTIVATION_FLOOR = True  # activation is used as max(a, minimum_activation), as in OpenSim
+RIGID_TENDON_SLACK_AT_MINIMUM = False  # rigid tendon, fibre at its floor: fibre force
 TOE_SHAPE = 3.0          # kToe
 TOE_FORCE = 0.33         # normalised force at the end of the toe region
+
+
+def minimum_normalized_fiber_length(p) -> float:
+    """No floor of the family's own: only the pennation limit bounds the fibre length."""
+    return 0.0
+
+
+def velocity_unit(muscle) -> float:
+    """m/s per unit of normalised fibre velocity."""
+    return muscle.max_contraction_velocity * muscle.optimal_fiber_length
 
 
 def active_force_length(lceN, p: Thelen2003Curves):
