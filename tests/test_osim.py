@@ -7,6 +7,13 @@ import pytest
 
 from brachium.errors import OsimError
 from brachium.io import OsimWarning, read_osim
+from brachium.model import (
+    ActiveForceLengthCurve,
+    ForceVelocityCurve,
+    Millard2012Curves,
+    Schutte1993Curves,
+    TendonForceLengthCurve,
+)
 
 # the small model has deliberately unsupported elements; one test checks the warnings they give
 pytestmark = pytest.mark.filterwarnings("ignore::brachium.io.OsimWarning")
@@ -207,3 +214,116 @@ def test_moving_path_point_follows_its_coordinate(tmp_path):
     expected = np.linalg.norm(m - origin, axis=1) + np.linalg.norm(insertion - m, axis=1)
     ours = brachium.muscle_tendon_lengths(model, q)[:, 0]
     np.testing.assert_allclose(ours, expected, rtol=1e-12)
+
+
+MILLARD_AND_SCHUTTE = """
+      <Millard2012EquilibriumMuscle name="delt">
+        <GeometryPath name="geometrypath"><PathPointSet><objects>
+          <PathPoint name="o"><socket_parent_frame>/ground</socket_parent_frame>
+            <location>0 0.9 0</location></PathPoint>
+          <PathPoint name="i"><socket_parent_frame>/bodyset/arm</socket_parent_frame>
+            <location>0 -0.2 0</location></PathPoint>
+        </objects></PathPointSet></GeometryPath>
+        <max_isometric_force>1000</max_isometric_force>
+        <optimal_fiber_length>0.1</optimal_fiber_length>
+        <tendon_slack_length>0.09</tendon_slack_length>
+        <minimum_activation>0</minimum_activation>
+        <ActiveForceLengthCurve name="delt_ActiveForceLengthCurve">
+          <min_norm_active_fiber_length>0.4327</min_norm_active_fiber_length>
+          <minimum_value>0</minimum_value>
+        </ActiveForceLengthCurve>
+        <FiberForceLengthCurve name="delt_FiberForceLengthCurve">
+          <strain_at_one_norm_force>0.6405</strain_at_one_norm_force>
+          <stiffness_at_low_force>0.0751</stiffness_at_low_force>
+          <stiffness_at_one_norm_force>6.3163</stiffness_at_one_norm_force>
+          <curviness>0.6658</curviness>
+        </FiberForceLengthCurve>
+      </Millard2012EquilibriumMuscle>
+      <Schutte1993Muscle_Deprecated name="ecrl">
+        <GeometryPath name="geometrypath"><PathPointSet><objects>
+          <PathPoint name="o"><socket_parent_frame>/ground</socket_parent_frame>
+            <location>0 0.9 0</location></PathPoint>
+          <PathPoint name="i"><socket_parent_frame>/bodyset/arm</socket_parent_frame>
+            <location>0 -0.2 0</location></PathPoint>
+        </objects></PathPointSet></GeometryPath>
+        <max_isometric_force>65.7</max_isometric_force>
+        <optimal_fiber_length>0.0936</optimal_fiber_length>
+        <tendon_slack_length>0.2026</tendon_slack_length>
+        <damping>0.05</damping>
+        <SimmSpline name="tendon_force_length_curve">
+          <x> -10 0 0.0123 9.2 </x><y> 0 0 0.227 345 </y></SimmSpline>
+        <SimmSpline name="active_force_length_curve">
+          <x> 0 0.5 1 1.5 2 </x><y> 0 0.3 1 0.3 0 </y></SimmSpline>
+      </Schutte1993Muscle_Deprecated>
+      <CoordinateActuator name="reserve">"""
+
+
+def _with_millard_and_schutte(tmp_path, edit=lambda text: text):
+    text = MINIMAL.replace('\n      <CoordinateActuator name="reserve">', MILLARD_AND_SCHUTTE)
+    return _write(tmp_path, edit(text))
+
+
+def test_reads_millard_and_schutte_muscles_with_opensim_defaults(tmp_path):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model = read_osim(_with_millard_and_schutte(tmp_path))
+    messages = " ".join(str(w.message) for w in caught)
+    assert "delt" not in messages and "ecrl" not in messages
+    delt = model.muscle("delt").curves
+    assert isinstance(delt, Millard2012Curves)
+    assert delt.active_force_length_curve == ActiveForceLengthCurve(
+        min_norm_active_fiber_length=0.4327, minimum_value=0.0)
+    assert delt.fiber_force_length_curve.curviness == 0.6658
+    assert delt.fiber_force_length_curve.strain_at_zero_force == 0.0
+    assert delt.tendon_force_length_curve == TendonForceLengthCurve()   # absent: all defaults
+    assert delt.tendon_force_length_curve.curviness is None             # computed by OpenSim
+    assert delt.force_velocity_curve == ForceVelocityCurve()
+    assert delt.fiber_damping == 0.1 and delt.default_fiber_length == 0.1
+    assert model.muscle("delt").minimum_activation == 0.0
+    ecrl = model.muscle("ecrl")
+    assert isinstance(ecrl.curves, Schutte1993Curves)
+    assert ecrl.curves.damping == 0.05 and ecrl.curves.time_scale == 0.1
+    assert ecrl.curves.active_force_length_curve(1.0) == pytest.approx(1.0)
+    assert ecrl.curves.tendon_force_length_curve.x == (-10, 0, 0.0123, 9.2)
+    assert ecrl.curves.passive_force_length_curve is None               # OpenSim's exponential
+    assert ecrl.maximum_pennation_angle == pytest.approx(math.pi / 2)   # Schutte has no limit
+
+
+def test_millard_curve_property_out_of_range_names_muscle_curve_and_property(tmp_path):
+    path = _with_millard_and_schutte(tmp_path, lambda text: text.replace(
+        "<min_norm_active_fiber_length>0.4327<", "<min_norm_active_fiber_length>0.75<"))
+    with pytest.raises(OsimError, match=r"tiny\.osim:\d+: <Millard2012EquilibriumMuscle "
+                                        r"name=\"delt\">: ActiveForceLengthCurve: "
+                                        r"transition_norm_fiber_length \(0.73\) must exceed "
+                                        r"min_norm_active_fiber_length \(0.75\)"):
+        read_osim(path)
+
+
+def test_millard_optional_properties_all_or_none(tmp_path):
+    path = _with_millard_and_schutte(tmp_path, lambda text: text.replace(
+        "<curviness>0.6658</curviness>", ""))
+    with pytest.raises(OsimError, match=r"<Millard2012EquilibriumMuscle name=\"delt\">: "
+                                        r"FiberForceLengthCurve: .* together or not at all"):
+        read_osim(path)
+
+
+def test_schutte_bad_function_names_the_function(tmp_path):
+    path = _with_millard_and_schutte(tmp_path, lambda text: text.replace(
+        "<x> 0 0.5 1 1.5 2 </x>", "<x> 0 0.5 0.4 1.5 2 </x>"))
+    with pytest.raises(OsimError, match=r"<SimmSpline name=\"active_force_length_curve\">: "
+                                        r"SimmSpline: x values must increase"):
+        read_osim(path)
+
+
+def test_millard_parameters_invalid_after_opensims_adjustment_are_refused(tmp_path):
+    # valid as written, but without damping OpenSim raises minimum_value to 0.1, and the slope
+    # must then stay below (1 - 0.1) / (1 - 0.73) = 3.33
+    path = _with_millard_and_schutte(tmp_path, lambda text: text.replace(
+        "<minimum_value>0</minimum_value>", "<minimum_value>0</minimum_value>"
+        "<shallow_ascending_slope>3.5</shallow_ascending_slope>").replace(
+        "<minimum_activation>0</minimum_activation>",
+        "<minimum_activation>0.01</minimum_activation><fiber_damping>0</fiber_damping>"))
+    with pytest.raises(OsimError, match=r"<Millard2012EquilibriumMuscle name=\"delt\">: with "
+                                        r"OpenSim's load-time adjustments, ActiveForceLengthCurve:"
+                                        r" shallow_ascending_slope"):
+        read_osim(path)

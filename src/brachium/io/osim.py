@@ -1,10 +1,13 @@
 """Read OpenSim 4 model files (``.osim``, document version 40000 and later) into :class:`Model`.
 
 Supported: bodies, ``CustomJoint``/``PinJoint``/``WeldJoint`` with their offset frames,
-coordinates, ``LinearFunction``/``Constant`` transform functions, ``Thelen2003Muscle``,
-``PathPoint``, ``ConditionalPathPoint``, ``PathWrap`` over ``WrapCylinder``/``WrapEllipsoid``,
-markers and gravity. Anything else is skipped with a warning that names it; an element that a
-kept component depends on (an unknown joint type or transform function) is an error.
+coordinates, ``LinearFunction``/``Constant``/spline transform functions, coordinate couplers,
+``Thelen2003Muscle``, ``Millard2012EquilibriumMuscle`` (with its four curve objects) and
+``Schutte1993Muscle_Deprecated`` (with its curve functions), ``PathPoint``,
+``ConditionalPathPoint``, ``MovingPathPoint``, ``PathWrap`` over cylinders, ellipsoids, spheres
+and tori, markers and gravity. Properties a file leaves out take OpenSim 4.6's defaults.
+Anything else is skipped with a warning that names it; an element that a kept component depends
+on (an unknown joint type or transform function) is an error.
 """
 
 from __future__ import annotations
@@ -24,32 +27,44 @@ from ..functions import (
 )
 from ..model import (
     GROUND,
+    ActiveForceLengthCurve,
     Body,
     ConditionalPathPoint,
     Coordinate,
     CoordinateCoupler,
+    FiberForceLengthCurve,
+    ForceVelocityCurve,
     GeometryPath,
     Joint,
     Marker,
+    Millard2012Curves,
     Model,
     MovingPathPoint,
     Muscle,
     OffsetFrame,
     PathPoint,
     PathWrap,
+    Schutte1993Curves,
+    TendonForceLengthCurve,
     Thelen2003Curves,
     TransformAxis,
-    UnsupportedCurves,
     WrapCylinder,
     WrapEllipsoid,
     WrapSphere,
     WrapTorus,
 )
+from ..muscle import millard2012
 from .xmltree import Node, parse
 
 MIN_VERSION = 40000
 SUPPORTED_JOINTS = ("CustomJoint", "PinJoint", "WeldJoint")
-PATH_ONLY_MUSCLES = ("Millard2012EquilibriumMuscle", "Schutte1993Muscle_Deprecated")
+MUSCLES = ("Thelen2003Muscle", "Millard2012EquilibriumMuscle", "Schutte1993Muscle_Deprecated")
+MILLARD_CURVES = {"active_force_length_curve": ActiveForceLengthCurve,
+                  "force_velocity_curve": ForceVelocityCurve,
+                  "fiber_force_length_curve": FiberForceLengthCurve,
+                  "tendon_force_length_curve": TendonForceLengthCurve}
+SCHUTTE_CURVES = ("active_force_length_curve", "passive_force_length_curve",
+                  "tendon_force_length_curve")
 SPLINES = {"SimmSpline": SimmSpline, "NaturalCubicSpline": NaturalCubicSpline,
            "PiecewiseLinearFunction": PiecewiseLinearFunction}
 
@@ -281,23 +296,18 @@ class _Reader:
 
     # -- muscles -------------------------------------------------------------------------------
     def force(self, node: Node, wrap_names: set[str]) -> Muscle | None:
-        if node.tag not in ("Thelen2003Muscle", *PATH_ONLY_MUSCLES):
+        if node.tag not in MUSCLES:
             self.warn(node, f"force type {node.tag} is not supported yet; skipped")
             return None
         path = self.geometry_path(node, wrap_names)
         if path is None:
             return None
-        if node.tag == "Thelen2003Muscle":
-            curves = Thelen2003Curves(**{
-                key: self.number(node, key, getattr(Thelen2003Curves(), key))
-                for key in Thelen2003Curves.__dataclass_fields__
-            })
-        else:
-            self.warn(node, f"{node.tag}: path read; its force curves are not implemented yet")
-            curves = UnsupportedCurves(node.tag)
         get = lambda tag, default=None: self.number(node, tag, default)  # noqa: E731
         try:
-            return Muscle(
+            curves = self.curves(node)
+            max_pennation = (math.pi / 2 if node.tag == "Schutte1993Muscle_Deprecated"
+                             else get("maximum_pennation_angle", math.acos(0.1)))
+            muscle = Muscle(
                 name=node.name, path=path,
                 max_isometric_force=get("max_isometric_force"),
                 optimal_fiber_length=get("optimal_fiber_length"),
@@ -307,11 +317,63 @@ class _Reader:
                 activation_time_constant=get("activation_time_constant", 0.01),
                 deactivation_time_constant=get("deactivation_time_constant", 0.04),
                 minimum_activation=get("minimum_activation", 0.01),
-                maximum_pennation_angle=get("maximum_pennation_angle", math.acos(0.1)),
+                maximum_pennation_angle=max_pennation,
                 ignore_tendon_compliance=self.flag(node, "ignore_tendon_compliance", False),
                 default_activation=get("default_activation", 0.05),
                 curves=curves,
             )
+            if isinstance(curves, Millard2012Curves):   # as OpenSim adjusts and builds them
+                millard2012.build(curves, muscle.ignore_tendon_compliance)
+            return muscle
+        except ModelError as err:
+            raise self.fail(node, str(err)) from None
+
+    def curves(self, node: Node):
+        """The curve parameters of a muscle element, OpenSim's defaults where absent."""
+        if node.tag == "Thelen2003Muscle":
+            return self.properties(node, Thelen2003Curves)
+        if node.tag == "Millard2012EquilibriumMuscle":
+            objects = {}
+            for key, cls in MILLARD_CURVES.items():
+                child = node.find(cls.__name__)
+                try:
+                    objects[key] = cls() if child is None else self.properties(child, cls)
+                except ModelError as err:      # name the muscle, at the curve's line
+                    line = (child or node).line
+                    raise OsimError(f"{self.path}:{line}: <{node.tag} name=\"{node.name}\">: "
+                                    f"{err}") from None
+            return Millard2012Curves(**objects, fiber_damping=self.number(node, "fiber_damping", 0.1),
+                                     default_fiber_length=self.number(node, "default_fiber_length",
+                                                                      0.1))
+        functions = {key: f for key in SCHUTTE_CURVES
+                     if (f := self.named_function(node, key)) is not None}
+        scalars = {key: self.number(node, key, getattr(Schutte1993Curves, key))
+                   for key in ("time_scale", "activation1", "activation2", "damping")}
+        return Schutte1993Curves(**functions, **scalars)
+
+    def properties(self, node: Node, cls):
+        """A curve dataclass from the element's children named like its fields; a field whose
+        default is None stays None when the element lacks it (OpenSim's optional properties)."""
+        values = {}
+        for key, spec in cls.__dataclass_fields__.items():
+            default = spec.default
+            if default is None:
+                values[key] = None if node.find(key) is None else self.number(node, key)
+            else:
+                values[key] = self.number(node, key, default)
+        return cls(**values)
+
+    def named_function(self, owner: Node, name: str):
+        """A function-valued property: ``<SimmSpline name="name">`` (OpenSim 4) or a ``<name>``
+        element holding the function; None when absent."""
+        node = next((c for c in owner.children if c.name == name and c.tag != name), None)
+        holder = owner.find(name)
+        if node is None and holder is not None and holder.children:
+            node = holder.children[0]
+        if node is None:
+            return None
+        try:
+            return self.parse_function(node)
         except ModelError as err:
             raise self.fail(node, str(err)) from None
 
