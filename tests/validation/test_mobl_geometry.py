@@ -1,0 +1,218 @@
+"""MoBL-ARMS (50 muscles, 13 coordinate couplers, 87 wrap objects) against OpenSim 4.6, run live.
+
+At 200 random postures of the 7 independent coordinates, bench/opensim_fd_worker.py reports
+OpenSim's lengths, the path it built, its assembled coordinates and central differences of its
+lengths (h = 1e-4 rad, re-assembled at accuracy 1e-12) -- never ``computeMomentArm``.
+
+OpenSim's wrapping fails on this model at many postures. A (posture, muscle) pair counts as
+OpenSim failing when its reported length is not finite, differs from the path it built by more
+than 0.1 mm, lies more than 5 cm above the straight-line (no-wrap) path, or stretches the fibre
+beyond twice its optimal length. A (posture, muscle, coordinate) triple is also left out of the
+moment-arm comparison when OpenSim's difference stencil holds a jump (second difference above
+2e-8 m; a smooth path gives below 1e-9 m) or a conditional path point of the muscle switches
+inside it. The test output lists all of these.
+"""
+
+import dataclasses
+import subprocess
+import warnings
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import brachium
+from brachium.compile import _segment_reach, compile_model
+from brachium.kinematics import body_transforms, coordinate_values
+from brachium.model import ConditionalPathPoint
+from brachium.path.geometry_path import path_length
+
+WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_fd_worker.py"
+INDEPENDENT = ("elv_angle", "shoulder_elv", "shoulder_rot", "elbow_flexion", "pro_sup",
+               "deviation", "flexion")
+POSTURES, STEP = 200, 1e-4
+LENGTH_TOL = 1e-4           # m
+ARM_TOL, ARM_TOL_ALL = 5e-4, 2e-3
+JUMP = 2e-8                 # m, second difference of OpenSim's stencil
+SWEEP = np.radians(np.arange(-1.0, 1.0001, 0.05))
+CONTINUITY = 5e-4           # m per 0.05 deg step
+# Our reproduction of OpenSim's algorithm inherits some of its faults; measured, not hidden:
+KNOWN_DISCONTINUOUS = {"DELT1", "DELT3", "PECM1", "LAT3", "TRIlong"}
+KNOWN_IMPLAUSIBLE = {"SUP", "TMIN", "INFSP", "DELT3", "TMAJ", "PECM1", "LAT1", "LAT2", "LAT3",
+                     "EDCM"}
+
+
+@pytest.fixture(scope="module")
+def mobl(reference, opensim_python, tmp_path_factory):
+    """Ours and OpenSim's geometry at the same postures (OpenSim runs while we compile)."""
+    path = reference / "models" / "MOBL_ARMS_41.osim"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model = brachium.load_model(path)
+    lo = np.array([model.coordinate(n).range[0] for n in INDEPENDENT])
+    hi = np.array([model.coordinate(n).range[1] for n in INDEPENDENT])
+    picks = lo + (hi - lo) * np.random.default_rng(2026).random((POSTURES, len(INDEPENDENT)))
+    work = tmp_path_factory.mktemp("mobl")
+    np.save(work / "p.npy", picks)
+    (work / "names.txt").write_text(" ".join(INDEPENDENT))
+    worker = subprocess.Popen([opensim_python, str(WORKER), str(path), str(work / "p.npy"),
+                               str(work / "names.txt"), str(work / "os.npz"), str(STEP)],
+                              cwd=WORKER.parent, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    q = np.tile([c.default_value for c in model.coordinates], (POSTURES, 1))
+    columns = [model.coordinate_index(n) for n in INDEPENDENT]
+    q[:, columns] = picks
+    lengths, arms = compile_model(model).geometry.map(POSTURES)(q.T)
+    no_wrap = np.array(_without_wraps(model).lengths.map(POSTURES)(q.T)).T
+    out, err = worker.communicate(timeout=900)
+    assert worker.returncode == 0, err.decode()
+    osim = dict(np.load(work / "os.npz"))
+    assert list(osim["muscles"]) == model.muscle_names
+    arms = np.array(arms).reshape(len(model.muscles), POSTURES, -1).transpose(1, 0, 2)
+    return dict(model=model, q=q, columns=columns, osim=osim, length=np.array(lengths).T,
+                arm=arms[:, :, columns], no_wrap=no_wrap,
+                failing=_opensim_failing(model, osim, no_wrap))
+
+
+def _without_wraps(model):
+    muscles = tuple(dataclasses.replace(m, path=dataclasses.replace(m.path, wraps=()))
+                    for m in model.muscles)
+    return compile_model(dataclasses.replace(model, muscles=muscles))
+
+
+def _opensim_failing(model, osim, no_wrap) -> dict[str, np.ndarray]:
+    """(N, M) masks, one per reason OpenSim's path is not sane."""
+    length = osim["length"]
+    slack = np.array([m.tendon_slack_length for m in model.muscles])
+    optimal = np.array([m.optimal_fiber_length for m in model.muscles])
+    return {
+        "not finite": ~np.isfinite(length),
+        "reported length is not the built path's": np.abs(length - osim["path_length"]) > 1e-4,
+        "more than 5 cm above the no-wrap path": length - no_wrap > 0.05,
+        "fibre beyond twice optimal": (length - slack) / optimal > 2,
+    }
+
+
+def _insane(mobl) -> np.ndarray:
+    return np.logical_or.reduce(list(mobl["failing"].values()))
+
+
+def _report_failures(mobl):
+    names = mobl["model"].muscle_names
+    for reason, mask in mobl["failing"].items():
+        counts = {names[j]: int(c) for j, c in enumerate(mask.sum(axis=0)) if c}
+        print(f"OpenSim path not sane ({reason}): {counts}")
+
+
+def test_coupled_coordinates_match_opensim_assembly(mobl):
+    model = mobl["model"]
+    q = ca.SX.sym("q", len(model.coordinates))
+    values = coordinate_values(model, q)
+    full = ca.Function("full", [q], [ca.vertcat(*[values[c.name] for c in model.coordinates])])
+    ours = np.array(full.map(POSTURES)(mobl["q"].T)).T
+    assert np.abs(ours - mobl["osim"]["q"]).max() < 1e-8
+
+
+def test_lengths_match_where_opensim_is_sane(mobl):
+    _report_failures(mobl)
+    sane = ~_insane(mobl)
+    error = np.abs(mobl["length"] - mobl["osim"]["length"])
+    off = sane & (error > LENGTH_TOL)
+    names = mobl["model"].muscle_names
+    for i, j in np.argwhere(off):
+        print(f"departure: posture {i} {names[j]}: ours {mobl['length'][i, j] * 1e3:.2f} mm, "
+              f"OpenSim {mobl['osim']['length'][i, j] * 1e3:.2f} mm, no-wrap "
+              f"{mobl['no_wrap'][i, j] * 1e3:.2f} mm")
+    share = 1 - off.sum() / sane.sum()
+    print(f"lengths within 0.1 mm at {share:.2%} of {sane.sum()} sane pairs")
+    assert sane.sum() > 0.9 * sane.size
+    assert share >= 0.997              # measured 25 departures of 9,262 (99.73%)
+
+
+def _conditional_switch(mobl) -> np.ndarray:
+    """(N, M, K): a conditional point of the muscle changes state within the stencil."""
+    model, q0 = mobl["model"], mobl["q"]
+    q = ca.SX.sym("q", len(model.coordinates))
+    values = coordinate_values(model, q)
+    states = []
+    for muscle in model.muscles:
+        flags = [(values[p.coordinate] >= p.range[0]) * (values[p.coordinate] <= p.range[1])
+                 for p in muscle.path.points if isinstance(p, ConditionalPathPoint)]
+        states.append(ca.vertcat(ca.DM(0), *flags))
+    active = ca.Function("active", [q], [ca.vertcat(*states)])
+    sizes = [s.shape[0] for s in states]
+    switch = np.zeros((POSTURES, len(model.muscles), len(mobl["columns"])), bool)
+    for k, column in enumerate(mobl["columns"]):
+        moved = [q0.copy(), q0.copy()]
+        moved[0][:, column] -= STEP
+        moved[1][:, column] += STEP
+        lo, hi = (np.array(active.map(POSTURES)(m.T)).T for m in moved)
+        changed = np.split(lo != hi, np.cumsum(sizes)[:-1], axis=1)
+        switch[:, :, k] = np.stack([c.any(axis=1) for c in changed], axis=1)
+    return switch
+
+
+def test_moment_arms_match_opensim_differences(mobl):
+    stencil = mobl["osim"]["stencil"]
+    theirs = -(stencil[..., 1] - stencil[..., 0]) / (2 * STEP)
+    second = np.abs(stencil[..., 1] - 2 * mobl["osim"]["length"][..., None] + stencil[..., 0])
+    jump, switch = second > JUMP, _conditional_switch(mobl)
+    print(f"left out: {jump.sum()} triples with a jump in OpenSim's stencil, {switch.sum()} with "
+          "a conditional point switching inside it")
+    used = (~_insane(mobl))[:, :, None] & ~jump & ~switch
+    error = np.abs(mobl["arm"] - theirs)[used]
+    within, within_all = (error < ARM_TOL).mean(), (error < ARM_TOL_ALL).mean()
+    print(f"moment arms: {used.sum()} triples, {within:.3%} within 0.5 mm, {within_all:.3%} "
+          f"within 2 mm, largest {error.max() * 1e3:.1f} mm")
+    assert np.isfinite(mobl["arm"]).all()
+    assert within >= 0.99               # issue target; measured 99.77%
+    assert within_all >= 0.998          # measured 99.86% (the 0.27% of length departures)
+
+
+@pytest.fixture(scope="module")
+def sweeps(mobl) -> tuple[dict, dict]:
+    """Per muscle, at up to 3 postures where OpenSim fails: our largest length step along
+    +-1 deg sweeps of each independent coordinate, and how many of those pairs are implausible
+    (more than 5 cm above the no-wrap path or fibre beyond twice optimal)."""
+    model = mobl["model"]
+    q = ca.SX.sym("q", len(model.coordinates))
+    poses = body_transforms(model, q)
+    reach = _segment_reach(model, q, poses)
+    insane = _insane(mobl)
+    slack = np.array([m.tendon_slack_length for m in model.muscles])
+    optimal = np.array([m.optimal_fiber_length for m in model.muscles])
+    implausible = ((mobl["length"] - mobl["no_wrap"] > 0.05)
+                   | ((mobl["length"] - slack) / optimal > 2))
+    steps, bad = {}, {}
+    for j, muscle in enumerate(model.muscles):
+        rows = np.flatnonzero(insane[:, j])
+        if not len(rows):
+            continue
+        length = path_length(model, muscle.path, poses, q, lambda w, e, j=j: reach[j][w][e])
+        sweep = ca.Function("sweep", [q], [length])
+        largest = 0.0
+        for i in rows[:3]:
+            for column in mobl["columns"]:
+                lo, hi = model.coordinates[column].range
+                moved = np.tile(mobl["q"][i], (len(SWEEP), 1))
+                moved[:, column] = np.clip(moved[:, column] + SWEEP, lo, hi)
+                values = np.array(sweep.map(len(SWEEP))(moved.T)).ravel()
+                largest = max(largest, np.abs(np.diff(values)).max())
+        steps[muscle.name] = largest
+        bad[muscle.name] = int(implausible[rows, j].sum())
+    print("largest step along 0.05 deg (mm):", {k: round(v * 1e3, 3) for k, v in steps.items()})
+    print("implausible where OpenSim fails:", {k: v for k, v in bad.items() if v})
+    return steps, bad
+
+
+def test_ours_continuous_and_plausible_where_opensim_fails(sweeps):
+    steps, bad = sweeps
+    assert {m for m, s in steps.items() if s > CONTINUITY} <= KNOWN_DISCONTINUOUS
+    assert {m for m, b in bad.items() if b} <= KNOWN_IMPLAUSIBLE
+
+
+@pytest.mark.xfail(strict=True, reason="known: our reproduction of OpenSim's wrapping jumps or "
+                   "wraps implausibly for the muscles in KNOWN_DISCONTINUOUS/KNOWN_IMPLAUSIBLE")
+def test_all_muscles_continuous_and_plausible_where_opensim_fails(sweeps):
+    steps, bad = sweeps
+    assert max(steps.values()) <= CONTINUITY and not any(bad.values())
