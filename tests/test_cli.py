@@ -96,3 +96,43 @@ def test_calibrate_command_reports_bad_file(tmp_path):
     result = runner.invoke(app, ["calibrate", "ejc", str(data), "--muscles", "BIC"])
     assert result.exit_code == 2
     assert "missing column(s)" in result.output and "torques.csv" in result.output
+
+
+def test_strength_by_protocol_name(tmp_path):
+    import brachium
+    from brachium.analysis.protocols import run_protocol
+
+    out = tmp_path / "s.csv"
+    result = runner.invoke(app, ["strength", "ejc", "--protocol", "supination_vs_elbow_flexion",
+                                 "--output", str(out), "--plot", str(tmp_path / "s.png")])
+    assert result.exit_code == 0, result.output
+    expected = run_protocol(brachium.load_model("ejc"),
+                            brachium.PROTOCOLS["holzbaur"]["supination_vs_elbow_flexion"])
+    np.testing.assert_allclose(pd.read_csv(out).moment_Nm, expected.moment)
+    assert "peak -10.84 N m at elbow_flexion 92 deg" in result.output
+    assert (tmp_path / "s.png").stat().st_size > 10_000
+
+
+def test_strength_unknown_protocol_lists_available():
+    result = runner.invoke(app, ["strength", "ejc", "--protocol", "wrist_flexion"])
+    assert result.exit_code == 2
+    assert "model 'ejc' has no coordinate 'flexion'" in result.output
+    assert "flexion_supinated" in result.output and "elbow_flexion" in result.output
+    result = runner.invoke(app, ["strength", "ejc"])
+    assert result.exit_code == 2 and "--coordinate (a sweep) or --protocol NAME" in result.output
+
+
+def test_report_holzbaur(tmp_path):
+    result = runner.invoke(app, ["report", "holzbaur", "ejc", "--out", str(tmp_path / "hz")])
+    assert result.exit_code == 0, result.output
+    assert "wrote" in result.output and "report.md" in result.output
+    assert "not available for this model (reasons in report.md): shoulder_flexion" in \
+        result.output
+    table = pd.read_csv(tmp_path / "hz" / "model_vs_paper.csv")
+    assert "elbow flexion peak moment" in set(table.quantity)
+
+
+def test_report_unknown_name_lists_reports():
+    result = runner.invoke(app, ["report", "delp1990", "ejc"])
+    assert result.exit_code == 2
+    assert "unknown report 'delp1990'; available: holzbaur" in result.output

@@ -1,7 +1,12 @@
-"""Figures: moment-arm and isometric-strength curves against a coordinate (degrees)."""
+"""Figures: moment-arm and isometric-strength curves against a coordinate (degrees), and
+panels of curves, reference values and labelled points (the seed-002 report). Every figure is
+written through a temporary file, so a crash never leaves half a PNG."""
 
 from __future__ import annotations
 
+import os
+import tempfile
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import matplotlib
@@ -9,6 +14,23 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+
+def _save(fig, path: str | Path) -> Path:
+    """savefig through a temporary file in the same folder, then rename (atomic)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=path.name, suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120, format=path.suffix.lstrip(".") or "png")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    finally:
+        plt.close(fig)
+    return path
 
 
 def plot_curves(x_deg: np.ndarray, curves: dict[str, np.ndarray], *, xlabel: str, ylabel: str,
@@ -22,9 +44,7 @@ def plot_curves(x_deg: np.ndarray, curves: dict[str, np.ndarray], *, xlabel: str
     ax.set(xlabel=xlabel, ylabel=ylabel, title=title)
     ax.legend(fontsize=8, ncol=2)
     ax.grid(alpha=0.3)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, path)
 
 
 def plot_protocol_grid(results, path: str | Path, *, columns: int = 4) -> Path:
@@ -46,9 +66,7 @@ def plot_protocol_grid(results, path: str | Path, *, columns: int = 4) -> Path:
         ax.legend(fontsize=6, ncol=2)
     for ax in list(axes.flat)[len(results):]:
         ax.set_visible(False)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, path)
 
 
 def plot_ranges(names: list[str], low: np.ndarray, high: np.ndarray, *, limits: tuple[float, float],
@@ -61,9 +79,7 @@ def plot_ranges(names: list[str], low: np.ndarray, high: np.ndarray, *, limits: 
         ax.axvline(limit, color="tab:red", ls="--", lw=1)
     ax.set(yticks=y, yticklabels=names, xlabel=xlabel, title=title)
     ax.grid(alpha=0.3, axis="x")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, path)
 
 
 def plot_calibration(curves: dict, path: str | Path) -> Path:
@@ -83,6 +99,60 @@ def plot_calibration(curves: dict, path: str | Path) -> Path:
         ax.legend(fontsize=7)
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return Path(path)
+    return _save(fig, path)
+
+
+@dataclass
+class Panel:
+    """One axes: curves (label, x, y, matplotlib format such as "C0--"), reference values
+    (horizontal lines: label, value, colour, line style; vertical lines: label, value), and
+    labelled points (label, x, y, marker format)."""
+
+    title: str
+    xlabel: str
+    ylabel: str
+    curves: list[tuple[str, np.ndarray, np.ndarray, str]] = field(default_factory=list)
+    hlines: list[tuple[str, float, str, str]] = field(default_factory=list)
+    vlines: list[tuple[str, float]] = field(default_factory=list)
+    points: list[tuple[str, float, float, str]] = field(default_factory=list)
+    annotate_points: bool = False
+    note: str = ""
+
+
+def plot_panels(panels: list[Panel], path: str | Path, *, columns: int = 3,
+                title: str = "") -> Path:
+    """A grid of panels; reference lines dotted, points labelled in the legend or, with
+    ``annotate_points``, beside each point (moment-arm scatter plots)."""
+    columns = max(1, min(columns, len(panels)))
+    rows = max(1, -(-len(panels) // columns))
+    fig, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 3.7 * rows),
+                             constrained_layout=True, squeeze=False)
+    for ax, panel in zip(axes.flat, panels, strict=False):
+        for label, x, y, fmt in panel.curves:
+            ax.plot(x, y, fmt, lw=2.0, label=label)
+        for label, y, colour, style in panel.hlines:
+            ax.axhline(y, ls=style, lw=1.3, color=colour, label=label)
+        for label, x in panel.vlines:
+            ax.axvline(x, ls=":", lw=1.2, color="0.35", label=label)
+        for label, x, y, fmt in panel.points:
+            if panel.annotate_points:
+                ax.plot(x, y, fmt, ms=5)
+                ax.annotate(label, (x, y), textcoords="offset points", xytext=(3, 3), fontsize=7)
+            else:
+                ax.plot(x, y, fmt, ms=7, label=label)
+        if panel.annotate_points:
+            ax.axvline(0.0, color="0.6", lw=0.8)
+        ax.axhline(0.0, color="0.6", lw=0.8)
+        ax.set(title=panel.title, xlabel=panel.xlabel, ylabel=panel.ylabel)
+        ax.title.set_fontsize(9)
+        if panel.note:
+            ax.text(0.5, 0.5, panel.note, transform=ax.transAxes, ha="center", va="center",
+                    fontsize=8, wrap=True)
+        ax.grid(alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=6)
+    for ax in list(axes.flat)[len(panels):]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return _save(fig, path)

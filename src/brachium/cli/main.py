@@ -114,7 +114,10 @@ def moment_arms_command(
 @app.command()
 def strength(
     model: str = typer.Argument(..., help=MODEL_HELP),
-    coordinate: str = typer.Option(..., help="Coordinate the moments are about (and swept)."),
+    coordinate: str = typer.Option(None, help="Coordinate the moments are about (and swept)."),
+    protocol: str = typer.Option(None, help="A registered protocol instead of a sweep, e.g. "
+                                 "elbow_flexion (seed 002) or flexion_supinated (seed 000); "
+                                 "an unknown name lists those the model can run."),
     start: float = typer.Option(0.0, "--from", help="Sweep start (deg)."),
     stop: float = typer.Option(90.0, "--to", help="Sweep end (deg)."),
     step: float = typer.Option(5.0, help="Sweep step (deg)."),
@@ -125,13 +128,21 @@ def strength(
     plot: Path = typer.Option(None, help="PNG of the moment-angle curves."),
 ):
     """Maximum isometric moment-angle curves per muscle and for the two muscle groups
-    (flexors / extensors, or positive / negative moment arm), fibres equilibrated at zero velocity.
+    (flexors / extensors, or positive / negative moment arm), fibres equilibrated at zero velocity;
+    or one registered protocol (the moment of the muscles acting in its direction).
 
     Example: brachium strength arm26.osim --coordinate r_elbow_flex --from 0 --to 130
     --output strength.csv --plot strength.png
+
+    Example: brachium strength MOBL_ARMS_41.osim --protocol wrist_flexion --output wf.csv
     """
     m = _load(model)
+    if protocol is not None:
+        _run_named_protocol(m, protocol, output, plot)
+        return
     try:
+        if coordinate is None:
+            raise InputError("give --coordinate (a sweep) or --protocol NAME")
         q = _postures(m, coordinate, start, stop, step, fixed, postures)
         result = max_isometric_moment(m, q, coordinate, activations=activation)
     except (InputError, ModelError) as err:
@@ -146,6 +157,75 @@ def strength(
                     ylabel="isometric moment (N m)", title=f"{m.name}: strength about {coordinate}",
                     path=plot, emphasis=tuple(f"{g} group" for g in result.group_moment))
         typer.echo(f"wrote {plot}")
+    if not result.success:
+        typer.echo(f"warning: {result.message}", err=True)
+        raise typer.Exit(1)
+
+
+def _run_named_protocol(m: Model, name: str, output: Path, plot: Path | None) -> None:
+    from ..analysis.protocols import run_protocol
+    from ..builtin import find_protocol
+
+    try:
+        result = run_protocol(m, find_protocol(m, name))
+    except (InputError, ModelError) as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    p = result.protocol
+    typer.echo(f"wrote {write_csv_atomic(result.to_dataframe(), output)}")
+    k = int(np.argmax(p.direction * result.moment))
+    typer.echo(f"{p.name}: peak {result.moment[k]:+.2f} N m at {p.sweep} "
+               f"{result.angles_deg[k]:g} deg")
+    if plot is not None:
+        curves = {n: result.muscle_moment[:, j] for j, n in enumerate(result.muscle_names)
+                  if np.any(result.muscle_moment[:, j] != 0)}
+        curves["total"] = result.moment
+        plot_curves(result.angles_deg, curves, xlabel=f"{p.sweep} (deg)",
+                    ylabel=f"moment about {p.coordinate} (N m)",
+                    title=f"{m.name}: {p.name}", path=plot, emphasis=("total",))
+        typer.echo(f"wrote {plot}")
+    if not result.converged:
+        typer.echo(f"warning: {p.name}: not every fibre equilibrated", err=True)
+        raise typer.Exit(1)
+
+
+REPORTS = {"holzbaur": "Holzbaur, Murray & Delp 2005 (seed 002): moment arms, isometric "
+                       "strength shoulder to finger, joint coupling, model vs paper"}
+
+
+@app.command()
+def report(
+    name: str = typer.Argument(..., help=f"Which report: {', '.join(REPORTS)}."),
+    model: str = typer.Argument(..., help=MODEL_HELP),
+    out: Path = typer.Option(Path("holzbaur-report"), "--out", help="Folder for the results."),
+    opensim: Path = typer.Option(None, help="Folder written by bench/opensim_holzbaur_worker.py "
+                                 "(OpenSim's values, added beside the model's)."),
+    exclude: list[str] = typer.Option([], help="Leave a muscle out, e.g. ECU_post-surgery of "
+                                      "wrist.osim. Repeatable."),
+):
+    """A paper's analyses re-made on a model: CSV tables, figures and report.md in one folder.
+
+    Example: brachium report holzbaur ../shared/reference/models/MOBL_ARMS_41.osim --out hz
+    """
+    if name not in REPORTS:
+        typer.echo(f"error: unknown report '{name}'; available: "
+                   + "; ".join(f"{k} ({v})" for k, v in REPORTS.items()), err=True)
+        raise typer.Exit(2)
+    from ..analysis.holzbaur_report import OpenSimValues, write_holzbaur_report
+
+    m = _load(model)
+    try:
+        values = None if opensim is None else OpenSimValues.read(opensim)
+        result = write_holzbaur_report(m, out, opensim=values, exclude=exclude,
+                                       progress=typer.echo)
+    except (InputError, ModelError, OSError) as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    for path in result.files:
+        typer.echo(f"wrote {path}")
+    if result.unavailable:
+        typer.echo(f"not available for this model (reasons in report.md): "
+                   f"{', '.join(result.unavailable)}")
     if not result.success:
         typer.echo(f"warning: {result.message}", err=True)
         raise typer.Exit(1)
@@ -182,12 +262,12 @@ def calibrate(
     """
     from ..analysis.calibration import calibrate as fit
     from ..analysis.calibration import read_torque_curves
-    from ..builtin import PROTOCOLS
+    from ..builtin import protocols_for
     from ..plots import plot_calibration
 
     m = _load(model)
     try:
-        curves = read_torque_curves(data, m, PROTOCOLS.get(model, {}))
+        curves = read_torque_curves(data, m, protocols_for(m))
         result = fit(m, curves, [s.strip() for s in muscles.split(",")], force=force,
                      bounds=bounds)
     except (InputError, ModelError) as err:
