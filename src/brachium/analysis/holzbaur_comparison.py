@@ -19,6 +19,8 @@ import pandas as pd
 from .holzbaur import protocols_by_name
 from .protocols import Protocol
 
+NEGLIGIBLE_NM = 1e-3     # a curve below this everywhere has no trend to speak of
+
 
 @dataclass(frozen=True)
 class PublishedValue:
@@ -217,14 +219,17 @@ def _trend(trend: PaperTrend, curves: pd.DataFrame, protocols) -> tuple[float, s
         weak = float(np.mean([curve(n)[1].mean() for n in trend.weaker]))
         return float(strong > weak), f"mean strength {strong:.2f} vs {weak:.2f} N m"
     angles, strength = curve(trend.protocols[0])
+    if np.abs(strength).max() < NEGLIGIBLE_NM:
+        return float("nan"), f"moment below {NEGLIGIBLE_NM:g} N m throughout: no trend to test"
     slope = float(np.polyfit(angles, strength, 1)[0])
-    return float(np.sign(slope) == trend.sign), f"slope {slope:+.4f} N m/deg"
+    return float(np.sign(slope) == trend.sign), f"slope {slope:+.3g} N m/deg"
 
 
 def check_trends(curves: pd.DataFrame, *, opensim: pd.DataFrame | None = None,
                  trends=TRENDS) -> pd.DataFrame:
-    """One row per qualitative statement of the paper: claim, holds (1/0, NaN where a curve is
-    missing), evidence; with ``opensim`` curves also opensim_holds, opensim_evidence."""
+    """One row per qualitative statement of the paper: claim, holds (1/0; NaN where a curve is
+    missing or below NEGLIGIBLE_NM throughout), evidence; with ``opensim`` curves also
+    opensim_holds, opensim_evidence."""
     protocols = protocols_by_name()
     rows = []
     for trend in trends:

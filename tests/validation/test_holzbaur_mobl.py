@@ -1,0 +1,221 @@
+"""Seed 002's analyses on MoBL-ARMS 4.1 against OpenSim 4.6 (run live by
+bench/opensim_holzbaur_worker.py on the same postures) and against the paper's numbers.
+
+Oracles and tolerances:
+- moment arms at the paper's postures: OpenSim's -dL/dq by differences of its own lengths
+  (never computeMomentArm), 0.1 mm wherever OpenSim's length has no jump within the step;
+- isometric moments, every protocol and angle where OpenSim's paths have no jump: per muscle
+  (tendon force x moment arm) within 1 % or 0.05 N m; the protocol's total within 1 % or
+  0.15 N m where no muscle with a known, measured path difference (KNOWN_STRENGTH) acts;
+- the paper (Holzbaur et al. 2005, Results): the numbers MoBL-ARMS 4.1 still reproduces within
+  stated tolerances; where it departs (its forearm muscles are several times stronger than the
+  paper's Table 1), the departure is asserted and OpenSim shows the same.
+"""
+
+import json
+import subprocess
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import brachium
+from brachium.analysis import holzbaur as hz
+from brachium.analysis import holzbaur_comparison as hc
+from brachium.analysis.holzbaur_report import OpenSimValues, write_holzbaur_report
+
+WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_holzbaur_worker.py"
+ARM_MM = 0.1
+MUSCLE_REL, MUSCLE_ABS = 0.01, 0.05
+TOTAL_REL, TOTAL_ABS = 0.01, 0.15
+
+#: Moment arms at the paper's postures that differ from OpenSim's by more than ARM_MM.
+KNOWN_ARMS = {"TMIN": "1.3 mm at neutral (coronal plane): a torus/multi-wrap case of the "
+                      "path engine under study (README: TMIN lengths within 0.1 mm at only part "
+                      "of random postures)"}
+
+#: Muscles whose moments differ from OpenSim's by more than MUSCLE_REL/ABS somewhere on the
+#: paper's sweeps, with the measured reason. Neither side is copied: see the README.
+KNOWN_STRENGTH = {
+    "TMIN": "internal rotation beyond 45 deg at 60 deg abduction: both OpenSim and brachium wrap "
+            "it the long way (340 mm, fibres 3.3 x optimal); OpenSim's path also jumps between "
+            "0 and 5 deg",
+    "INFSP": "OpenSim's moment arm jumps between grid angles (-19.5 to -16.8 mm from 10 to 15 deg "
+             "of the external-rotation sweep); ours is smooth at 0.5 deg steps",
+    "SUBSC": "OpenSim's moment arm is off trend at 35 deg abduction (ours smooth)",
+    "PQ": "OpenSim's moment arm is off trend at pro_sup -40 deg (ours smooth)",
+    "LAT1": "path difference in shoulder extension above 80 deg (README: LAT lengths)",
+    "LAT2": "path difference in shoulder extension above 80 deg (README: LAT lengths)",
+    "LAT3": "path difference in shoulder extension above 80 deg (README: LAT lengths)",
+    "PECM1": "path difference (README: PECM1 lengths)",
+    "TRIlong": "path difference in shoulder extension above 85 deg (README: TRIlong lengths)",
+    "BIClong": "moment arm about pro_sup at pro_sup 0 off by up to 0.65 mm (ours -7.04, OpenSim "
+               "-7.69 mm at elbow 0; its difference quotient is the same for steps of 0.001 to "
+               "1 deg) though the lengths agree to 1 um there: supination moment up to 4 % off",
+    "BICshort": "as BIClong",
+    "FDSR": "brachium's path takes a far-side wrap at elbow 65.75-66 deg, pro_sup 0 (485 mm "
+            "instead of 392 mm): see test_fdsr_length_is_continuous",
+}
+
+
+@pytest.fixture(scope="module")
+def runs(mobl_model, reference, opensim_python, tmp_path_factory):
+    """Ours and OpenSim's values for every protocol MoBL-ARMS can run (OpenSim works while we
+    compile)."""
+    work = tmp_path_factory.mktemp("holzbaur_mobl")
+    available, unavailable = hz.available_protocols(mobl_model)
+    (work / "request.json").write_text(json.dumps(hz.opensim_request(mobl_model, available)))
+    worker = subprocess.Popen([opensim_python, str(WORKER),
+                               str(reference / "models" / "MOBL_ARMS_41.osim"),
+                               str(work / "request.json"), str(work / "opensim")],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    results = hz.strength_curves(mobl_model, available)
+    arms = hz.holzbaur_moment_arms(mobl_model)
+    _, err = worker.communicate()
+    assert worker.returncode == 0, err
+    opensim = OpenSimValues.read(work / "opensim")
+    return SimpleNamespace(model=mobl_model, available=available, unavailable=unavailable,
+                           results=results, curves=hz.curves_table(results), arms=arms,
+                           opensim=opensim, muscles=pd.read_csv(work / "opensim" / "muscles.csv"),
+                           folder=work)
+
+
+def test_index_mcp_is_not_available(runs):
+    assert set(runs.unavailable) == {"index_mcp_passive", "index_mcp_passive_vs_wrist_flexion"}
+    assert all("has no coordinate 'MCP2_flex'" in r for r in runs.unavailable.values())
+    assert len(runs.available) == 15
+
+
+def test_moment_arms_at_the_paper_postures_match_opensim(runs):
+    theirs = runs.opensim.moment_arms.set_index(["posture", "coordinate", "muscle"])
+    ours = runs.arms.set_index(["posture", "coordinate", "muscle"]).sort_index().moment_arm_mm
+    crossing = theirs[(theirs.moment_arm_mm.abs() > 1e-3) | theirs.index.isin(ours.index)]
+    clean = crossing[crossing.jump == 0]
+    error = (ours.reindex(clean.index).fillna(0.0) - clean.moment_arm_mm).abs()
+    off = error[error > ARM_MM]
+    assert set(off.index.get_level_values("muscle")) <= set(KNOWN_ARMS), off.to_string()
+    assert len(clean) >= 160 and len(off) <= 4 and (off < 1.5).all()     # measured: 164 of 168
+    # the ones left out had a jump in OpenSim's length within the step (measured: LAT3)
+    assert set(crossing[crossing.jump == 1].index.get_level_values("muscle")) <= {"LAT3"}
+    # Fig. 3 values this model gives (mm), OpenSim's too: elbow flexion at 90 deg
+    fig3 = ours.loc["elbow_90_forearm_wrist_neutral", "elbow_flexion"]
+    assert fig3["BIClong"] == pytest.approx(45.8, abs=0.1)
+    assert fig3["BRA"] == pytest.approx(22.7, abs=0.1)
+    assert fig3["BRD"] == pytest.approx(78.6, abs=0.1)
+
+
+def _per_muscle(runs, name):
+    """(ours, theirs) moments per muscle (N, M) at OpenSim's angles, and the jump mask."""
+    result = runs.results[name]
+    rows = runs.muscles[runs.muscles.protocol == name]
+    theirs = (rows.tendon_force_N * rows.moment_arm_mm / 1000 * rows.summed).to_numpy()
+    shape = (len(result.angles_deg), len(result.muscle_names))
+    assert list(rows.muscle[:shape[1]]) == result.muscle_names
+    return result.muscle_moment, theirs.reshape(shape), rows.jump.to_numpy().reshape(shape)
+
+
+MOBL_PROTOCOLS = [p.name for p in hz.HOLZBAUR_PROTOCOLS if not p.name.startswith("index_mcp")]
+
+
+def _offenders(runs, name):
+    """Muscles whose moment differs from OpenSim's beyond MUSCLE_REL/ABS at an angle where
+    OpenSim's paths have no jump; and the arrays used."""
+    ours, theirs, jump = _per_muscle(runs, name)
+    clean = ~jump.any(axis=1)                       # OpenSim's moment is defined there
+    error = np.abs(ours - theirs)
+    bad = clean[:, None] & (error > np.maximum(MUSCLE_REL * np.abs(theirs), MUSCLE_ABS))
+    names = np.array(runs.results[name].muscle_names)
+    return set(names[bad.any(axis=0)]), ours, theirs, clean, names
+
+
+def test_known_differences_are_all_still_measured(runs):
+    """No stale entry: every muscle of KNOWN_STRENGTH differs somewhere."""
+    seen = set().union(*(_offenders(runs, name)[0] for name in MOBL_PROTOCOLS))
+    assert seen == set(KNOWN_STRENGTH)
+
+
+@pytest.mark.parametrize("name", MOBL_PROTOCOLS)
+def test_isometric_moments_match_opensim(runs, name):
+    offenders, ours, theirs, clean, names = _offenders(runs, name)
+    assert offenders <= set(KNOWN_STRENGTH), sorted(offenders - set(KNOWN_STRENGTH))
+    known = np.isin(names, sorted(KNOWN_STRENGTH))
+    acting = (np.abs(theirs) > MUSCLE_ABS) | (np.abs(ours) > MUSCLE_ABS)
+    plain = clean & ~(acting & known).any(axis=1)
+    total_ours, total_theirs = ours.sum(axis=1), theirs.sum(axis=1)
+    np.testing.assert_allclose(total_ours[plain], total_theirs[plain], rtol=TOTAL_REL,
+                               atol=TOTAL_ABS)
+    assert clean.mean() >= 0.5
+
+
+def test_elbow_forearm_wrist_totals_match_opensim(runs):
+    """These curves have no muscle with a known difference acting: totals within 1 % at every
+    angle where OpenSim's paths are continuous."""
+    theirs = runs.opensim.curves
+    for name in ("elbow_flexion", "elbow_extension", "forearm_pronation", "forearm_supination",
+                 "wrist_flexion", "wrist_extension", "wrist_radial_deviation",
+                 "wrist_ulnar_deviation", "shoulder_flexion", "shoulder_adduction"):
+        rows = theirs[theirs.protocol == name]
+        clean = rows.jumps.isna().to_numpy()
+        np.testing.assert_allclose(runs.results[name].moment[clean],
+                                   rows.moment_Nm.to_numpy()[clean], rtol=TOTAL_REL,
+                                   atol=TOTAL_ABS, err_msg=name)
+
+
+def test_paper_numbers_this_model_reproduces(runs):
+    """Holzbaur et al. (2005), Results, on MoBL-ARMS 4.1 (measured in brackets)."""
+    table = hc.compare_with_paper(runs.curves).set_index("quantity").model
+    assert table["elbow flexion peak moment"] == pytest.approx(103.0, rel=0.10)       # 108.2
+    assert table["elbow extension peak moment"] == pytest.approx(43.0, rel=0.20)      # 49.6
+    assert table["supination peak moment"] == pytest.approx(17.0, rel=0.05)           # 17.4
+    assert table["supination moment at 0 deg elbow flexion"] == pytest.approx(8.0, rel=0.3)
+    assert table["shoulder flexion moment drop over 0-90 deg flexion"] == pytest.approx(
+        34.0, rel=0.3)                                                                 # 26.0
+
+
+def test_paper_numbers_this_model_departs_from(runs):
+    """MoBL-ARMS 4.1 (Saul et al. 2015) gives its forearm muscles several times the peak force of
+    the paper's Table 1 (FCR 407.9 N against 74.0 N), so its wrist is about three times as
+    strong; OpenSim computes the same, so it is the model, not brachium."""
+    assert runs.model.muscle("FCR").max_isometric_force == pytest.approx(407.9)
+    ours = hc.compare_with_paper(runs.curves, opensim=runs.opensim.curves).set_index("quantity")
+    for quantity, ratio in (("wrist flexion peak moment", (2.5, 3.5)),
+                            ("wrist extension peak moment", (2.0, 3.0))):
+        row = ours.loc[quantity]
+        assert ratio[0] < row.model / row.paper < ratio[1]
+        assert row.model == pytest.approx(row.opensim, rel=TOTAL_REL)
+
+
+def test_paper_trends_as_opensim(runs):
+    """Every qualitative statement of the paper holds in brachium exactly where it holds in
+    OpenSim; measured: all that apply hold except "radial deviation strength decreases with ulnar
+    deviation" (both: slope +0.02 N m/deg)."""
+    table = hc.check_trends(runs.curves, opensim=runs.opensim.curves).set_index("claim")
+    applicable = table.dropna(subset=["holds"])
+    assert len(applicable) == 19
+    np.testing.assert_array_equal(applicable.holds, applicable.opensim_holds)
+    assert set(applicable.index[applicable.holds == 0]) == {
+        "radial deviation strength decreases with ulnar deviation"}
+
+
+def test_report_on_mobl_with_opensim(runs):
+    out = runs.folder / "report"
+    report = write_holzbaur_report(runs.model, out, opensim=runs.opensim)
+    table = pd.read_csv(out / "model_vs_paper.csv").set_index("quantity")
+    assert table.loc["elbow flexion peak moment", "opensim"] == pytest.approx(
+        table.loc["elbow flexion peak moment", "model"], rel=TOTAL_REL)
+    text = (out / "report.md").read_text()
+    assert "`index_mcp_passive`: model 'Right' has no coordinate 'MCP2_flex'" in text
+    assert "(MOBL_ARMS_41.osim)" in text
+    assert report.success, report.message
+
+
+@pytest.mark.xfail(strict=True, reason="brachium's FDSR path takes a far-side wrap at elbow "
+                                       "65.75-66 deg (pro_sup 0): path engine, to be fixed")
+def test_fdsr_length_is_continuous(runs):
+    protocol = hz.protocols_by_name()["supination_vs_elbow_flexion"]
+    angles = np.arange(60.0, 72.01, 0.25)
+    lengths = brachium.muscle_tendon_lengths(runs.model, protocol.postures(runs.model, angles))
+    fdsr = lengths[:, runs.model.muscle_names.index("FDSR")]
+    assert np.abs(np.diff(fdsr)).max() < 1e-3
