@@ -157,3 +157,29 @@ def test_opensim_request_resolves_postures(ejc):
                                     "coordinates": ["elbow_flexion", "pro_sup"]}]
     coarse = dataclasses.replace(available["elbow_flexion"], angles_deg=(0.0, 90.0))
     assert hz.opensim_request(ejc, {"x": coarse})["protocols"][0]["angles_deg"] == [0.0, 90.0]
+
+
+def test_hold_couplers_keeps_the_posture(reference):
+    """wrist.osim's wrist helpers follow flexion through couplers: held, they stay where the
+    couplers put them, so lengths are unchanged, and moment arms about flexion become partial
+    derivatives (the helpers do not move)."""
+    import warnings
+
+    from brachium.analysis.moment_arm_table import hold_couplers
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        wrist = brachium.load_model(reference / "models" / "wrist.osim")
+    q = np.zeros((2, len(wrist.coordinates)))
+    q[:, wrist.coordinate_index("flexion")] = [0.5, -0.3]
+    free, held = hold_couplers(wrist, q, {"flexion"})
+    assert [c.name for c in free.couplers] == ["auxprfem-auxprrud_coord_con",
+                                               "auxdrfem_auxdrrud_r1_con"]
+    helper = wrist.coordinate_index("rotaxis_auxprfem_r3")
+    np.testing.assert_allclose(held[:, helper], [0.25, -0.15], rtol=1e-5)     # slope 1/2
+    np.testing.assert_allclose(brachium.muscle_tendon_lengths(free, held),
+                               brachium.muscle_tendon_lengths(wrist, q), atol=1e-12)
+    flexion = wrist.coordinate_index("flexion")
+    total = brachium.moment_arms(wrist, q)[:, :, flexion]
+    partial = brachium.moment_arms(free, held)[:, :, flexion]
+    assert np.abs(total - partial).max() > 1e-3

@@ -17,7 +17,8 @@ from brachium.errors import ModelError
 FILES = {"moment_arms.csv", "strength_elbow_flexion.csv", "strength_elbow_extension.csv",
          "strength_forearm_pronation.csv", "strength_forearm_supination.csv",
          "coupling_supination_vs_elbow_flexion.csv", "strength_curves.csv", "model_vs_paper.csv",
-         "paper_trends.csv", "moment_arms.png", "strength.png", "coupling.png", "report.md"}
+         "paper_trends.csv", "table1_vs_model.csv", "moment_arms.png", "strength.png",
+         "coupling.png", "report.md"}
 
 
 @pytest.fixture(scope="module")

@@ -39,7 +39,7 @@ import pandas as pd
 
 from ..model import Model
 from .geometry import moment_arms
-from .moment_arm_table import posture_from_degrees
+from .moment_arm_table import hold_couplers, posture_from_degrees
 from .protocols import Protocol, ProtocolResult, run_protocol
 
 CITATION = ("Holzbaur KRS, Murray WM, Delp SL (2005). A model of the upper extremity for "
@@ -231,6 +231,7 @@ MOMENT_ARM_FIGURES: tuple[MomentArmFigure, ...] = (
 )
 
 
+SCAPULA_DRIVER = "shoulder_elv"     # MoBL-ARMS: the girdle's couplers follow this coordinate
 CROSSING_MM = 1e-6     # |moment arm| below this: the muscle does not cross the joint
 
 
@@ -268,9 +269,15 @@ def curves_table(results: Mapping[str, ProtocolResult]) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def holzbaur_moment_arms(model: Model, postures=MOMENT_ARM_POSTURES) -> pd.DataFrame:
+def holzbaur_moment_arms(model: Model, postures=MOMENT_ARM_POSTURES, *,
+                         scapula: str = "moving") -> pd.DataFrame:
     """Moment arms (mm) of every muscle at the paper's postures, about the coordinates each
     figure reports: one row per (posture, muscle, coordinate) with the action it stands for.
+
+    scapula: "moving" (the model as it is driven: in MoBL-ARMS the girdle follows
+    ``shoulder_elv`` through couplers, and so do the moment arms) or "fixed" (the couplers
+    driven by ``shoulder_elv`` held: glenohumeral moment arms, the paper's method for Fig. 2;
+    another compile of the model).
 
     A posture is skipped if the model lacks one of its ``required`` coordinates, an action if
     the model lacks its coordinate; everything not named in a posture is at the paper's
@@ -285,7 +292,11 @@ def holzbaur_moment_arms(model: Model, postures=MOMENT_ARM_POSTURES) -> pd.DataF
     q = np.array([posture_from_degrees(model, {c: p.posture_deg[c] for c in p.required},
                                        optional={**NEUTRAL_DEG, **p.posture_deg},
                                        what=f"posture '{p.name}'") for p in usable])
-    arms = 1000.0 * moment_arms(model, q)
+    if scapula not in ("moving", "fixed"):
+        raise ValueError(f"scapula must be 'moving' or 'fixed', got {scapula!r}")
+    evaluated, q = (hold_couplers(model, q, {SCAPULA_DRIVER}) if scapula == "fixed"
+                    else (model, q))
+    arms = 1000.0 * moment_arms(evaluated, q)
     for k, posture in enumerate(usable):
         for coordinate, action in posture.actions.items():
             if coordinate not in names:
@@ -300,10 +311,12 @@ def holzbaur_moment_arms(model: Model, postures=MOMENT_ARM_POSTURES) -> pd.DataF
 
 
 def opensim_request(model: Model, protocols: Mapping[str, Protocol],
-                    postures=MOMENT_ARM_POSTURES, *, step_deg: float = 0.01) -> dict:
+                    postures=MOMENT_ARM_POSTURES, *, step_deg: float = 0.01,
+                    scapula_fixed: bool = False) -> dict:
     """The request for bench/opensim_holzbaur_worker.py (JSON-ready): the same protocols and
     moment-arm postures with every held angle resolved for ``model`` (neutral values only
-    where it has the coordinate), so OpenSim sees exactly the postures brachium uses."""
+    where it has the coordinate), so OpenSim sees exactly the postures brachium uses;
+    scapula_fixed: also the moment arms with the couplers driven by ``shoulder_elv`` held."""
     names = set(model.coordinate_names)
 
     def held(neutral, fixed):
@@ -314,6 +327,7 @@ def opensim_request(model: Model, protocols: Mapping[str, Protocol],
                  "held_deg": held(p.neutral_deg, p.fixed_deg), "activation": p.activation,
                  "net": p.net} for name, p in protocols.items()]
     arms = [{"name": p.name, "posture_deg": held({**NEUTRAL_DEG, **p.posture_deg}, {}),
-             "coordinates": [c for c in p.actions if c in names]}
+             "coordinates": [c for c in p.actions if c in names],
+             **({"hold": [SCAPULA_DRIVER]} if scapula_fixed else {})}
             for p in postures if all(c in names for c in p.required)]
     return {"protocols": requests, "postures": arms, "step_deg": step_deg}

@@ -2,7 +2,8 @@
 
 Files: ``moment_arms.csv`` (the paper's postures), ``strength_<protocol>.csv`` (Figs. 4-6),
 ``coupling_<protocol>.csv`` (Fig. 7), ``strength_curves.csv`` (every curve, long layout),
-``model_vs_paper.csv``, ``paper_trends.csv``, the figures ``moment_arms.png``,
+``model_vs_paper.csv``, ``paper_trends.csv``, ``table1_vs_model.csv`` (muscle parameters),
+the figures ``moment_arms.png``,
 ``strength.png``, ``coupling.png``, and ``report.md`` listing them. Every file is written
 through a temporary file (atomic). OpenSim's values for the same quantities, if given (from
 bench/opensim_holzbaur_worker.py), add columns and dashed curves.
@@ -40,6 +41,7 @@ from .holzbaur import (
     strength_curves,
 )
 from .holzbaur_comparison import PUBLISHED, check_trends, compare_with_paper, strength_curve
+from .holzbaur_table1 import table1_vs_model
 
 
 @dataclass(frozen=True)
@@ -85,10 +87,13 @@ def without_muscles(model: Model, names: Sequence[str]) -> Model:
 
 def write_holzbaur_report(model: Model | str, out: str | Path, *,
                           opensim: OpenSimValues | None = None, exclude: Sequence[str] = (),
+                          scapula_fixed: bool = False,
                           progress: Callable[[str], None] | None = None,
                           jit: bool = False) -> HolzbaurReport:
     """Run the paper's analyses that ``model`` supports (without the muscles in ``exclude``)
-    and write the report into ``out``."""
+    and write the report into ``out``. scapula_fixed: also the moment arms with the shoulder
+    girdle held (the paper's method for Fig. 2, which then shows them; costs a second compile
+    of a model with girdle couplers)."""
     model = load_model(model) if isinstance(model, (str, Path)) else model
     if exclude:
         model = without_muscles(model, exclude)
@@ -96,7 +101,13 @@ def write_holzbaur_report(model: Model | str, out: str | Path, *,
     say = progress or (lambda _: None)
     available, unavailable = available_protocols(model)
     say(f"moment arms at the paper's postures ({len(model.muscles)} muscles)")
-    arms = _with_opensim_arms(holzbaur_moment_arms(model), opensim)
+    arms = holzbaur_moment_arms(model)
+    if scapula_fixed:
+        say("moment arms with the scapula fixed")
+        fixed = holzbaur_moment_arms(model, scapula="fixed")
+        arms = arms.merge(fixed.rename(columns={"moment_arm_mm": "scapula_fixed_moment_arm_mm"}),
+                          on=list(arms.columns[:-1]), how="left")
+    arms = _with_opensim_arms(arms, opensim)
     say(f"{len(available)} protocols: {', '.join(available)}")
     results = strength_curves(model, available, jit=jit)
     curves = curves_table(results)
@@ -113,11 +124,14 @@ def write_holzbaur_report(model: Model | str, out: str | Path, *,
         files.append(write_csv_atomic(result.to_dataframe(), out / f"{prefix}_{name}.csv"))
     files += [write_csv_atomic(curves, out / "strength_curves.csv"),
               write_csv_atomic(comparison, out / "model_vs_paper.csv"),
-              write_csv_atomic(trends, out / "paper_trends.csv")]
+              write_csv_atomic(trends, out / "paper_trends.csv"),
+              write_csv_atomic(table1 := table1_vs_model(model), out / "table1_vs_model.csv")]
     say("figures")
     label = f"{model.name} ({Path(model.source).name or 'built-in'})"
-    files.append(plot_panels(_moment_arm_panels(arms), out / "moment_arms.png",
-                             title=f"{label}: moment arms at the paper's postures (Figs. 2-3)"))
+    shoulder = "scapula fixed" if scapula_fixed else "scapula moving with the model's couplers"
+    files.append(plot_panels(_moment_arm_panels(arms, scapula_fixed), out / "moment_arms.png",
+                             title=f"{label}: moment arms at the paper's postures (Figs. 2-3; "
+                                   f"shoulder: {shoulder})"))
     for figures, name, what in ((STRENGTH_FIGURES, "strength.png", "Figs. 4-6"),
                                 (COUPLING_FIGURES, "coupling.png", "Fig. 7")):
         panels = [_curve_panel(f, curves, opensim_curves, unavailable) for f in figures]
@@ -128,7 +142,7 @@ def write_holzbaur_report(model: Model | str, out: str | Path, *,
     message = "all fibres equilibrated" if not failures else "; ".join(failures)
     report = out / "report.md"
     _write_text_atomic(report, _markdown(label, files + [report], comparison, trends,
-                                         unavailable, message, available))
+                                         unavailable, message, available, table1))
     files.append(report)
     return HolzbaurReport(out, files, comparison, trends, unavailable, not failures, message)
 
@@ -136,10 +150,11 @@ def write_holzbaur_report(model: Model | str, out: str | Path, *,
 def _with_opensim_arms(arms: pd.DataFrame, opensim: OpenSimValues | None) -> pd.DataFrame:
     if opensim is None or opensim.moment_arms is None:
         return arms
-    theirs = opensim.moment_arms.rename(columns={"moment_arm_mm": "opensim_moment_arm_mm",
-                                                 "jump": "opensim_jump"})
-    keep = ["posture", "coordinate", "muscle", "opensim_moment_arm_mm"] + (
-        ["opensim_jump"] if "opensim_jump" in theirs else [])
+    theirs = opensim.moment_arms.rename(columns={
+        "moment_arm_mm": "opensim_moment_arm_mm", "jump": "opensim_jump",
+        "held_moment_arm_mm": "opensim_scapula_fixed_moment_arm_mm"})
+    keep = ["posture", "coordinate", "muscle", "opensim_moment_arm_mm"] + [
+        c for c in ("opensim_jump", "opensim_scapula_fixed_moment_arm_mm") if c in theirs]
     merged = arms.merge(theirs[keep], on=["posture", "coordinate", "muscle"], how="left")
     merged["model_minus_opensim_mm"] = merged.moment_arm_mm - merged.opensim_moment_arm_mm
     return merged
@@ -159,12 +174,15 @@ def _opensim_note(protocol: str, curves: pd.DataFrame, note: str) -> str:
     return f"{note}; {extra}" if note else extra
 
 
-def _moment_arm_panels(arms: pd.DataFrame) -> list[Panel]:
+def _moment_arm_panels(arms: pd.DataFrame, scapula_fixed: bool) -> list[Panel]:
+    """Figs. 2-3 as scatter plots; the shoulder ones (Fig. 2) with the scapula fixed if asked."""
     actions = {(p.name, c): a for p in MOMENT_ARM_POSTURES for c, a in p.actions.items()}
     panels = []
     for figure in MOMENT_ARM_FIGURES:
-        xs, ys = (arms[(arms.posture == p) & (arms.coordinate == c)].set_index("muscle")
-                  .moment_arm_mm for p, c in (figure.x, figure.y))
+        column = ("scapula_fixed_moment_arm_mm" if scapula_fixed and figure.name.startswith(
+            "Fig. 2") else "moment_arm_mm")
+        xs, ys = (arms[(arms.posture == p) & (arms.coordinate == c)].set_index("muscle")[column]
+                  .dropna() for p, c in (figure.x, figure.y))
         crossing = list(dict.fromkeys([*xs.index, *ys.index]))
         chosen = [m for m in figure.muscles if m in crossing] or crossing
         panel = Panel(f"{figure.name}: {figure.title}", f"{actions[figure.x]} moment arm (mm)",
@@ -242,7 +260,19 @@ def _table(frame: pd.DataFrame) -> list[str]:
     return lines
 
 
-def _markdown(label, files, comparison, trends, unavailable, message, available) -> str:
+def _table1_lines(table1: pd.DataFrame) -> list[str]:
+    if table1.empty:
+        return ["No muscle of the paper's Table 1 in this model."]
+    ratio = table1.set_index("muscle").force_ratio
+    fibre = (table1.model_optimal_fiber_length_m - table1.paper_optimal_fiber_length_m).abs()
+    return [f"{len(table1)} of the paper's muscles; model / paper peak force: median "
+            f"{ratio.median():.2f}, from {ratio.min():.2f} ({ratio.idxmin()}) to "
+            f"{ratio.max():.2f} ({ratio.idxmax()}); optimal fibre lengths within "
+            f"{1000 * fibre.max():.1f} mm of the paper's (`table1_vs_model.csv`)."]
+
+
+def _markdown(label, files, comparison, trends, unavailable, message, available,
+              table1) -> str:
     numeric = [c for c in ("quantity", "unit", "paper", "experiment", "model", "difference",
                            "relative_difference", "opensim", "model_minus_opensim")
                if c in comparison]
@@ -259,6 +289,7 @@ def _markdown(label, files, comparison, trends, unavailable, message, available)
     trend_columns = [c for c in ("claim", "holds", "evidence", "opensim_holds") if c in trends]
     lines += ["", "## The paper's qualitative findings (1 holds, 0 does not)", ""]
     lines += _table(trends[trend_columns])
+    lines += ["", "## Muscle parameters against the paper's Table 1", ""] + _table1_lines(table1)
     lines += ["", "## Protocols", ""]
     lines += [f"- `{name}`: {p.description}; {p.sweep} {p.angles_deg[0]:g} to "
               f"{p.angles_deg[-1]:g} deg" for name, p in available.items()]

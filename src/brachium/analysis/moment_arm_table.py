@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+import dataclasses
+from collections.abc import Collection, Mapping, Sequence
 
+import casadi as ca
 import numpy as np
 import pandas as pd
 
 from ..errors import ModelError
+from ..kinematics import coordinate_values
 from ..model import Model
 from .geometry import as_postures, moment_arms
 
@@ -49,3 +52,25 @@ def moment_arm_table(model: Model, posture_deg: Mapping[str, float], *,
     table = pd.DataFrame(arms[np.ix_(rows, columns)], index=pd.Index(muscles, name="muscle"),
                          columns=coordinates)
     return table
+
+
+def hold_couplers(model: Model, q, driven_by: Collection[str]) -> tuple[Model, np.ndarray]:
+    """The model without the couplers driven by any coordinate in ``driven_by`` (their
+    dependent coordinates become free), and the postures q (N, C) with those dependents at the
+    values the couplers give there. Moment arms of the result about a driving coordinate are
+    partial derivatives with the dependents held: for MoBL-ARMS and ``{"shoulder_elv"}``, the
+    shoulder girdle (clavicle, scapula) fixed while the humerus moves, the glenohumeral moment
+    arms that cadaver studies measure and Holzbaur et al. (2005) report."""
+    q = as_postures(model, q)
+    held = [c for c in model.couplers if set(c.independents) & set(driven_by)]
+    symbols = ca.SX.sym("q", len(model.coordinates))
+    values = coordinate_values(model, symbols)
+    evaluate = ca.Function("coordinate_values", [symbols],
+                           [ca.vertcat(*[values[n] for n in model.coordinate_names])])
+    full = np.array(evaluate.map(len(q))(q.T)).T
+    free = dataclasses.replace(model, couplers=tuple(c for c in model.couplers if c not in held))
+    out = q.copy()
+    for c in held:
+        i = model.coordinate_index(c.dependent)
+        out[:, i] = full[:, i]
+    return free, out

@@ -202,6 +202,8 @@ def report(
                                  "(OpenSim's values, added beside the model's)."),
     exclude: list[str] = typer.Option([], help="Leave a muscle out, e.g. ECU_post-surgery of "
                                       "wrist.osim. Repeatable."),
+    scapula_fixed: bool = typer.Option(False, help="Also shoulder moment arms with the girdle "
+                                       "held (the paper's Fig. 2 method; a second compile)."),
 ):
     """A paper's analyses re-made on a model: CSV tables, figures and report.md in one folder.
 
@@ -217,7 +219,7 @@ def report(
     try:
         values = None if opensim is None else OpenSimValues.read(opensim)
         result = write_holzbaur_report(m, out, opensim=values, exclude=exclude,
-                                       progress=typer.echo)
+                                       scapula_fixed=scapula_fixed, progress=typer.echo)
     except (InputError, ModelError, OSError) as err:
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None
