@@ -18,7 +18,6 @@ import time
 
 import numpy as np
 import opensim as osim
-
 from opensim_geometry_worker import path_sum
 
 

@@ -32,6 +32,7 @@ from ..model import (
     ConditionalPathPoint,
     Coordinate,
     CoordinateCoupler,
+    CoordinateLimitForce,
     FiberForceLengthCurve,
     ForceVelocityCurve,
     GeometryPath,
@@ -155,12 +156,15 @@ class _Reader:
                 couplers.append(self.coupler(constraint))
             else:
                 self.warn(constraint, f"{constraint.tag} is not supported yet; skipped")
+        joints = tuple(self.joint(j) for j in self.objects(node, "JointSet"))
+        motion = {c.name: _opensim_motion_type(j, c) for j in joints for c in j.coordinates}
+        forces = [self.force(f, wrap_names, motion) for f in self.objects(node, "ForceSet")]
         return Model(
             name=node.name,
             bodies=tuple(bodies),
-            joints=tuple(self.joint(j) for j in self.objects(node, "JointSet")),
-            muscles=tuple(m for f in self.objects(node, "ForceSet")
-                          if (m := self.force(f, wrap_names)) is not None),
+            joints=joints,
+            muscles=tuple(f for f in forces if isinstance(f, Muscle)),
+            limit_forces=tuple(f for f in forces if isinstance(f, CoordinateLimitForce)),
             wrap_objects=tuple(wraps),
             markers=tuple(self.marker(m) for m in self.objects(node, "MarkerSet")),
             couplers=tuple(couplers),
@@ -295,7 +299,10 @@ class _Reader:
                               f"LinearFunction, Constant, {', '.join(SPLINES)}, MultiplierFunction)")
 
     # -- muscles -------------------------------------------------------------------------------
-    def force(self, node: Node, wrap_names: set[str]) -> Muscle | None:
+    def force(self, node: Node, wrap_names: set[str], motion: dict[str, str]):
+        """A muscle or coordinate limit force; None (with a warning) for other force types."""
+        if node.tag == "CoordinateLimitForce":
+            return self.limit_force(node, motion)
         if node.tag not in MUSCLES:
             self.warn(node, f"force type {node.tag} is not supported yet; skipped")
             return None
@@ -325,6 +332,29 @@ class _Reader:
             if isinstance(curves, Millard2012Curves):   # as OpenSim adjusts and builds them
                 millard2012.build(curves, muscle.ignore_tendon_compliance)
             return muscle
+        except ModelError as err:
+            raise self.fail(node, str(err)) from None
+
+    def limit_force(self, node: Node, motion: dict[str, str]) -> CoordinateLimitForce | None:
+        """OpenSim's degrees (rotational coordinates) to SI; None if it applies no force. As in
+        OpenSim, a coordinate that is neither purely rotational nor translational (a spline
+        or scaled transform axis: 'coupled') takes the values as given, unconverted."""
+        if not self.flag(node, "appliesForce", True):
+            return None
+        coordinate = (node.child_text("coordinate", "") or "").strip()
+        if coordinate not in motion:
+            raise self.fail(node, f"coordinate limit force names unknown coordinate "
+                                  f"'{coordinate}'")
+        w = math.radians(1.0) if motion[coordinate] == "rotational" else 1.0
+        get = lambda tag, default=None: self.number(node, tag, default)  # noqa: E731
+        try:
+            return CoordinateLimitForce(
+                name=node.name, coordinate=coordinate,
+                upper_stiffness=get("upper_stiffness", 1.0) / w,
+                upper_limit=get("upper_limit", 0.0) * w,
+                lower_stiffness=get("lower_stiffness", 1.0) / w,
+                lower_limit=get("lower_limit", 0.0) * w,
+                damping=get("damping", 0.001) / w, transition=get("transition", 0.1) * w)
         except ModelError as err:
             raise self.fail(node, str(err)) from None
 
@@ -425,3 +455,17 @@ class _Reader:
             entries.append((coordinate, self.function(holder, skip=())))
         location = self.numbers(node, "location", 3, (0.0, 0.0, 0.0))
         return MovingPathPoint(node.name, body, location, tuple(entries))
+
+
+def _opensim_motion_type(joint: Joint, coordinate: Coordinate) -> str:
+    """OpenSim's motion type of a coordinate: in a CustomJoint, 'rotational' or 'translational'
+    from the last axis that is exactly +-1 times it, else 'coupled'."""
+    if joint.kind != "CustomJoint":
+        return coordinate.motion_type
+    kind = "coupled"
+    for axis in joint.transform_axes:
+        if coordinate.name in axis.coordinates:
+            f = axis.function
+            if isinstance(f, LinearFunction) and abs(f.slope) == 1.0:
+                kind = "rotational" if axis.kind == "rotation" else "translational"
+    return kind

@@ -1,5 +1,6 @@
 """The model as frozen data: skeleton, paths, wrap objects, muscles."""
 
+from .force import CoordinateLimitForce
 from .model import Model
 from .muscle import (
     ActiveForceLengthCurve,
@@ -28,6 +29,7 @@ from .wrap import WrapCylinder, WrapEllipsoid, WrapObject, WrapSphere, WrapTorus
 
 __all__ = [
     "GROUND", "ActiveForceLengthCurve", "Body", "ConditionalPathPoint", "Coordinate",
+    "CoordinateLimitForce",
     "CoordinateCoupler", "DeGrooteFregly2016Curves", "FiberForceLengthCurve", "ForceVelocityCurve",
     "Millard2012Curves", "MovingPathPoint", "Schutte1993Curves", "TendonForceLengthCurve",
     "GeometryPath", "Joint", "Marker", "Model", "Muscle", "OffsetFrame", "PathPoint", "PathWrap",

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..errors import ModelError
+from .force import CoordinateLimitForce
 from .muscle import Muscle
 from .path import ConditionalPathPoint, MovingPathPoint
 from .skeleton import GROUND, Body, Coordinate, CoordinateCoupler, Joint, Marker
@@ -13,7 +14,8 @@ from .wrap import WrapObject
 
 @dataclass(frozen=True)
 class Model:
-    """Bodies, joints (owning their coordinates), wrap objects, muscles and markers.
+    """Bodies, joints (owning their coordinates), wrap objects, muscles, markers, coordinate
+    couplers and coordinate limit forces.
 
     ``source`` names the file the model came from (for messages)."""
 
@@ -24,6 +26,7 @@ class Model:
     wrap_objects: tuple[WrapObject, ...] = ()
     markers: tuple[Marker, ...] = ()
     couplers: tuple[CoordinateCoupler, ...] = ()
+    limit_forces: tuple[CoordinateLimitForce, ...] = ()
     gravity: tuple[float, float, float] = (0.0, -9.80665, 0.0)
     source: str = field(default="", compare=False)
 
@@ -39,6 +42,11 @@ class Model:
                 if frame.body not in bodies:
                     raise ModelError(f"{where}: joint '{joint.name}' refers to unknown body "
                                      f"'{frame.body}'")
+        coordinates = {c.name for c in self.coordinates}
+        for force in self.limit_forces:
+            if force.coordinate not in coordinates:
+                raise ModelError(f"{where}: coordinate limit force '{force.name}' names unknown "
+                                 f"coordinate '{force.coordinate}'")
         for wrap in self.wrap_objects:
             if wrap.body not in bodies:
                 raise ModelError(f"{where}: wrap object '{wrap.name}' is on unknown body "
