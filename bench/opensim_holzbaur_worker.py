@@ -5,7 +5,8 @@ bundled libcasadi and the casadi wheel cannot share one).
 
 request.json (made by brachium.analysis.holzbaur.opensim_request):
   protocols: [{name, coordinate, direction, sweep, angles_deg, held_deg, activation, net}]
-  postures:  [{name, posture_deg, coordinates}]   (moment-arm table postures)
+  postures:  [{name, posture_deg, coordinates, hold}]   (moment-arm table postures; hold:
+             coordinates whose couplers are also held, e.g. ["shoulder_elv"]: scapula fixed)
   step_deg:  central-difference step for moment arms
 
 Writes, and prints the wall time (s):
@@ -14,7 +15,7 @@ Writes, and prints the wall time (s):
   OUT_DIR/muscles.csv      protocol, angle_deg, muscle, length_m, moment_arm_mm, tendon_force_N,
                            normalized_fiber_length, summed, jump (per muscle and posture)
   OUT_DIR/moment_arms.csv  posture, coordinate, muscle, length_m, moment_arm_mm,
-                           compute_moment_arm_mm, jump
+                           compute_moment_arm_mm, jump, held_moment_arm_mm (with "hold")
 
 OpenSim's wrapping fails at some postures of MoBL-ARMS and wrist.osim (../shared/reference/
 README.md): the path switches branch within the difference step, so its length has no
@@ -137,15 +138,39 @@ def run_protocol(posturer: Posturer, protocol: dict, step_deg: float):
     return curves, muscles
 
 
+def held_moment_arms(posturer: Posturer, posture: dict, coordinate: str, step_deg: float):
+    """-dL/dq with the couplers driven by posture["hold"] not enforced and their dependent
+    coordinates held where the couplers put them at the posture (e.g. the scapula fixed)."""
+    posturer.set(posture["posture_deg"])
+    values = {n: math.degrees(c.getValue(posturer.state)) for n, c in posturer.coords.items()}
+    constraints = posturer.model.getConstraintSet()
+    held = []
+    for i in range(constraints.getSize()):
+        coupler = osim.CoordinateCouplerConstraint.safeDownCast(constraints.get(i))
+        names = coupler.getIndependentCoordinateNames() if coupler is not None else None
+        if names is not None and set(names.get(k) for k in range(names.getSize())) & set(
+                posture["hold"]):
+            held.append(coupler)
+            coupler.setIsEnforced(posturer.state, False)
+    try:
+        return posturer.moment_arms(values, coordinate, step_deg)[1]
+    finally:
+        for coupler in held:
+            coupler.setIsEnforced(posturer.state, True)
+
+
 def posture_moment_arms(posturer: Posturer, posture: dict, step_deg: float) -> list:
     rows = []
     for coordinate in posture["coordinates"]:
+        held = (held_moment_arms(posturer, posture, coordinate, step_deg) if posture.get("hold")
+                else [math.nan] * len(posturer.muscles))
         lengths, arms, jumps = posturer.moment_arms(posture["posture_deg"], coordinate, step_deg)
         c = posturer.coords[coordinate]
-        for m, length, r, jump in zip(posturer.muscles, lengths, arms, jumps, strict=True):
+        for m, length, r, jump, h in zip(posturer.muscles, lengths, arms, jumps, held,
+                                         strict=True):
             reported = m.computeMomentArm(posturer.state, c)
             rows.append((posture["name"], coordinate, m.getName(), length, 1000 * r,
-                         1000 * reported, int(jump)))
+                         1000 * reported, int(jump), 1000 * h))
     return rows
 
 
@@ -177,7 +202,8 @@ def main(model_path, request_path, out_dir):
                                 "tendon_force_N", "normalized_fiber_length", "summed", "jump"),
           muscles)
     write(out / "moment_arms.csv", ("posture", "coordinate", "muscle", "length_m",
-                                    "moment_arm_mm", "compute_moment_arm_mm", "jump"), arms)
+                                    "moment_arm_mm", "compute_moment_arm_mm", "jump",
+                                    "held_moment_arm_mm"), arms)
     print(time.perf_counter() - start)
 
 

@@ -66,7 +66,8 @@ def runs(mobl_model, reference, opensim_python, tmp_path_factory):
     compile)."""
     work = tmp_path_factory.mktemp("holzbaur_mobl")
     available, unavailable = hz.available_protocols(mobl_model)
-    (work / "request.json").write_text(json.dumps(hz.opensim_request(mobl_model, available)))
+    request = hz.opensim_request(mobl_model, available, scapula_fixed=True)
+    (work / "request.json").write_text(json.dumps(request))
     worker = subprocess.Popen([opensim_python, str(WORKER),
                                str(reference / "models" / "MOBL_ARMS_41.osim"),
                                str(work / "request.json"), str(work / "opensim")],
@@ -104,6 +105,26 @@ def test_moment_arms_at_the_paper_postures_match_opensim(runs):
     assert fig3["BIClong"] == pytest.approx(45.8, abs=0.1)
     assert fig3["BRA"] == pytest.approx(22.7, abs=0.1)
     assert fig3["BRD"] == pytest.approx(78.6, abs=0.1)
+
+
+def test_scapula_fixed_moment_arms_match_opensim(runs):
+    """The paper's Fig. 2 method: the shoulder girdle held (OpenSim: its couplers driven by
+    shoulder_elv not enforced, the dependent coordinates where they were). Holding it changes
+    the abduction moment arms by up to 22 mm (DELT2 at 60 deg abduction: 28.6 moving, 37.2
+    fixed)."""
+    fixed = hz.holzbaur_moment_arms(runs.model, scapula="fixed").set_index(
+        ["posture", "coordinate", "muscle"]).sort_index().moment_arm_mm
+    theirs = runs.opensim.moment_arms.set_index(["posture", "coordinate", "muscle"])
+    theirs = theirs[(theirs.held_moment_arm_mm.abs() > 1e-3) | theirs.index.isin(fixed.index)]
+    error = (fixed.reindex(theirs.index).fillna(0.0) - theirs.held_moment_arm_mm).abs()
+    off = error[error > ARM_MM]
+    assert set(off.index.get_level_values("muscle")) <= set(KNOWN_ARMS) | {"LAT3"}, \
+        off.to_string()
+    assert len(theirs) >= 160 and len(off) <= 6
+    assert fixed[("shoulder_abducted_60", "shoulder_elv", "DELT2")] == pytest.approx(37.2, abs=0.1)
+    moving = runs.arms.set_index(["posture", "coordinate", "muscle"]).sort_index().moment_arm_mm
+    elbow = ("elbow_90_forearm_wrist_neutral", "elbow_flexion")
+    np.testing.assert_allclose(fixed.loc[elbow], moving.loc[elbow], atol=1e-9)
 
 
 def _per_muscle(runs, name):
