@@ -8,6 +8,8 @@ request.json (made by brachium.analysis.holzbaur.opensim_request):
   postures:  [{name, posture_deg, coordinates, hold}]   (moment-arm table postures; hold:
              coordinates whose couplers are also held, e.g. ["shoulder_elv"]: scapula fixed)
   step_deg:  central-difference step for moment arms
+  muscles:   the muscles to use (those of the brachium model the request was made from, e.g.
+             without wrist.osim's ECU_post-surgery); the others are left out
 
 Writes, and prints the wall time (s):
   OUT_DIR/curves.csv       protocol, sweep, angle_deg, moment_Nm (the layout of
@@ -50,7 +52,7 @@ CROSSING_MM = 1e-3      # a smaller difference quotient is round-off: the muscle
 class Posturer:
     """Sets a model's coordinates from degree values and evaluates lengths."""
 
-    def __init__(self, model_path: str):
+    def __init__(self, model_path: str, muscles=None):
         osim.Logger.setLevelString("error")
         self.model = osim.Model(model_path)
         self.model.set_assembly_accuracy(1e-12)
@@ -62,7 +64,8 @@ class Posturer:
         self.state = self.model.initSystem()
         self.coupled = self.model.getConstraintSet().getSize() > 0
         forces = self.model.getMuscles()
-        self.muscles = [forces.get(i) for i in range(forces.getSize())]
+        self.muscles = [forces.get(i) for i in range(forces.getSize())
+                        if muscles is None or forces.get(i).getName() in muscles]
 
     def set(self, values_deg: dict) -> None:
         for name, c in self.coords.items():
@@ -188,7 +191,7 @@ def main(model_path, request_path, out_dir):
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    posturer = Posturer(model_path)
+    posturer = Posturer(model_path, request.get("muscles"))
     step = float(request.get("step_deg", 0.01))
     curves, muscles = [], []
     for protocol in request.get("protocols", []):

@@ -155,6 +155,7 @@ def test_opensim_request_resolves_postures(ejc):
     assert request["postures"] == [{"name": "elbow_90_forearm_wrist_neutral",
                                     "posture_deg": {"elbow_flexion": 90.0, "pro_sup": 0.0},
                                     "coordinates": ["elbow_flexion", "pro_sup"]}]
+    assert request["muscles"] == ejc.muscle_names
     coarse = dataclasses.replace(available["elbow_flexion"], angles_deg=(0.0, 90.0))
     assert hz.opensim_request(ejc, {"x": coarse})["protocols"][0]["angles_deg"] == [0.0, 90.0]
 

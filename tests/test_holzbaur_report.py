@@ -88,3 +88,11 @@ def test_excluding_muscles(tmp_path):
                                                           if n != "ANC"]
     with pytest.raises(ModelError, match=r"no muscle\(s\) \['XYZ'\]"):
         write_holzbaur_report(ejc, tmp_path, exclude=["XYZ"])
+
+
+def test_excluded_muscles_are_named_in_the_report(tmp_path):
+    report = write_holzbaur_report("ejc", tmp_path, exclude=["ANC"])
+    assert "Muscles left out: ANC" in (tmp_path / "report.md").read_text()
+    wide = pd.read_csv(tmp_path / "strength_elbow_extension.csv")
+    assert "ANC_moment_Nm" not in wide and "TRI_moment_Nm" in wide
+    assert report.success

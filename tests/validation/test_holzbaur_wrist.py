@@ -72,13 +72,21 @@ def test_passive_mcp_moments_match_opensim(runs):
     assert trends["passive index MCP flexion moment increases with wrist extension"] == 1.0
 
 
-def test_paper_wrist_peaks(runs):
+def test_paper_wrist_peaks(runs, reference, opensim_python, tmp_path):
     """Holzbaur et al. (2005): wrist flexion 10.7 and extension 7.3 N m (experiment 11 and 6.5).
-    Intact wrist (one ECU), measured: 11.40 and 6.31 N m."""
+    Intact wrist (one ECU), measured: 11.40 and 6.31 N m; OpenSim, asked for the same muscles,
+    agrees."""
     intact = without_muscles(runs.model, ["ECU_post-surgery"])
     protocols = {n: runs.available[n] for n in ("wrist_flexion", "wrist_extension")}
     curves = hz.curves_table(hz.strength_curves(intact, protocols))
-    table = hc.compare_with_paper(curves).set_index("quantity")
+    (tmp_path / "request.json").write_text(json.dumps(hz.opensim_request(intact, protocols)))
+    subprocess.run([opensim_python, str(WORKER), str(reference / "models" / "wrist.osim"),
+                    str(tmp_path / "request.json"), str(tmp_path)], check=True,
+                   capture_output=True)
+    theirs = OpenSimValues.read(tmp_path).curves
+    table = hc.compare_with_paper(curves, opensim=theirs).set_index("quantity")
+    assert table.loc["wrist extension peak moment", "opensim"] == pytest.approx(
+        table.loc["wrist extension peak moment", "model"], rel=REL)
     assert table.loc["wrist flexion peak moment", "model"] == pytest.approx(10.7, rel=0.1)
     assert table.loc["wrist extension peak moment", "model"] == pytest.approx(7.3, rel=0.2)
     assert 20 <= table.loc["wrist flexion peak angle", "model"] <= 40     # "between 20 and 40"

@@ -315,8 +315,9 @@ def opensim_request(model: Model, protocols: Mapping[str, Protocol],
                     scapula_fixed: bool = False) -> dict:
     """The request for bench/opensim_holzbaur_worker.py (JSON-ready): the same protocols and
     moment-arm postures with every held angle resolved for ``model`` (neutral values only
-    where it has the coordinate), so OpenSim sees exactly the postures brachium uses;
-    scapula_fixed: also the moment arms with the couplers driven by ``shoulder_elv`` held."""
+    where it has the coordinate) and ``model``'s muscles (the OpenSim file may have more, e.g.
+    muscles left out here), so OpenSim sees exactly what brachium uses; scapula_fixed: also the
+    moment arms with the couplers driven by ``shoulder_elv`` held."""
     names = set(model.coordinate_names)
 
     def held(neutral, fixed):
@@ -330,4 +331,5 @@ def opensim_request(model: Model, protocols: Mapping[str, Protocol],
              "coordinates": [c for c in p.actions if c in names],
              **({"hold": [SCAPULA_DRIVER]} if scapula_fixed else {})}
             for p in postures if all(c in names for c in p.required)]
-    return {"protocols": requests, "postures": arms, "step_deg": step_deg}
+    return {"protocols": requests, "postures": arms, "step_deg": step_deg,
+            "muscles": list(model.muscle_names)}

@@ -142,7 +142,7 @@ def write_holzbaur_report(model: Model | str, out: str | Path, *,
     message = "all fibres equilibrated" if not failures else "; ".join(failures)
     report = out / "report.md"
     _write_text_atomic(report, _markdown(label, files + [report], comparison, trends,
-                                         unavailable, message, available, table1))
+                                         unavailable, message, available, table1, exclude))
     files.append(report)
     return HolzbaurReport(out, files, comparison, trends, unavailable, not failures, message)
 
@@ -271,16 +271,19 @@ def _table1_lines(table1: pd.DataFrame) -> list[str]:
             f"{1000 * fibre.max():.1f} mm of the paper's (`table1_vs_model.csv`)."]
 
 
-def _markdown(label, files, comparison, trends, unavailable, message, available,
-              table1) -> str:
+def _markdown(label, files, comparison, trends, unavailable, message, available, table1,
+              excluded) -> str:
     numeric = [c for c in ("quantity", "unit", "paper", "experiment", "model", "difference",
                            "relative_difference", "opensim", "model_minus_opensim")
                if c in comparison]
     lines = [f"# Holzbaur et al. (2005) analyses on {label}", "", CITATION, "",
              "Moments are signed as the coordinates (flexion, abduction, internal rotation, "
              "pronation, ulnar deviation positive); 'model' is brachium on this model, 'paper' "
-             "the paper's model, 'experiment' the data the paper compares with.", "",
-             "## Files", ""]
+             "the paper's model, 'experiment' the data the paper compares with.", ""]
+    if excluded:
+        lines += [f"Muscles left out: {', '.join(excluded)} (OpenSim's values, if given, must "
+                  "leave them out too: make its request from this model).", ""]
+    lines += ["## Files", ""]
     lines += [f"- `{f.name}`" for f in files]
     lines += ["", "## Model vs paper", ""] + _table(comparison[numeric])
     notes = [f"- {q}: {n}" for q, n in zip(comparison.quantity, comparison.note, strict=True)

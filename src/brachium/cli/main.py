@@ -201,7 +201,8 @@ def report(
     opensim: Path = typer.Option(None, help="Folder written by bench/opensim_holzbaur_worker.py "
                                  "(OpenSim's values, added beside the model's)."),
     exclude: list[str] = typer.Option([], help="Leave a muscle out, e.g. ECU_post-surgery of "
-                                      "wrist.osim. Repeatable."),
+                                      "wrist.osim (then make OpenSim's request without it "
+                                      "too). Repeatable."),
     scapula_fixed: bool = typer.Option(False, help="Also shoulder moment arms with the girdle "
                                        "held (the paper's Fig. 2 method; a second compile)."),
 ):
