@@ -115,6 +115,10 @@ def test_opensim_columns_skip_jumps(ejc_curves):
     assert extension.model_minus_opensim == pytest.approx(-0.1 * extension.model)
     flexion = table.loc["elbow flexion peak moment"]
     assert flexion.opensim < 1.1 * flexion.model < 1e4
+    first = theirs[theirs.protocol == "supination_vs_elbow_flexion"].index[0]
+    theirs.loc[first, "jumps"] = "BIClong"                 # 0 deg skipped: not extrapolated
+    table = hc.compare_with_paper(ejc_curves, opensim=theirs).set_index("quantity")
+    assert np.isnan(table.loc["supination moment at 0 deg elbow flexion", "opensim"])
 
 
 def test_published_numbers_are_the_papers():

@@ -225,7 +225,9 @@ MOMENT_ARM_FIGURES: tuple[MomentArmFigure, ...] = (
                     ("TMAJ", "LAT1", "LAT2", "LAT3", "PECM1", "PECM2", "PECM3", "CORB")),
     MomentArmFigure("Fig. 3A", "elbow, 90 deg flexion, forearm neutral",
                     ("elbow_90_forearm_wrist_neutral", "pro_sup"),
-                    ("elbow_90_forearm_wrist_neutral", "elbow_flexion")),
+                    ("elbow_90_forearm_wrist_neutral", "elbow_flexion"),
+                    ("BIClong", "BICshort", "BRA", "BRD", "TRIlong", "TRIlat", "TRImed", "ANC",
+                     "SUP", "PT", "PQ", "ECRL")),
     MomentArmFigure("Fig. 3B", "wrist, neutral", ("elbow_90_forearm_wrist_neutral", "deviation"),
                     ("elbow_90_forearm_wrist_neutral", "flexion")),
 )

@@ -154,7 +154,8 @@ def strength_curve(curves: pd.DataFrame, protocol: Protocol) -> tuple[np.ndarray
 
 
 def measure(value: PublishedValue, curves: pd.DataFrame) -> float:
-    """The published value's statistic on the model's curve (NaN if the curve is missing)."""
+    """The published value's statistic on the model's curve (NaN if the curve is missing, or
+    does not reach the angle of an "at" or "drop" value)."""
     protocol = protocols_by_name()[value.protocol]
     angles, strength = strength_curve(curves, protocol)
     if not len(angles):
@@ -163,7 +164,8 @@ def measure(value: PublishedValue, curves: pd.DataFrame) -> float:
         return float(strength.max())
     if value.statistic == "peak_angle":
         return float(angles[strength.argmax()])
-    at = [float(np.interp(a, angles, strength)) for a in value.at_deg]
+    at = [float(np.interp(a, angles, strength)) if angles[0] <= a <= angles[-1] else np.nan
+          for a in value.at_deg]                # never extrapolated (e.g. skipped OpenSim rows)
     if value.statistic == "at":
         return at[0]
     if value.statistic == "drop":
