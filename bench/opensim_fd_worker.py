@@ -10,7 +10,8 @@ with moving points (see ../shared/reference/README.md).
     python bench/opensim_fd_worker.py MODEL.osim postures.npy names.txt out.npz [h]
 
 Writes out.npz with ``length`` (N, M), ``path_length`` (N, M), ``q`` (N, C),
-``stencil`` (N, M, K, 2) and ``muscles``, ``coordinates``; prints the wall time in seconds.
+``stencil`` (N, M, K, 2), ``ligament_length`` and ``ligament_tension`` (N, L) and ``muscles``,
+``coordinates``, ``ligaments``; prints the wall time in seconds.
 """
 
 import sys
@@ -32,10 +33,14 @@ def main(model_path, postures_path, names_path, out_path, h="1e-4"):
     names = open(names_path).read().split()
     coords = [coord_set.get(name) for name in names]
     muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
+    ligaments = [osim.Ligament.safeDownCast(model.getForceSet().get(i))
+                 for i in range(model.getForceSet().getSize())]
+    ligaments = [lig for lig in ligaments if lig is not None]
     postures = np.load(postures_path)
     n, m, k = len(postures), len(muscles), len(coords)
     length, built = np.zeros((n, m)), np.zeros((n, m))
     q_full, stencil = np.zeros((n, len(all_coords))), np.zeros((n, m, k, 2))
+    lig_length, lig_tension = np.zeros((n, len(ligaments))), np.zeros((n, len(ligaments)))
 
     def pose(values):
         for c in all_coords:
@@ -51,6 +56,8 @@ def main(model_path, postures_path, names_path, out_path, h="1e-4"):
         length[i] = [mu.getLength(state) for mu in muscles]
         built[i] = [path_sum(mu.getGeometryPath(), state) for mu in muscles]
         q_full[i] = [c.getValue(state) for c in all_coords]
+        lig_length[i] = [lig.getLength(state) for lig in ligaments]
+        lig_tension[i] = [lig.getTension(state) for lig in ligaments]
         for j in range(k):
             for s, step in enumerate((-h, h)):
                 moved = np.array(posture, float)
@@ -59,6 +66,8 @@ def main(model_path, postures_path, names_path, out_path, h="1e-4"):
                 stencil[i, :, j, s] = [mu.getLength(state) for mu in muscles]
     print(time.perf_counter() - start)
     np.savez(out_path, length=length, path_length=built, q=q_full, stencil=stencil,
+             ligament_length=lig_length, ligament_tension=lig_tension,
+             ligaments=np.array([lig.getName() for lig in ligaments]),
              muscles=np.array([mu.getName() for mu in muscles]),
              coordinates=np.array([c.getName() for c in all_coords]))
 

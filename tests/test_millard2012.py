@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from brachium.errors import ModelError
-from brachium.io import OsimWarning, read_osim
+from brachium.io import read_osim
 from brachium.model import (
     ActiveForceLengthCurve,
     FiberForceLengthCurve,
@@ -274,8 +274,7 @@ def test_loaded_muscle_curves_match_live_opensim(opensim_python, tmp_path):
 
 def test_mobl_muscle_curves_match_live_opensim(reference, opensim_python, tmp_path):
     path = reference / "models" / "MOBL_ARMS_41.osim"
-    with pytest.warns(OsimWarning):    # its ligaments and limit forces are skipped
-        model = read_osim(path)
+    model = read_osim(path)
     chosen = [m for m in model.muscles if m.name in ("DELT1", "PECM1", "FCU")]
     assert chosen[1].ignore_tendon_compliance          # PECM1: the rigid one
     _compare(*_live(opensim_python, tmp_path, path, chosen))

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .kinematics import body_transforms, coordinate_values
+from .kinematics import body_transforms, common_root, coordinate_values
 from .kinematics.transforms import body_fixed_xyz
 from .model import (
     GROUND,
@@ -58,14 +58,17 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
     (:mod:`brachium.simd`), else CasADi's scalar code; without a compiler it falls back to
     CasADi's virtual machine."""
     q = ca.SX.sym("q", len(model.coordinates))
-    poses = body_transforms(model, q)
-    reach = _segment_reach(model, q, poses) if prune else {}
+    reach = _segment_reach(model, q, body_transforms(model, q)) if prune else {}
+    rooted: dict[str, dict] = {}
     lengths = []
     for m, muscle in enumerate(model.muscles):
         may_wrap = (lambda w, end, m=m: reach[m][w][end]) if prune else None
-        lengths.append(path_length(model, muscle.path, poses, q, may_wrap))
+        root = common_root(model, path_bodies(model, muscle))
+        if root not in rooted:
+            rooted[root] = body_transforms(model, q, root)
+        lengths.append(path_length(model, muscle.path, rooted[root], q, may_wrap))
     total = ca.vertcat(*lengths) if lengths else ca.DM(0, 1)
-    moment_arms = _moment_arms(model, total, q)
+    moment_arms = _moment_arms(model, lengths, q)
     lengths_fn = ca.Function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"],
                              {"cse": True})
     geometry_fn = ca.Function("geometry", [q], [total, moment_arms], ["q"],
@@ -96,14 +99,30 @@ def length_coordinates(model: Model) -> list[int]:
             if c.name in independent and not c.locked and c.name not in rigid]
 
 
-def _moment_arms(model: Model, lengths, q):
-    """-dl/dq (M x C); columns of coordinates that cannot change a length are exactly zero."""
+def path_bodies(model: Model, muscle) -> set[str]:
+    """Bodies carrying the muscle's path points and wrap objects: its length depends only on
+    their relative poses."""
+    return ({p.body for p in muscle.path.points}
+            | {model.wrap_object(w.wrap_object).body for w in muscle.path.wraps})
+
+
+FORWARD = {"allow_reverse": False}
+"""Forward-mode derivatives only: in reverse mode an unused if_else branch whose partial
+derivatives are infinite (a square root at 0, a point inside a surface) receives a zero adjoint
+and turns it into NaN (0 x inf); forward mode masks such a branch's derivative instead."""
+
+
+def _moment_arms(model: Model, lengths: list, q):
+    """-dl/dq (M x C), one forward-mode Jacobian row per muscle (each length is a small part of
+    the graph); columns of coordinates that cannot change a length are exactly zero."""
     columns = length_coordinates(model)
-    arms = ca.SX.zeros(lengths.shape[0], q.shape[0])
-    if columns and lengths.shape[0]:
-        jac = -ca.jacobian(lengths, ca.vertcat(*[q[i] for i in columns]))
-        for k, i in enumerate(columns):
-            arms[:, i] = jac[:, k]
+    arms = ca.SX.zeros(len(lengths), q.shape[0])
+    if columns:
+        chosen = ca.vertcat(*[q[i] for i in columns])
+        for m, length in enumerate(lengths):
+            row = -ca.jacobian(length, chosen, FORWARD)
+            for k, i in enumerate(columns):
+                arms[m, i] = row[0, k]
     return arms
 
 

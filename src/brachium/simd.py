@@ -34,7 +34,12 @@ from .native import cache_dir, compiler
 
 LANES = 4
 CHUNK = 1000           # SX instructions per generated C function
-FLAGS = ("-O2", "-mavx2", "-ffp-contract=off", "-shared", "-fPIC")
+FLAGS = ("-O2", "-mavx2", "-ffp-contract=off", "-fPIC")
+LARGE = 200_000        # instructions above which -O1 is used (compile time; same speed here)
+                       # and chunks run over BLOCK groups (the code no longer fits in cache)
+UNIT = 100             # chunks per translation unit (units compile in parallel)
+BLOCK = 16             # groups of four frames each chunk runs over before the next chunk
+WORK_BYTES = 32 << 20  # cap on the values kept between chunks (BLOCK shrinks to fit)
 
 _BINARY = {"OP_ADD": "_mm256_add_pd({0}, {1})", "OP_SUB": "_mm256_sub_pd({0}, {1})",
            "OP_MUL": "_mm256_mul_pd({0}, {1})", "OP_DIV": "_mm256_div_pd({0}, {1})",
@@ -132,39 +137,102 @@ def _reads_writes(fn: ca.Function, i: int, names: dict) -> tuple[list[int], list
     return reads, writes
 
 
-def _chunk(fn, indices, names, n_in, n_out, symbol) -> str:
-    """A function evaluating instructions ``indices``; values crossing chunks live in W."""
+def _liveness(fn, chunks, names) -> tuple[list[list[int]], list[list[int]]]:
+    """Per chunk: work values it reads before writing (live in) and the values it writes that a
+    later chunk reads (live out)."""
     live_in, written = [], []
-    for i in indices:
-        reads, writes = _reads_writes(fn, i, names)
-        live_in += [r for r in reads if r not in written and r not in live_in]
-        written += [w for w in writes if w not in written]
-    used = sorted(set(live_in) | set(written))
-    body = [f"static void {symbol}(const double* x, double** out, long k, __m256d* W) {{",
+    for indices in chunks:
+        reads_first, writes = [], []
+        for i in indices:
+            reads, outs = _reads_writes(fn, i, names)
+            reads_first += [r for r in reads if r not in writes and r not in reads_first]
+            writes += [w for w in outs if w not in writes]
+        live_in.append(reads_first)
+        written.append(writes)
+    later: set[int] = set()
+    live_out = [[] for _ in chunks]
+    for c in reversed(range(len(chunks))):
+        live_out[c] = [w for w in written[c] if w in later]
+        later |= set(live_in[c])
+    return live_in, live_out
+
+
+def _chunk(fn, indices, names, n_in, n_out, symbol, live_in, live_out, slot, block) -> str:
+    """A function evaluating instructions ``indices`` for ``nb`` groups of four frames from
+    frame k0 (one group when ``block`` is 1), so its code stays in cache while it runs over
+    them; values crossing chunks live in W, slot-major (W[slot * block + group])."""
+    used = sorted({j for i in indices for j in _reads_writes(fn, i, names)[1]} | set(live_in))
+    body = [f"void {symbol}(const double* x, double** out, long k0, long nb, __m256d* W) {{",
             "  double buf[4];"]
     body += [f"  __m256d {', '.join(f'w{j}' for j in used[s:s + 12])};"
              for s in range(0, len(used), 12)]
-    body += [f"  w{j} = W[{j}];" for j in live_in]
+    if block == 1:
+        body += ["  { long k = k0; (void)nb;"]
+        at = {j: f"W[{slot[j]}]" for j in set(live_in) | set(live_out)}
+    else:
+        body += ["  for (long b = 0; b < nb; ++b) {", f"  long k = k0 + {LANES} * b;"]
+        at = {j: f"W[{slot[j]} * {block} + b]" for j in set(live_in) | set(live_out)}
+    body += [f"  w{j} = {at[j]};" for j in live_in]
     body += [f"  {_instruction(fn, i, names, n_in, n_out)}" for i in indices]
-    body += [f"  W[{j}] = w{j};" for j in written]
-    return "\n".join(body + ["}", ""])
+    body += [f"  {at[j]} = w{j};" for j in live_out]
+    return "\n".join(body + ["  }", "}", ""])
 
 
-def simd_source(fn: ca.Function, symbol: str) -> str:
-    """C source of ``void symbol(const double* x, double** out, long n)``: inputs and outputs
-    of the single-input SX function ``fn``, frames first, n a multiple of LANES. The
-    instructions are split into functions of CHUNK, so the compiler's register allocation stays
-    fast on models of any size."""
+def simd_source(fn: ca.Function, symbol: str) -> list[str]:
+    """C translation units defining ``void symbol(const double* x, double** out, long n)``:
+    inputs and outputs of the single-input SX function ``fn``, frames first, n a multiple of
+    LANES. The instructions are split into functions of CHUNK, so the compiler's register
+    allocation stays fast on models of any size, and the functions into units of UNIT, compiled
+    in parallel; the first unit holds the driver. Above LARGE instructions the machine code no
+    longer fits in cache, so the driver runs each chunk over BLOCK groups of frames before the
+    next, reading the code once per BLOCK groups instead of once per group."""
     names = {getattr(ca, n): n for n in dir(ca) if n.startswith("OP_")}
     n_in, n_out = fn.nnz_in(0), [fn.nnz_out(i) for i in range(fn.n_out())]
     total = fn.n_instructions()
     chunks = [range(s, min(s + CHUNK, total)) for s in range(0, total, CHUNK)]
-    parts = [_chunk(fn, c, names, n_in, n_out, f"{symbol}_{j}") for j, c in enumerate(chunks)]
-    calls = [f"    {symbol}_{j}(x, out, k, W);" for j in range(len(chunks))]
+    live_in, live_out = _liveness(fn, chunks, names)
+    crossing = sorted({j for c in live_in for j in c} | {j for c in live_out for j in c})
+    slot = {j: k for k, j in enumerate(crossing)}
+    block = 1 if total <= LARGE else max(1, min(BLOCK, WORK_BYTES // (32 * max(len(crossing), 1))))
+    prelude = _PRELUDE + f"#define BLOCK {block}\n"
+    parts = [_chunk(fn, c, names, n_in, n_out, f"{symbol}_{j}", live_in[j], live_out[j], slot,
+                    block) for j, c in enumerate(chunks)]
+    declare = [f"void {symbol}_{j}(const double*, double**, long, long, __m256d*);"
+               for j in range(len(chunks))]
+    calls = [f"    {symbol}_{j}(x, out, k0, nb, W);" for j in range(len(chunks))]
     main = [f"void {symbol}(const double* x, double** out, long n) {{",
-            f"  __m256d* W = aligned_alloc(32, sizeof(__m256d) * {max(fn.sz_w(), 1)});",
-            f"  for (long k = 0; k < n; k += {LANES}) {{", *calls, "  }", "  free(W);", "}", ""]
-    return "\n".join([_PRELUDE, *parts, *main])
+            f"  __m256d* W = aligned_alloc(32, sizeof(__m256d) * BLOCK * {max(len(crossing), 1)});",
+            f"  for (long k0 = 0; k0 < n; k0 += {LANES} * BLOCK) {{",
+            f"    long nb = (n - k0) / {LANES} < BLOCK ? (n - k0) / {LANES} : BLOCK;",
+            *calls, "  }", "  free(W);", "}", ""]
+    units = ["\n".join([prelude, *declare, *main])]
+    units += ["\n".join([prelude, *parts[s:s + UNIT]]) for s in range(0, len(parts), UNIT)]
+    return units
+
+
+def _build(units: list[str], library: Path, flags: tuple[str, ...], tmp: Path) -> None:
+    """Compile the units in parallel (as many at once as there are CPUs) and link them."""
+    objects, running = [], []
+    for j, text in enumerate(units):
+        c_file, obj = tmp / f"unit{j}.c", tmp / f"unit{j}.o"
+        c_file.write_text(text)
+        if len(running) >= (os.cpu_count() or 1):
+            _wait(running.pop(0))
+        running.append(subprocess.Popen([compiler(), *flags, "-c", str(c_file), "-o", str(obj)],
+                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE))
+        objects.append(str(obj))
+    for process in running:
+        _wait(process)
+    built = tmp / "lib.so"
+    subprocess.run([compiler(), "-shared", *objects, "-o", str(built), "-lmvec", "-lm"],
+                   check=True, capture_output=True)
+    os.replace(built, library)
+
+
+def _wait(process: subprocess.Popen) -> None:
+    _, err = process.communicate()
+    if process.returncode != 0:
+        raise subprocess.CalledProcessError(process.returncode, process.args, stderr=err)
 
 
 @dataclass(frozen=True)
@@ -214,18 +282,15 @@ class BatchFunction:
 def simd_batch(fn: ca.Function) -> BatchFunction:
     """Compile ``fn`` (SX, one dense input) for four-lane batched evaluation, cached on disk."""
     symbol = f"{fn.name()}_simd"
-    source = simd_source(fn, symbol)
-    digest = hashlib.sha256(source.encode() + " ".join(FLAGS).encode()).hexdigest()[:20]
+    units = simd_source(fn, symbol)
+    flags = tuple("-O1" if f == "-O2" and fn.n_instructions() > LARGE else f for f in FLAGS)
+    digest = hashlib.sha256("".join(units).encode() + " ".join(flags).encode()).hexdigest()[:20]
     cache = cache_dir()
     cache.mkdir(parents=True, exist_ok=True)
     library = cache / f"{symbol}_{digest}.so"
     if not library.exists():
         with tempfile.TemporaryDirectory(dir=cache) as tmp:
-            c_file, built = Path(tmp) / f"{symbol}.c", Path(tmp) / "lib.so"
-            c_file.write_text(source)
-            subprocess.run([compiler(), *FLAGS, str(c_file), "-o", str(built), "-lmvec", "-lm"],
-                           check=True, capture_output=True)
-            os.replace(built, library)
+            _build(units, library, flags, Path(tmp))
     lib = ctypes.CDLL(str(library))
     getattr(lib, symbol).restype = None
     patterns = tuple((sp.size1(), sp.size2(), np.array(sp.row(), int), np.array(sp.get_col(), int))

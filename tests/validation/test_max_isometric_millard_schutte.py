@@ -15,14 +15,12 @@ once fibre and tendon differ by 0.01 N, so small forces are allowed 0.05 N (meas
 """
 
 import subprocess
-import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import brachium
-from brachium.io import OsimWarning
 from brachium.model import Millard2012Curves
 from brachium.muscle import solve_isometric_equilibrium
 
@@ -39,9 +37,7 @@ MODELS = {
 
 
 def _load(path):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", OsimWarning)      # MoBL's ligaments, limit forces
-        return brachium.load_model(path)
+    return brachium.load_model(path)
 
 
 def _postures(model, swept, n, seed):

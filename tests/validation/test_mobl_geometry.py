@@ -1,4 +1,5 @@
-"""MoBL-ARMS (50 muscles, 13 coordinate couplers, 87 wrap objects) against OpenSim 4.6, run live.
+"""MoBL-ARMS (50 muscles, 4 ligaments, 13 coordinate couplers, 87 wrap objects) against OpenSim
+4.6, run live.
 
 At 200 random postures of the 7 independent coordinates, bench/opensim_fd_worker.py reports
 OpenSim's lengths, the path it built, its assembled coordinates and central differences of its
@@ -127,6 +128,18 @@ def test_lengths_match_where_opensim_is_sane(mobl):
     print(f"lengths within 0.1 mm at {share:.2%} of {sane.sum()} sane pairs")
     assert sane.sum() > 0.9 * sane.size
     assert share >= 0.997              # measured 25 departures of 9,262 (99.73%)
+
+
+def test_ligaments_match_opensim(mobl):
+    from brachium.ligament import ligament_forces
+
+    model, osim = mobl["model"], mobl["osim"]
+    assert list(osim["ligaments"]) == [lig.name for lig in model.ligaments]
+    lengths, tension, _ = ligament_forces(model, mobl["q"])
+    pcsa = np.array([lig.pcsa_force for lig in model.ligaments])
+    assert np.abs(lengths - osim["ligament_length"]).max() < 1e-6
+    assert (np.abs(tension - osim["ligament_tension"]) / pcsa).max() < 1e-5
+    assert (osim["ligament_tension"] > 1.0).sum() > 20            # stretched at some postures
 
 
 def _conditional_switch(mobl) -> np.ndarray:

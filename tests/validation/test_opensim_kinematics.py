@@ -94,13 +94,9 @@ def test_spline_joints_and_couplers_match_opensim(name, reference, opensim_pytho
     """MoBL-ARMS (12 CustomJoints with splines, 13 coordinate couplers) and wrist.osim: every
     body origin at 50 random postures of the independent coordinates, OpenSim assembling the
     dependent ones at accuracy 1e-12."""
-    import warnings
 
-    from brachium.io import OsimWarning
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", OsimWarning)     # muscles not read yet (issue 4)
-        model = brachium.load_model(reference / "models" / name)
+    model = brachium.load_model(reference / "models" / name)
     q = np.tile([c.default_value for c in model.coordinates], (50, 1))
     rng = np.random.default_rng(4)
     ground_free = {"r_x", "r_y", "r_z", "t_x", "t_y", "t_z"}

@@ -3,13 +3,11 @@ against OpenSim 4.6 run live: every muscle-tendon length at random postures of t
 coordinates, OpenSim assembling the coupled ones at accuracy 1e-12."""
 
 import subprocess
-import warnings
 from pathlib import Path
 
 import numpy as np
 
 import brachium
-from brachium.io import OsimWarning
 
 WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_geometry_worker.py"
 SWEPT = ("elbow_flexion", "pro_sup", "deviation", "flexion")
@@ -18,9 +16,7 @@ TOLERANCE = 1e-5        # m
 
 def test_wrist_lengths_match_opensim(reference, opensim_python, tmp_path):
     path = reference / "models" / "wrist.osim"
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", OsimWarning)          # Schutte force curves not yet
-        model = brachium.load_model(path)
+    model = brachium.load_model(path)
     assert len(model.muscles) == 25
     q = np.tile([c.default_value for c in model.coordinates], (60, 1))
     rng = np.random.default_rng(8)

@@ -37,6 +37,7 @@ from ..model import (
     ForceVelocityCurve,
     GeometryPath,
     Joint,
+    Ligament,
     Marker,
     Millard2012Curves,
     Model,
@@ -58,6 +59,10 @@ from ..muscle import millard2012
 from .xmltree import Node, parse
 
 MIN_VERSION = 40000
+LIGAMENT_CURVE = SimmSpline(
+    (-5.0, 0.998, 0.999, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6, 1.601, 1.602, 5.0),
+    (0.0, 0.0, 0.0, 0.0, 0.035, 0.12, 0.26, 0.55, 1.17, 2.0, 2.0, 2.0, 2.0))
+"""OpenSim 4.6's default ``Ligament`` force-length curve (normalised length -> force / pcsa)."""
 SUPPORTED_JOINTS = ("CustomJoint", "PinJoint", "WeldJoint")
 MUSCLES = ("Thelen2003Muscle", "Millard2012EquilibriumMuscle", "Schutte1993Muscle_Deprecated")
 MILLARD_CURVES = {"active_force_length_curve": ActiveForceLengthCurve,
@@ -165,6 +170,7 @@ class _Reader:
             joints=joints,
             muscles=tuple(f for f in forces if isinstance(f, Muscle)),
             limit_forces=tuple(f for f in forces if isinstance(f, CoordinateLimitForce)),
+            ligaments=tuple(f for f in forces if isinstance(f, Ligament)),
             wrap_objects=tuple(wraps),
             markers=tuple(self.marker(m) for m in self.objects(node, "MarkerSet")),
             couplers=tuple(couplers),
@@ -303,6 +309,8 @@ class _Reader:
         """A muscle or coordinate limit force; None (with a warning) for other force types."""
         if node.tag == "CoordinateLimitForce":
             return self.limit_force(node, motion)
+        if node.tag == "Ligament":
+            return self.ligament(node, wrap_names)
         if node.tag not in MUSCLES:
             self.warn(node, f"force type {node.tag} is not supported yet; skipped")
             return None
@@ -332,6 +340,20 @@ class _Reader:
             if isinstance(curves, Millard2012Curves):   # as OpenSim adjusts and builds them
                 millard2012.build(curves, muscle.ignore_tendon_compliance)
             return muscle
+        except ModelError as err:
+            raise self.fail(node, str(err)) from None
+
+    def ligament(self, node: Node, wrap_names: set[str]) -> Ligament | None:
+        """A ligament; OpenSim's default force-length curve where the file has none."""
+        if not self.flag(node, "appliesForce", True):
+            return None
+        path = self.geometry_path(node, wrap_names)
+        if path is None:
+            return None
+        curve = self.named_function(node, "force_length_curve") or LIGAMENT_CURVE
+        try:
+            return Ligament(node.name, path, self.number(node, "resting_length", 0.0),
+                            self.number(node, "pcsa_force", 0.0), curve)
         except ModelError as err:
             raise self.fail(node, str(err)) from None
 

@@ -44,14 +44,17 @@ def coordinate_values(model: Model, q: ca.SX) -> dict[str, ca.SX]:
     return values
 
 
-def body_transforms(model: Model, q: ca.SX) -> dict[str, Transform]:
+def body_transforms(model: Model, q: ca.SX, root: str = GROUND) -> dict[str, Transform]:
     """X_GB for every body: ground-from-body transforms, q ordered as model.coordinate_names
-    (dependent coordinates are computed from the couplers)."""
+    (dependent coordinates are computed from the couplers). With ``root``, only the bodies
+    distal to it, in its frame (cheaper where only relative positions matter)."""
     values = coordinate_values(model, q)
-    poses = {GROUND: Transform.identity()}
+    poses = {root: Transform.identity()}
     pending = list(model.joints)
     while pending:
         ready = [j for j in pending if j.parent.body in poses]
+        if not ready and root != GROUND:
+            break
         if not ready:
             raise ModelError(f"model '{model.name}': joints {[j.name for j in pending]} are not "
                              "connected to ground")
@@ -65,3 +68,18 @@ def body_transforms(model: Model, q: ca.SX) -> dict[str, Transform]:
             poses[joint.child.body] = X_GF @ joint_transform(joint, values) @ X_BM.inverse()
             pending.remove(joint)
     return poses
+
+
+def common_root(model: Model, bodies) -> str:
+    """The most distal body of which all ``bodies`` are descendants (or themselves)."""
+    parent = {j.child.body: j.parent.body for j in model.joints}
+
+    def chain(body):
+        out = [body]
+        while out[-1] in parent:
+            out.append(parent[out[-1]])
+        return out
+
+    chains = [chain(b) for b in bodies]
+    shared = set.intersection(*(set(c) for c in chains)) if chains else {GROUND}
+    return next(b for b in chains[0] if b in shared) if chains else GROUND

@@ -1,6 +1,6 @@
 """The model as frozen data: skeleton, paths, wrap objects, muscles."""
 
-from .force import CoordinateLimitForce
+from .force import CoordinateLimitForce, Ligament
 from .model import Model
 from .muscle import (
     ActiveForceLengthCurve,
@@ -29,7 +29,7 @@ from .wrap import WrapCylinder, WrapEllipsoid, WrapObject, WrapSphere, WrapTorus
 
 __all__ = [
     "GROUND", "ActiveForceLengthCurve", "Body", "ConditionalPathPoint", "Coordinate",
-    "CoordinateLimitForce",
+    "CoordinateLimitForce", "Ligament",
     "CoordinateCoupler", "DeGrooteFregly2016Curves", "FiberForceLengthCurve", "ForceVelocityCurve",
     "Millard2012Curves", "MovingPathPoint", "Schutte1993Curves", "TendonForceLengthCurve",
     "GeometryPath", "Joint", "Marker", "Model", "Muscle", "OffsetFrame", "PathPoint", "PathWrap",

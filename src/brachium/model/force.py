@@ -1,4 +1,4 @@
-"""Passive forces on coordinates as data (OpenSim ``CoordinateLimitForce``)."""
+"""Passive force elements as data: OpenSim's ``CoordinateLimitForce`` and ``Ligament``."""
 
 from __future__ import annotations
 
@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass
 
 from ..errors import ModelError
+from ..functions import CoordinateFunction
+from .path import GeometryPath
 
 
 @dataclass(frozen=True)
@@ -38,3 +40,24 @@ class CoordinateLimitForce:
         if not self.lower_limit <= self.upper_limit:
             raise ModelError(f"coordinate limit force '{self.name}': lower_limit "
                              f"{self.lower_limit} is above upper_limit {self.upper_limit}")
+
+
+@dataclass(frozen=True)
+class Ligament:
+    """A passive path actuator (OpenSim ``Ligament``): tension (N) = pcsa_force ·
+    force_length_curve(l / resting_length) when its path length l exceeds resting_length (m),
+    else 0."""
+
+    name: str
+    path: GeometryPath
+    resting_length: float
+    pcsa_force: float
+    force_length_curve: CoordinateFunction
+
+    def __post_init__(self):
+        if not (math.isfinite(self.resting_length) and self.resting_length > 0):
+            raise ModelError(f"ligament '{self.name}': resting_length must be > 0, got "
+                             f"{self.resting_length}")
+        if not (math.isfinite(self.pcsa_force) and self.pcsa_force >= 0):
+            raise ModelError(f"ligament '{self.name}': pcsa_force must be >= 0, got "
+                             f"{self.pcsa_force}")

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..errors import ModelError
-from .force import CoordinateLimitForce
+from .force import CoordinateLimitForce, Ligament
 from .muscle import Muscle
 from .path import ConditionalPathPoint, MovingPathPoint
 from .skeleton import GROUND, Body, Coordinate, CoordinateCoupler, Joint, Marker
@@ -15,7 +15,7 @@ from .wrap import WrapObject
 @dataclass(frozen=True)
 class Model:
     """Bodies, joints (owning their coordinates), wrap objects, muscles, markers, coordinate
-    couplers and coordinate limit forces.
+    couplers, coordinate limit forces and ligaments.
 
     ``source`` names the file the model came from (for messages)."""
 
@@ -27,6 +27,7 @@ class Model:
     markers: tuple[Marker, ...] = ()
     couplers: tuple[CoordinateCoupler, ...] = ()
     limit_forces: tuple[CoordinateLimitForce, ...] = ()
+    ligaments: tuple[Ligament, ...] = ()
     gravity: tuple[float, float, float] = (0.0, -9.80665, 0.0)
     source: str = field(default="", compare=False)
 
@@ -57,6 +58,8 @@ class Model:
                                  f"'{marker.body}'")
         for muscle in self.muscles:
             self._check_path(where, muscle, bodies)
+        for ligament in self.ligaments:
+            self._check_path(where, ligament, bodies, "ligament")
         names = set(self.coordinate_names)
         for coupler in self.couplers:
             for name in (coupler.dependent, *coupler.independents):
@@ -64,27 +67,28 @@ class Model:
                     raise ModelError(f"{where}: coupler '{coupler.name}' names unknown coordinate "
                                      f"'{name}'")
 
-    def _check_path(self, where: str, muscle: Muscle, bodies: set[str]) -> None:
+    def _check_path(self, where: str, muscle: Muscle | Ligament, bodies: set[str],
+                    kind: str = "muscle") -> None:
         coordinates = set(self.coordinate_names)
         wraps = {w.name for w in self.wrap_objects}
         n = len(muscle.path.points)
         for point in muscle.path.points:
             if point.body not in bodies:
-                raise ModelError(f"{where}: muscle '{muscle.name}', path point '{point.name}' is on "
+                raise ModelError(f"{where}: {kind} '{muscle.name}', path point '{point.name}' is on "
                                  f"unknown body '{point.body}' (known: {sorted(bodies)})")
             needed = [point.coordinate] if isinstance(point, ConditionalPathPoint) else (
                 point.coordinates if isinstance(point, MovingPathPoint) else [])
             for name in needed:
                 if name not in coordinates:
-                    raise ModelError(f"{where}: muscle '{muscle.name}', path point '{point.name}' "
+                    raise ModelError(f"{where}: {kind} '{muscle.name}', path point '{point.name}' "
                                      f"depends on unknown coordinate '{name}'")
         for wrap in muscle.path.wraps:
             if wrap.wrap_object not in wraps:
-                raise ModelError(f"{where}: muscle '{muscle.name}' wraps over unknown wrap object "
+                raise ModelError(f"{where}: {kind} '{muscle.name}' wraps over unknown wrap object "
                                  f"'{wrap.wrap_object}'")
             for index in wrap.range:
                 if index != -1 and not 1 <= index <= n:
-                    raise ModelError(f"{where}: muscle '{muscle.name}', wrap over "
+                    raise ModelError(f"{where}: {kind} '{muscle.name}', wrap over "
                                      f"'{wrap.wrap_object}': range {wrap.range} must name points "
                                      f"1..{n} or -1")
 
