@@ -24,7 +24,7 @@ from .model import (
 )
 from .native import compiler, native
 from .path.geometry_path import path_length, point_position
-from .simd import BatchFunction, simd_available, simd_batch
+from .simd import LARGE, BatchFunction, simd_available, simd_batch
 
 SAMPLED_POSTURES = 400      # postures used to decide which segments a wrap may act on
 NEAR_MARGIN = 0.01          # m added to a surface's size when deciding "near"
@@ -39,7 +39,7 @@ class CompiledModel:
     model: Model
     lengths: ca.Function
     geometry: ca.Function
-    batch: BatchFunction | None = None
+    batch: BatchFunction | _ByMuscle | None = None
 
 
 def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> CompiledModel:
@@ -75,7 +75,7 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
                               ["lengths", "moment_arms"], {"cse": True})
     if jit and simd_available():
         try:
-            return CompiledModel(model, lengths_fn, geometry_fn, simd_batch(geometry_fn))
+            return CompiledModel(model, lengths_fn, geometry_fn, _batch(geometry_fn))
         except NotImplementedError:      # an operation without a four-lane form: scalar C
             pass
     if jit and compiler() is not None:
@@ -84,6 +84,30 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
         lengths_fn = ca.Function("muscle_tendon_lengths", [q_mx], [geometry_fn(q_mx)[0]], ["q"],
                                  ["lengths"])
     return CompiledModel(model=model, lengths=lengths_fn, geometry=geometry_fn)
+
+
+@dataclass(frozen=True)
+class _ByMuscle:
+    """Batched geometry from a function whose output is (M, 1 + C): each muscle's length and
+    moment-arm row side by side; called like the plain batch, (lengths, moment arms)."""
+
+    batch: BatchFunction
+
+    def __call__(self, q: np.ndarray) -> list[np.ndarray]:
+        out = self.batch(q)[0]
+        return [out[:, :, :1], out[:, :, 1:]]
+
+
+def _batch(geometry_fn: ca.Function):
+    """Four-lane native geometry. For a large model the outputs are reordered muscle by muscle,
+    so that the instruction list computes each muscle's length and its derivatives together:
+    fewer values stay alive across the program (MoBL-ARMS: 16 k instead of 177 k)."""
+    if geometry_fn.n_instructions() <= LARGE:
+        return simd_batch(geometry_fn)
+    q = ca.SX.sym("q", geometry_fn.nnz_in(0))
+    lengths, arms = geometry_fn(q)
+    rows = ca.vertcat(*[ca.horzcat(lengths[i], arms[i, :]) for i in range(lengths.shape[0])])
+    return _ByMuscle(simd_batch(ca.Function("geometry_by_muscle", [q], [rows], {"cse": True})))
 
 
 def length_coordinates(model: Model) -> list[int]:
