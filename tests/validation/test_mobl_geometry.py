@@ -154,12 +154,12 @@ def _conditional_switch(mobl) -> np.ndarray:
         states.append(ca.vertcat(ca.DM(0), *flags))
     active = ca.Function("active", [q], [ca.vertcat(*states)])
     sizes = [s.shape[0] for s in states]
-    switch = np.zeros((POSTURES, len(model.muscles), len(mobl["columns"])), bool)
+    switch = np.zeros((len(q0), len(model.muscles), len(mobl["columns"])), bool)
     for k, column in enumerate(mobl["columns"]):
         moved = [q0.copy(), q0.copy()]
         moved[0][:, column] -= STEP
         moved[1][:, column] += STEP
-        lo, hi = (np.array(active.map(POSTURES)(m.T)).T for m in moved)
+        lo, hi = (np.array(active.map(len(q0))(m.T)).T for m in moved)
         changed = np.split(lo != hi, np.cumsum(sizes)[:-1], axis=1)
         switch[:, :, k] = np.stack([c.any(axis=1) for c in changed], axis=1)
     return switch
