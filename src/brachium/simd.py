@@ -279,18 +279,25 @@ class BatchFunction:
             ctypes.c_long(count))
 
 
+def _digest(fn: ca.Function, flags: tuple[str, ...]) -> str:
+    """Cache key: the function itself (CasADi's serialization), this code generator and the
+    compiler flags, so a cached library is found without writing its source again."""
+    key = hashlib.sha256(fn.serialize().encode())
+    key.update(Path(__file__).read_bytes())
+    key.update(" ".join(flags).encode())
+    return key.hexdigest()[:20]
+
+
 def simd_batch(fn: ca.Function) -> BatchFunction:
     """Compile ``fn`` (SX, one dense input) for four-lane batched evaluation, cached on disk."""
     symbol = f"{fn.name()}_simd"
-    units = simd_source(fn, symbol)
     flags = tuple("-O1" if f == "-O2" and fn.n_instructions() > LARGE else f for f in FLAGS)
-    digest = hashlib.sha256("".join(units).encode() + " ".join(flags).encode()).hexdigest()[:20]
     cache = cache_dir()
     cache.mkdir(parents=True, exist_ok=True)
-    library = cache / f"{symbol}_{digest}.so"
+    library = cache / f"{symbol}_{_digest(fn, flags)}.so"
     if not library.exists():
         with tempfile.TemporaryDirectory(dir=cache) as tmp:
-            _build(units, library, flags, Path(tmp))
+            _build(simd_source(fn, symbol), library, flags, Path(tmp))
     lib = ctypes.CDLL(str(library))
     getattr(lib, symbol).restype = None
     patterns = tuple((sp.size1(), sp.size2(), np.array(sp.row(), int), np.array(sp.get_col(), int))
