@@ -20,19 +20,14 @@ import time
 import numpy as np
 import opensim as osim
 from opensim_geometry_worker import path_sum
+from opensim_model import open_model
 
 
 def main(model_path, postures_path, names_path, out_path, h="1e-4"):
     h = float(h)
-    osim.Logger.setLevelString("error")
-    model = osim.Model(model_path)
-    model.set_assembly_accuracy(1e-12)
-    state = model.initSystem()
-    coord_set = model.getCoordinateSet()
-    all_coords = [coord_set.get(i) for i in range(coord_set.getSize())]
+    model, state, all_coords, muscles = open_model(model_path)
     names = open(names_path).read().split()
-    coords = [coord_set.get(name) for name in names]
-    muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
+    coords = [model.getCoordinateSet().get(name) for name in names]
     ligaments = [osim.Ligament.safeDownCast(model.getForceSet().get(i))
                  for i in range(model.getForceSet().getSize())]
     ligaments = [lig for lig in ligaments if lig is not None]

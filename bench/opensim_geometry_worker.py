@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 import opensim as osim
+from opensim_model import open_model
 
 
 def path_sum(path, state) -> float:
@@ -36,14 +37,8 @@ def path_sum(path, state) -> float:
 
 
 def main(model_path, postures_path, out_path, *flags):
-    osim.Logger.setLevelString("error")
-    model = osim.Model(model_path)
-    model.set_assembly_accuracy(1e-12)
-    state = model.initSystem()
+    model, state, coords, muscles = open_model(model_path)
     coupled = model.getConstraintSet().getSize() > 0
-    coord_set = model.getCoordinateSet()
-    coords = [coord_set.get(i) for i in range(coord_set.getSize())]
-    muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
     q = np.load(postures_path)
     out = np.zeros((len(q), len(muscles), 1 + len(coords)))
     start = time.perf_counter()

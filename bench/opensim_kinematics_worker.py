@@ -9,15 +9,11 @@ postures: (N, C) in the model's coordinate order (rad/m); out: (N, B, 3) for the
 import sys
 
 import numpy as np
-import opensim as osim
+from opensim_model import open_model
 
 
 def main(model_path, postures_path, out_path):
-    osim.Logger.setLevelString("error")
-    model = osim.Model(model_path)
-    model.set_assembly_accuracy(1e-12)
-    state = model.initSystem()
-    coords = [model.getCoordinateSet().get(i) for i in range(model.getCoordinateSet().getSize())]
+    model, state, coords, _ = open_model(model_path)
     bodies = [model.getBodySet().get(i) for i in range(model.getBodySet().getSize())]
     q = np.load(postures_path)
     out = np.zeros((len(q), len(bodies), 3))

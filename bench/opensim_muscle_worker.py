@@ -23,18 +23,13 @@ import time
 
 import numpy as np
 import opensim as osim
+from opensim_model import open_model
 
 
 def main(model_path, postures_path, out_path, *flags):
-    osim.Logger.setLevelString("off")
     activation = float(flags[flags.index("--activation") + 1]) if "--activation" in flags else 1.0
-    model = osim.Model(model_path)
-    model.set_assembly_accuracy(1e-12)
-    state = model.initSystem()
+    model, state, coords, muscles = open_model(model_path, log="off")
     coupled = model.getConstraintSet().getSize() > 0
-    coord_set = model.getCoordinateSet()
-    coords = [coord_set.get(i) for i in range(coord_set.getSize())]
-    muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
     millard = [osim.Millard2012EquilibriumMuscle.safeDownCast(m) for m in muscles]
     elastic = [m is not None and not m.get_ignore_tendon_compliance() for m in millard]
     for m, own_solve in zip(muscles, elastic, strict=True):
