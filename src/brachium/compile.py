@@ -69,10 +69,12 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
         lengths.append(path_length(model, muscle.path, rooted[root], q, may_wrap))
     total = ca.vertcat(*lengths) if lengths else ca.DM(0, 1)
     moment_arms = _moment_arms(model, lengths, q)
-    lengths_fn = ca.Function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"],
-                             {"cse": True})
+    # common-subexpression elimination pays for native code; for the VM it costs more time to
+    # build (MoBL-ARMS: 116 s instead of 3 s) than it saves (22 % fewer instructions)
+    options = {"cse": jit}
+    lengths_fn = ca.Function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"], options)
     geometry_fn = ca.Function("geometry", [q], [total, moment_arms], ["q"],
-                              ["lengths", "moment_arms"], {"cse": True})
+                              ["lengths", "moment_arms"], options)
     if jit and simd_available():
         try:
             return CompiledModel(model, lengths_fn, geometry_fn, _batch(geometry_fn))

@@ -55,8 +55,6 @@ KNOWN_STRENGTH = {
                "-7.69 mm at elbow 0; its difference quotient is the same for steps of 0.001 to "
                "1 deg) though the lengths agree to 1 um there: supination moment up to 4 % off",
     "BICshort": "as BIClong",
-    "FDSR": "brachium's path takes a far-side wrap at elbow 65.75-66 deg, pro_sup 0 (485 mm "
-            "instead of 392 mm): see test_fdsr_length_is_continuous",
 }
 
 
@@ -232,9 +230,9 @@ def test_report_on_mobl_with_opensim(runs):
     assert report.success, report.message
 
 
-@pytest.mark.xfail(strict=True, reason="brachium's FDSR path takes a far-side wrap at elbow "
-                                       "65.75-66 deg (pro_sup 0): path engine, to be fixed")
 def test_fdsr_length_is_continuous(runs):
+    """FDSR once took a far-side wrap at elbow 65.75-66 deg (the FDS ellipsoid's tangent point
+    nearer the seed, not the one OpenSim's search reaches)."""
     protocol = hz.protocols_by_name()["supination_vs_elbow_flexion"]
     angles = np.arange(60.0, 72.01, 0.25)
     lengths = brachium.muscle_tendon_lengths(runs.model, protocol.postures(runs.model, angles))

@@ -11,7 +11,8 @@ than 0.1 mm, lies more than 5 cm above the straight-line (no-wrap) path, or stre
 beyond twice its optimal length. A (posture, muscle, coordinate) triple is also left out of the
 moment-arm comparison when OpenSim's difference stencil holds a jump (second difference above
 2e-8 m; a smooth path gives below 1e-9 m) or a conditional path point of the muscle switches
-inside it. The test output lists all of these.
+inside it. The test output lists all of these. Where OpenSim's reported length is not its own
+path's, ours is compared with the path it built.
 """
 
 import dataclasses
@@ -40,8 +41,7 @@ SWEEP = np.radians(np.arange(-1.0, 1.0001, 0.05))
 CONTINUITY = 5e-4           # m per 0.05 deg step
 # Our reproduction of OpenSim's algorithm inherits some of its faults; measured, not hidden:
 KNOWN_DISCONTINUOUS = {"DELT1", "DELT3", "PECM1", "LAT3", "TRIlong"}
-KNOWN_IMPLAUSIBLE = {"SUP", "TMIN", "INFSP", "DELT3", "TMAJ", "PECM1", "LAT1", "LAT2", "LAT3",
-                     "EDCM"}
+KNOWN_IMPLAUSIBLE = {"SUP", "TMIN", "INFSP", "DELT3", "PECM1", "LAT2", "LAT3", "EDCM"}
 
 
 @pytest.fixture(scope="module")
@@ -127,7 +127,27 @@ def test_lengths_match_where_opensim_is_sane(mobl):
     share = 1 - off.sum() / sane.sum()
     print(f"lengths within 0.1 mm at {share:.2%} of {sane.sum()} sane pairs")
     assert sane.sum() > 0.9 * sane.size
-    assert share >= 0.997              # measured 25 departures of 9,262 (99.73%)
+    assert share >= 0.999              # measured 8 departures of 9,262 (99.91%)
+    assert {names[j] for j in np.argwhere(off)[:, 1]} <= {"TMIN", "ECU"}
+
+
+def test_lengths_match_the_path_opensim_built_where_it_reports_another(mobl):
+    """Where OpenSim's reported length is not its own path's (its cached tangent-point locations,
+    see path/geometry_path.py), we build the same path and give that path's length."""
+    osim, failing = mobl["osim"], mobl["failing"]
+    stale = failing["reported length is not the built path's"]
+    built = osim["path_length"]
+    slack = np.array([m.tendon_slack_length for m in mobl["model"].muscles])
+    optimal = np.array([m.optimal_fiber_length for m in mobl["model"].muscles])
+    sane_built = (built - mobl["no_wrap"] <= 0.05) & ((built - slack) / optimal <= 2)
+    pairs = stale & sane_built & np.isfinite(built)
+    error = np.abs(mobl["length"] - built)[pairs]
+    print(f"OpenSim reports another length than its path's at {stale.sum()} pairs; at the "
+          f"{pairs.sum()} with a sane built path ours is within 0.1 mm of that path at "
+          f"{(error <= LENGTH_TOL).mean():.2%} (largest {error.max() * 1e3:.2f} mm) and of the "
+          f"reported value at {(np.abs(mobl['length'] - osim['length'])[pairs] <= LENGTH_TOL).sum()}")
+    assert pairs.sum() > 400
+    assert (error <= LENGTH_TOL).mean() >= 0.96        # measured 524 of 542 (96.7%)
 
 
 def test_ligaments_match_opensim(mobl):
@@ -178,8 +198,8 @@ def test_moment_arms_match_opensim_differences(mobl):
     print(f"moment arms: {used.sum()} triples, {within:.3%} within 0.5 mm, {within_all:.3%} "
           f"within 2 mm, largest {error.max() * 1e3:.1f} mm")
     assert np.isfinite(mobl["arm"]).all()
-    assert within >= 0.99               # issue target; measured 99.77%
-    assert within_all >= 0.998          # measured 99.86% (the 0.27% of length departures)
+    assert within >= 0.99               # issue target; measured 99.84%
+    assert within_all >= 0.999          # measured 99.92%
 
 
 @pytest.fixture(scope="module")

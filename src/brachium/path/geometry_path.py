@@ -3,8 +3,8 @@
 Reproduces OpenSim's ``GeometryPath``: the active path points (conditional points switch on
 inside their coordinate range), then each ``PathWrap`` in turn wraps one segment of the current
 path (the first segment that must wrap, else the wrapped segment that lengthens the path least),
-inserting its two tangent points; with several wraps the wrap set is applied in PASSES passes, so
-that each wrap sees the tangent points of the others. The length is the sum of straight segments
+inserting its two tangent points; with several wraps the wrap set is applied in passes, so that
+each wrap sees the tangent points of the others. The length is the sum of straight segments
 plus the surface arcs.
 
 Discrete choices are ``if_else`` branches, so one expression covers every posture. A wrap's two
@@ -17,16 +17,23 @@ expression small, a wrap is only offered segments whose straight line comes near
 somewhere in the coordinate ranges (checked on sampled postures when the model is compiled);
 ``prune=False`` offers every segment in range.
 
-Departures from OpenSim: OpenSim repeats the wrap set (up to 8 passes) until its length value
-changes by less than 0.5 mm, but that value is not always the length of the path it built (see
-the README); we run 3 passes, which reproduce OpenSim's built TRIlong path to 0.024 mm at 300
-random arm26 postures (2 passes leave 0.57 mm, 4 passes 0.46 mm). OpenSim's swap of the first
-two wraps after a failed first pass is not reproduced. Where two candidate segments lengthen the
+OpenSim's loop is reproduced as it runs: up to 8 passes over the wrap set until the length
+changes by less than 0.5 mm. OpenSim sums that length, and the length changes by which it picks
+a segment, from *cached* ground locations of the wrap tangent points: a tangent point's ground
+location is cached the first time it is asked for and stays when a later pass moves the point
+(``PathWrapPoint::setLocation`` does not invalidate ``Point``'s location cache). So its reported
+length is not always the length of the path it built (measured: TRIlong of arm26 at 81 of 300
+random postures, by up to 4.7 mm). We follow the cache wherever it steers OpenSim's choices (which
+segment wraps, when the passes stop), so we build the same path, and return that path's true
+length. Not reproduced: OpenSim's swap of the first two wraps after a first pass in which the first
+did not wrap and the second found a point inside it. Where two candidate segments lengthen the
 path by exactly the same amount, the one met first in our enumeration wins.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -54,7 +61,8 @@ from .wrap_sphere import wrap_sphere
 from .wrap_torus import wrap_torus
 
 MANDATORY, WRAPPED = 3, 2
-PASSES = 3   # passes over the wrap set for paths with several wraps (see the module docstring)
+PASSES = 8          # OpenSim: at most this many passes over a wrap set of two or more ...
+CONVERGED = 5e-4    # m: ... until its (cached-location) length changes by less than this
 
 COINCIDENT = 1e-15   # m: below this, two points count as one (for the derivative)
 
@@ -67,7 +75,8 @@ class _Node:
     the original path point it is or (for wrap tangent points) precedes; ``bounds`` hold every value
     the key can take and ``segments`` every original point it can be or precede. ``owner`` is the wrap
     of a tangent point; ``first`` marks a wrap's first tangent point, followed by the surface arc
-    ``arc`` to its second."""
+    ``arc`` to its second. ``seen`` (0/1) tells whether OpenSim has cached the point's ground
+    location, ``cached`` (None: ``position``), which it uses for distances from then on."""
 
     position: ca.SX
     active: Scalar
@@ -78,6 +87,8 @@ class _Node:
     owner: int | None = None
     first: bool = False
     arc: Scalar = 0.0
+    seen: Scalar = 1.0
+    cached: ca.SX | None = None
 
 
 @dataclass(frozen=True)
@@ -92,6 +103,7 @@ class _Slot:
     end_bounds: tuple[float, float]
     end_segments: frozenset[int]
     valid: Scalar
+    end_ground: ca.SX
 
 
 SegmentFilter = Callable[[int, int], bool]   # (wrap index, original end point) -> may wrap there
@@ -103,17 +115,98 @@ def path_length(model: Model, path: GeometryPath, poses: dict[str, Transform], q
     points = _point_nodes(model, path, poses, q)
     wraps = [w for w in path.wraps if model.wrap_object(w.wrap_object).active]
     allowed = may_wrap or (lambda index, end: True)
+    single = len(path.wraps) < 2
     placed: dict[int, tuple[_Node, _Node]] = {}
-    passes = PASSES if len(wraps) > 1 else 1
-    for _ in range(passes):
-        for index, wrap in enumerate(wraps):
-            placed.pop(index, None)
-            nodes = _current(points, placed)
-            slots = _slots(path, nodes, wrap, lambda end, i=index: allowed(i, end))
-            pair = _place(model, wrap, slots, poses, index, len(wraps) == 1)
-            if pair is not None:
-                placed[index] = pair
-    return _length(_current(points, placed))
+    memory: dict[int, tuple[_Node, _Node]] = {}
+    passes = [range(len(wraps))] + [_interacting(path, wraps, allowed)] * (PASSES - 1)
+    if single or not passes[1]:
+        # one wrap, or wraps that never share a segment: OpenSim's second pass repeats the first
+        _wrap_pass(model, path, points, wraps, passes[0], placed, memory, poses, allowed, single)
+        return _length(_current(points, placed))
+    length, stopped, last = ca.DM(0), ca.DM(0), ca.DM(ca.inf)
+    for order in passes:
+        _wrap_pass(model, path, points, wraps, order, placed, memory, poses, allowed, single)
+        nodes = _current(points, placed)
+        length = ca.if_else(stopped, length, _length(nodes))
+        reported = _length(nodes, stale=True)
+        stopped = ca.fmax(stopped, ca.fabs(reported - last) < CONVERGED)
+        last = reported
+    return length
+
+
+def _interacting(path, wraps, allowed) -> list[int]:
+    """Indices of the wraps that may take a segment another wrap may also take (the others
+    never see each other's tangent points, so one pass places them for good)."""
+    ends = []
+    for index, wrap in enumerate(wraps):
+        first, last = _range(path, wrap)
+        ends.append({e for e in range(first + 1, last + 1) if allowed(index, e)})
+    return [i for i, mine in enumerate(ends)
+            if any(mine & other for j, other in enumerate(ends) if j != i)]
+
+
+def _wrap_pass(model, path, points, wraps, order, placed, memory, poses, allowed, single):
+    """One pass of OpenSim's loop over the wraps in ``order``, updating ``placed`` (current
+    tangent-point pairs) and ``memory`` (each wrap's last pair, for its location cache)."""
+    for index in order:
+        wrap = wraps[index]
+        if index in placed:
+            memory[index] = placed.pop(index)
+        nodes = _current(points, placed)
+        slots = _slots(path, nodes, wrap, lambda end, i=index: allowed(i, end))
+        placed_pair = _place(model, wrap, slots, poses, index, single)
+        if placed_pair is None:
+            continue
+        pair, queried = placed_pair
+        for j, nodes_j in list(placed.items()):
+            placed[j] = tuple(_query(n, slots, queried) for n in nodes_j)
+        before = memory.get(index, (None, None))
+        placed[index] = tuple(_remember(n, before[k]) for k, n in enumerate(pair))
+    for j, pair in list(placed.items()):
+        placed[j] = tuple(_cache(n, n.active) for n in pair)
+
+
+def _ground(node: _Node) -> ca.SX:
+    """The ground location OpenSim uses for distances from ``node``: a wrap tangent point's
+    location is cached the first time it is asked for and not updated when the wrap moves it
+    (``PathWrapPoint::setLocation`` leaves ``Point``'s cache valid); see the module docstring."""
+    cached = node.position if node.cached is None else node.cached
+    if _static(node.seen):
+        return cached if node.seen else node.position
+    return ca.if_else(node.seen, cached, node.position)
+
+
+def _cache(node: _Node, asked: Scalar) -> _Node:
+    """``node`` after OpenSim asks (0/1 ``asked``) for its ground location."""
+    if node.owner is None or (_static(asked) and asked == 0) or (_static(node.seen) and node.seen):
+        return node
+    return dataclasses.replace(node, seen=ca.fmax(node.seen, asked), cached=_ground(node))
+
+
+def _remember(node: _Node, before: _Node | None) -> _Node:
+    """A wrap's new tangent point keeps the cache of the same point before the wrap moved it."""
+    if before is None:
+        return dataclasses.replace(node, seen=0.0, cached=None)
+    return dataclasses.replace(node, seen=before.seen, cached=_ground(before))
+
+
+def _query(node: _Node, slots: list[_Slot], queried: list[Scalar]) -> _Node:
+    """OpenSim asks for the ground locations of both ends of each segment whose length change
+    it computes (0/1 ``queried`` per slot): a first tangent point can only end a segment, a
+    second one only start it."""
+    if node.owner is None:
+        return node
+    asked: Scalar = 0.0
+    for slot, flag in zip(slots, queried, strict=True):
+        hit = _equal(slot.end_key, node.key) if node.first else float(slot.start is node)
+        if _static(hit) and hit == 0:
+            continue
+        asked = asked + flag * hit
+    return _cache(node, asked if _static(asked) else asked > 0)
+
+
+def _equal(a: Scalar, b: Scalar) -> Scalar:
+    return float(a == b) if _static(a) and _static(b) else a == b
 
 
 def point_position(point, poses, values) -> ca.SX:
@@ -147,7 +240,8 @@ def _static(x) -> bool:
 
 
 def _successor(node: _Node, nodes: list[_Node]):
-    """(position, key, original point, 0/1 found) of the active node that follows ``node``.
+    """(position, key, original point, 0/1 found, ground location as OpenSim uses it) of the
+    active node that follows ``node``.
 
     A second tangent point only ever follows its first, so only original points and first
     tangent points compete; nodes whose key bounds put them before ``node``, or after an
@@ -156,7 +250,7 @@ def _successor(node: _Node, nodes: list[_Node]):
     cap = min((o.key for o in nodes if o.owner is None and o.key > high and _static(o.active)),
               default=math.inf)
     best_key: Scalar = math.inf
-    position, segment, found = ca.SX.zeros(3), -1.0, 0.0
+    position, segment, found, ground = ca.SX.zeros(3), -1.0, 0.0, ca.SX.zeros(3)
     for other in nodes:
         if other is node or (other.owner is not None and not other.first):
             continue
@@ -169,24 +263,28 @@ def _successor(node: _Node, nodes: list[_Node]):
             continue
         if _static(take):          # surely there and first so far
             best_key, position, segment, found = other.key, other.position, other.segment, take
+            ground = _ground(other)
             continue
         best_key = ca.if_else(take, other.key, best_key)
         position = ca.if_else(take, other.position, position)
+        ground = ca.if_else(take, _ground(other), ground)
         segment = ca.if_else(take, other.segment, segment)
         found = ca.fmax(found, take)
-    return position, best_key, segment, found
+    return position, best_key, segment, found, ground
 
 
-def _length(nodes: list[_Node]) -> ca.SX:
+def _length(nodes: list[_Node], stale: bool = False) -> ca.SX:
+    """Length of the current path; ``stale``: as OpenSim sums it, from cached ground locations."""
     total = ca.DM(0)
     for node in nodes:
         if node.first:
             total = total + ca.if_else(node.active, node.arc, 0.0)   # unused points may be NaN
             continue
-        position, _, _, found = _successor(node, nodes)
+        position, _, _, found, ground = _successor(node, nodes)
         if _static(found) and found == 0:
             continue
-        total = total + ca.if_else(node.active * found, _distance(position, node.position), 0.0)
+        ends = (ground, _ground(node)) if stale else (position, node.position)
+        total = total + ca.if_else(node.active * found, _distance(*ends), 0.0)
     return total
 
 
@@ -231,15 +329,16 @@ def _slots(path, nodes, wrap, allowed) -> list[_Slot]:
         reachable = ends & set().union(*[_following(path, p, node.owner is None) for p in starts])
         if node.first or not starts or not reachable:
             continue
-        position, key, segment, found = _successor(node, nodes)
+        position, key, segment, found, ground = _successor(node, nodes)
         apart = ca.sumsqr(position - node.position) > COINCIDENT ** 2
         position = ca.if_else(apart, position, node.position + ca.DM([1.0, 0.0, 0.0]))
+        ground = ca.if_else(apart, ground, _ground(node) + ca.DM([1.0, 0.0, 0.0]))
         valid = (node.active * found * apart * _within(node.segment, first, last)
                  * _one_of(segment, sorted(reachable)))
         if _static(valid) and valid == 0:
             continue
         slots.append(_Slot(node, position, key, segment, _end_bounds(node, nodes),
-                           frozenset(reachable), valid))
+                           frozenset(reachable), valid, ground))
     return slots
 
 
@@ -267,20 +366,33 @@ def _wrap_frame(wrap: WrapObject, poses) -> Transform:
 
 
 def _segment_wrap(obj: WrapObject, assignment: PathWrap, p1, p2, single: bool) -> SegmentWrap:
+    """The wrap of segment p1-p2 (wrap frame): the surface's expression is built once per shape
+    as a CasADi function and inlined at each call (much faster to build than in Python)."""
+    code, r1, r2, arc = _wrap_function(obj, assignment.method.lower(), single)(p1, p2)
+    return SegmentWrap(code=code, r1=r1, r2=r2, arc_length=arc)
+
+
+@functools.lru_cache(maxsize=1024)
+def _wrap_function(obj: WrapObject, method: str, single: bool) -> ca.Function:
+    p1, p2 = ca.SX.sym("p1", 3), ca.SX.sym("p2", 3)
     if isinstance(obj, WrapCylinder):
-        return wrap_cylinder(p1, p2, radius=obj.radius, length=obj.length, quadrant=obj.quadrant,
-                             single_wrap=single)
-    if isinstance(obj, WrapSphere):
-        return wrap_sphere(p1, p2, radius=obj.radius, quadrant=obj.quadrant)
-    if isinstance(obj, WrapTorus):
-        return wrap_torus(p1, p2, inner_radius=obj.inner_radius, outer_radius=obj.outer_radius,
-                          quadrant=obj.quadrant, single_wrap=single)
-    return wrap_ellipsoid(p1, p2, dimensions=obj.dimensions, quadrant=obj.quadrant,
-                          method=assignment.method)
+        result = wrap_cylinder(p1, p2, radius=obj.radius, length=obj.length,
+                               quadrant=obj.quadrant, single_wrap=single)
+    elif isinstance(obj, WrapSphere):
+        result = wrap_sphere(p1, p2, radius=obj.radius, quadrant=obj.quadrant)
+    elif isinstance(obj, WrapTorus):
+        result = wrap_torus(p1, p2, inner_radius=obj.inner_radius,
+                            outer_radius=obj.outer_radius, quadrant=obj.quadrant,
+                            single_wrap=single)
+    else:
+        result = wrap_ellipsoid(p1, p2, dimensions=obj.dimensions, quadrant=obj.quadrant,
+                                method=method)
+    return ca.Function("wrap", [p1, p2], [result.code, result.r1, result.r2, result.arc_length])
 
 
 def _place(model, wrap, slots, poses, index, single):
-    """The wrap's tangent-point pair on the segment OpenSim's rule chooses (inactive if none)."""
+    """The wrap's tangent-point pair on the segment OpenSim's rule chooses (inactive if none),
+    and per slot 0/1 whether OpenSim computed its length change (see ``_query``)."""
     if not slots:
         return None
     obj = model.wrap_object(wrap.wrap_object)
@@ -289,7 +401,8 @@ def _place(model, wrap, slots, poses, index, single):
     if isinstance(obj, WrapEllipsoid):
         codes = [ellipsoid_code(X_WG.apply(s.start.position), X_WG.apply(s.end),
                                 dimensions=obj.dimensions) for s in slots]
-        weights = _selection(slots, codes, [ca.DM(0)] * len(slots))
+        weights, _ = _selection(slots, codes, [ca.DM(0)] * len(slots))
+        queried = [0.0] * len(slots)       # an ellipsoid never computes a length change
         start, end = _choose(weights, [s.start.position for s in slots], [s.end for s in slots])
         result = _segment_wrap(obj, wrap, X_WG.apply(start), X_WG.apply(end), False)
         r1, r2, arc = X_GW.apply(result.r1), X_GW.apply(result.r2), result.arc_length
@@ -299,11 +412,12 @@ def _place(model, wrap, slots, poses, index, single):
             start, end = slot.start.position, slot.end
             result = _segment_wrap(obj, wrap, X_WG.apply(start), X_WG.apply(end), single)
             r1, r2 = X_GW.apply(result.r1), X_GW.apply(result.r2)
+            start, end = _ground(slot.start), slot.end_ground
             changes.append(ca.norm_2(start - r1) + result.arc_length + ca.norm_2(r2 - end)
                            - ca.norm_2(start - end))
             codes.append(result.code)
             results.append((r1, r2, result.arc_length))
-        weights = _selection(slots, codes, changes)
+        weights, queried = _selection(slots, codes, changes)
         r1, r2, arc = _choose(weights, *zip(*results, strict=True))
     key_start, key_end, segment = _choose(
         weights, [s.start.key for s in slots], [s.end_key for s in slots],
@@ -318,7 +432,7 @@ def _place(model, wrap, slots, poses, index, single):
     if len(segments) == 1:
         segment = next(iter(segments))
     return (_Node(r1, active, first_key, segment, bounds, segments, index, True, arc),
-            _Node(r2, active, second_key, segment, bounds, segments, index))
+            _Node(r2, active, second_key, segment, bounds, segments, index)), queried
 
 
 def _choose(weights, *options):
@@ -332,9 +446,10 @@ def _choose(weights, *options):
     return chosen
 
 
-def _selection(slots, codes, changes) -> list[ca.SX]:
+def _selection(slots, codes, changes) -> tuple[list[ca.SX], list[ca.SX]]:
     """OpenSim's rule as 0/1 weights: the first (smallest key) mandatory wrap, else the wrapped
-    segment with the least length change."""
+    segment with the least length change; and per slot whether it was 'wrapped' and looked at
+    before the first mandatory one (OpenSim stops there)."""
     mandatory_key, mandatory_at = ca.DM(ca.inf), ca.DM(-1)
     best_change, best_at = ca.DM(ca.inf), ca.DM(-1)
     for k, (slot, code, change) in enumerate(zip(slots, codes, changes, strict=True)):
@@ -345,4 +460,6 @@ def _selection(slots, codes, changes) -> list[ca.SX]:
         best_change = ca.if_else(better, change, best_change)
         best_at = ca.if_else(better, k, best_at)
     chosen = ca.if_else(mandatory_at >= 0, mandatory_at, best_at)
-    return [chosen == k for k in range(len(slots))]
+    queried = [slot.valid * (code == WRAPPED) * (slot.start.key < mandatory_key)
+               for slot, code in zip(slots, codes, strict=True)]
+    return [chosen == k for k in range(len(slots))], queried

@@ -11,8 +11,11 @@ blend toward 0), tangent points in that plane, the wrong-way (far side) check, a
 as OpenSim's 1 mm central-projection polyline.
 
 Departures from OpenSim (measured against OpenSim on arm26, see the report in the commit):
-* Tangent points: OpenSim runs a damped least-squares iteration (stops at ssq <= 1e-8); we take
-  the exact points in closed form (plane ∩ polar plane of P ∩ ellipsoid), the one nearer c1.
+* Tangent points: OpenSim runs a damped least-squares iteration from the seed (stops at
+  ssq <= 1e-8); we take the exact points in closed form (plane ∩ polar plane of P ∩ ellipsoid).
+  Of the two, we take the one OpenSim's iteration goes to: its first ``LM_STEPS`` steps are
+  emulated and the point nearer to where they end (in the ellipsoid's unit-sphere coordinates) is
+  taken.
 * Closest points (Eberly's problem): a fixed number of Newton steps on the rational form, started
   at a lower bound of the root so the iteration is monotone, instead of up to 64 steps on the
   polynomial.
@@ -27,15 +30,11 @@ Departures from OpenSim (measured against OpenSim on arm26, see the report in th
 * TRIlong (TRIlonghh): up to 0.023 mm, with any fan (also OpenSim's exact 298-sample one): OpenSim's
   tangent iteration stops short there (its r1 misses tangency by ~5e-3 in its residual, both
   points lie ~8e-3 off the plane through P1, P2 and our c1, scaled units): the first item.
-* Tangent-point seeds: the closed form takes the tangent point nearer c1. At one arm26 posture
-  (BIClong, shoulder 29.5 deg, elbow 121 deg, P1 just outside the surface) OpenSim's iteration
-  lands on the other tangent point and its wrong-way check then makes a 105 mm far-side wrap;
-  we give the 19 mm near-side wrap.
 * Method "axial": OpenSim seeds the tangent search with the chord's entry/exit points when the
   chord misses the axis plane; we always seed with c1.
-* Arc length: OpenSim's polyline of int(chord/1 mm) chords equally spaced in angle about a point
-  of the plane; we take two coarse polylines with the same spacing rule (M and 2M chords),
-  extrapolate to the smooth arc, and subtract the O(1/n^2) chord deficit of OpenSim's n.
+* Arc length: OpenSim's polyline of int(chord/1 mm) chords between central projections at equal
+  angle steps about a point of the plane; we take its two end chords as they are and its inner
+  chords as the smooth arc less their chord deficit (Gauss-Legendre integrals), not chord by chord.
 """
 
 from __future__ import annotations
@@ -90,8 +89,14 @@ PLANE_BOUND = 1e3
 """Stands in for -infinity in the Newton start bound for a skipped axis (scaled units, a ~ 1)."""
 NEWTON_STEPS = 3
 """Newton steps per closest-point solve; 3 gives the same lengths as 40 (to 1e-7 m) on arm26."""
-POLYLINE_CHORDS = 4
-"""M: the coarse polylines have M and 2M chords."""
+ARC_NODES = 12
+"""Gauss-Legendre nodes for the arc length and the chord deficit of OpenSim's polyline."""
+LM_STEPS = 2
+"""Steps of OpenSim's tangent search emulated to tell its two end points apart: on 6,846 random
+tangent searches (ellipsoids of 4 shapes, all quadrants) the chosen point agrees with a replica of
+OpenSim's search at 6,841 (1 step: 6,837; the point nearer the seed: 6,809)."""
+LM_DAMPING = 0.01
+LM_DOUBLINGS = 8
 
 
 def _select(index_conditions, options):
@@ -239,8 +244,49 @@ def _plane_point(p1, p2, r1, r2, a, method, axis, sign):
     return c1, seed
 
 
+def _residual_ssq(r, d, p, n, h, a):
+    """Squared residual of OpenSim's tangent-point system: r in the plane n.x = h, on the
+    ellipsoid, and the plane g.x + d = 0 (g = 2 r / a^2) tangent at r and through p."""
+    g = ca.vertcat(*[2 * r[i] / a[i] ** 2 for i in range(3)])
+    e = ca.vertcat(ca.dot(n, r) - h, sum((r[i] / a[i]) ** 2 for i in range(3)) - 1,
+                   ca.dot(g, r) + d, ca.dot(g, p) + d)
+    return ca.sumsqr(e), e
+
+
+def _descend(p, n, h, a, seed):
+    """Where OpenSim's damped least-squares tangent search has got to after LM_STEPS steps from
+    ``seed``: the same Levenberg-Marquardt step (damping 0.01, divided by 8 each step; step / 16,
+    doubled while the residual falls). Only used to tell which of the two tangent points that
+    search ends at."""
+    r = seed
+    d = -ca.dot(ca.vertcat(*[2 * r[i] / a[i] ** 2 for i in range(3)]), r)
+    damping = LM_DAMPING
+    for _ in range(LM_STEPS):
+        _, e = _residual_ssq(r, d, p, n, h, a)
+        jac_t = ca.horzcat(n, ca.vertcat(*[2 * r[i] / a[i] ** 2 for i in range(3)]),
+                           ca.vertcat(*[4 * r[i] / a[i] ** 2 for i in range(3)]),
+                           ca.vertcat(*[2 * p[i] / a[i] ** 2 for i in range(3)]))
+        jac_t = ca.vertcat(jac_t, ca.DM([[0, 0, 1, 1]]))
+        normal = jac_t @ jac_t.T
+        normal = normal + ca.diag(ca.diag(normal)) * damping
+        pcos = ca.dot(unit(p - r), unit(p))
+        scale = ca.if_else(pcos > 0.1, 1 - pcos**100, 1)
+        step = scale * ca.solve(normal, -jac_t @ e) / 16
+        ssq = [_residual_ssq(r + (2**k - 1) * step[:3], d + (2**k - 1) * step[3], p, n, h, a)[0]
+               for k in range(1, LM_DOUBLINGS + 1)]
+        factor, going = ca.DM(1), ca.DM(1)
+        for k in range(1, LM_DOUBLINGS):
+            going = going * (ssq[k] <= ssq[k - 1])
+            factor = ca.if_else(going, 2 ** (k + 1) - 1, factor)
+        r, d = r + factor * step[:3], d + factor * step[3]
+        damping = damping / 8
+    return r
+
+
 def _tangent_point(p, pe, n, h, a, seed):
-    """Point of the ellipsoid in plane n.x = h whose tangent plane contains p (nearer seed)."""
+    """Point of the ellipsoid in plane n.x = h whose tangent plane contains p: of the two, the one
+    OpenSim's search from ``seed`` reaches (nearer, in the ellipsoid's unit-sphere coordinates,
+    to where ``_descend`` has got)."""
     g = ca.vertcat(*[p[i] / a[i] ** 2 for i in range(3)])
     w = ca.cross(n, g)
     nn, ng, gg = ca.dot(n, n), ca.dot(n, g), ca.dot(g, g)
@@ -250,7 +296,9 @@ def _tangent_point(p, pe, n, h, a, seed):
     xs = ca.vertcat(*[x0[i] / a[i] for i in range(3)])
     qa, qb, qc = ca.dot(ws, ws), 2 * ca.dot(ws, xs), ca.dot(xs, xs) - 1
     root = safe_sqrt(qb**2 - 4 * qa * qc)
-    side = ca.if_else(ca.dot(seed - x0, w) > 0, 1, -1)
+    reached = _descend(p, n, h, a, seed)
+    rs = ca.vertcat(*[reached[i] / a[i] for i in range(3)])
+    side = ca.if_else(ca.dot(rs - xs, ws) + qb / 2 > 0, 1, -1)   # of the roots' midpoint
     r = x0 + ((-qb + side * root) / (2 * qa)) * w
     return ca.if_else(ca.fabs(pe) < SURFACE_TOLERANCE, p, r)
 
@@ -289,13 +337,34 @@ def _arc(r1, r2, n, h, p1, p2, a, factor, constrained):
         wrong = ca.logic_or(ca.dot(p1 - r1, w1 - r1) > 0, ca.dot(p2 - r2, w2 - r2) > 0)
         far = ca.logic_and(nseg >= 2, wrong)
         span = ca.if_else(far, phi0 - 2 * math.pi, phi0)
-    m2 = 2 * POLYLINE_CHORDS
-    inner = _arc_points(a0, ar1, vy, a, [span * j / m2 for j in range(1, m2)])
-    fine = _polyline([r1, *inner, r2])
-    coarse = _polyline([r1, *inner[1::2], r2])
-    smooth = fine + (fine - coarse) / 3
-    osim = smooth - (smooth - coarse) * (POLYLINE_CHORDS / nseg) ** 2
-    return ca.if_else(chord < SEG_LENGTH, chord, osim / factor)
+    polyline = _polyline_length(r1, r2, a0, ar1, vy, a, span, nseg)
+    return ca.if_else(chord < SEG_LENGTH, chord, polyline / factor)
+
+
+def _polyline_length(r1, r2, a0, ar1, vy, a, span, nseg):
+    """Length of OpenSim's polyline r1, P(d), ..., P((n-1) d), r2 (n = ``nseg`` chords, P the
+    central projections at angle steps d = span / n). The end chords are taken as they are (r1 or
+    r2 may lie on the other branch of the projection, where OpenSim's polyline jumps); the inner
+    chords as the smooth arc minus the chord deficit, each chord falling short of its arc by
+    |P' x P''|^2 d^3 / (24 |P'|^3), both integrals by Gauss-Legendre (``ARC_NODES``)."""
+    phi = ca.SX.sym("phi")
+    point = _arc_points(a0, ar1, vy, a, [phi])[0]
+    speed = ca.jacobian(point, phi)
+    turn = ca.jacobian(speed, phi)
+    integrand = ca.vertcat(norm(speed), ca.sumsqr(ca.cross(speed, turn)) / norm(speed) ** 3)
+    step = span / nseg
+    start, stop = step, span - step
+    nodes, weights = np.polynomial.legendre.leggauss(ARC_NODES)
+    arc, deficit = 0, 0
+    for x, w in zip(nodes, weights, strict=True):
+        value = ca.substitute(integrand, phi, start + (stop - start) * (1 + x) / 2)
+        arc, deficit = arc + w * value[0], deficit + w * value[1]
+    half = ca.fabs(stop - start) / 2
+    first = ca.substitute(point, phi, step)
+    last = ca.substitute(point, phi, span - step)
+    inner = half * arc - step**2 * half * deficit / 24
+    ends = norm(first - r1) + norm(r2 - last)
+    return ca.if_else(nseg < 2, norm(r2 - r1), ends + inner)
 
 
 def _intersection(p1, p2, a):
