@@ -69,12 +69,8 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
         lengths.append(path_length(model, muscle.path, rooted[root], q, may_wrap))
     total = ca.vertcat(*lengths) if lengths else ca.DM(0, 1)
     moment_arms = _moment_arms(model, lengths, q)
-    # common-subexpression elimination pays for native code; for the VM it costs more time to
-    # build (MoBL-ARMS: 116 s instead of 3 s) than it saves (22 % fewer instructions)
-    options = {"cse": jit}
-    lengths_fn = ca.Function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"], options)
-    geometry_fn = ca.Function("geometry", [q], [total, moment_arms], ["q"],
-                              ["lengths", "moment_arms"], options)
+    lengths_fn = _function("muscle_tendon_lengths", q, [total], ["lengths"], jit)
+    geometry_fn = _function("geometry", q, [total, moment_arms], ["lengths", "moment_arms"], jit)
     if jit and simd_available():
         try:
             return CompiledModel(model, lengths_fn, geometry_fn, _batch(geometry_fn))
@@ -86,6 +82,16 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
         lengths_fn = ca.Function("muscle_tendon_lengths", [q_mx], [geometry_fn(q_mx)[0]], ["q"],
                                  ["lengths"])
     return CompiledModel(model=model, lengths=lengths_fn, geometry=geometry_fn)
+
+
+def _function(name: str, q, outputs, names, jit: bool) -> ca.Function:
+    """A CasADi function of the coordinates. Common-subexpression elimination pays for native
+    code and for small models; for the VM on a large one it costs more time to build (MoBL-ARMS:
+    116 s instead of 3 s) than it saves (22 % fewer instructions)."""
+    plain = ca.Function(name, [q], outputs, ["q"], names)
+    if not jit and plain.n_instructions() > LARGE:
+        return plain
+    return ca.Function(name, [q], outputs, ["q"], names, {"cse": True})
 
 
 @dataclass(frozen=True)

@@ -17,17 +17,18 @@ expression small, a wrap is only offered segments whose straight line comes near
 somewhere in the coordinate ranges (checked on sampled postures when the model is compiled);
 ``prune=False`` offers every segment in range.
 
-OpenSim's loop is reproduced as it runs: up to 8 passes over the wrap set until the length
-changes by less than 0.5 mm. OpenSim sums that length, and the length changes by which it picks
-a segment, from *cached* ground locations of the wrap tangent points: a tangent point's ground
-location is cached the first time it is asked for and stays when a later pass moves the point
-(``PathWrapPoint::setLocation`` does not invalidate ``Point``'s location cache). So its reported
-length is not always the length of the path it built (measured: TRIlong of arm26 at 81 of 300
-random postures, by up to 4.7 mm). We follow the cache wherever it steers OpenSim's choices (which
-segment wraps, when the passes stop), so we build the same path, and return that path's true
-length. Not reproduced: OpenSim's swap of the first two wraps after a first pass in which the first
-did not wrap and the second found a point inside it. Where two candidate segments lengthen the
-path by exactly the same amount, the one met first in our enumeration wins.
+OpenSim's loop is reproduced as it runs (with at most PASSES passes, see there): passes over
+the wrap set until the length changes by less than 0.5 mm. OpenSim sums that length, and the
+length changes by which it picks a segment, from *cached* ground locations of the wrap tangent
+points: a tangent point's ground location is cached the first time it is asked for and stays when
+a later pass moves the point (``PathWrapPoint::setLocation`` does not invalidate ``Point``'s
+location cache). So its reported length is not always the length of the path it built
+(measured: TRIlong of arm26 at 81 of 300 random postures, by up to 4.7 mm). We follow the cache
+wherever it steers OpenSim's choices (which segment wraps, when the passes stop), so we build the
+same path, and return that path's true length. Not reproduced: OpenSim's swap of the first two
+wraps after a first pass in which the first did not wrap and the second found a point inside it.
+Where two candidate segments lengthen the path by exactly the same amount, the one met first in
+our enumeration wins.
 """
 
 from __future__ import annotations
@@ -61,8 +62,16 @@ from .wrap_sphere import wrap_sphere
 from .wrap_torus import wrap_torus
 
 MANDATORY, WRAPPED = 3, 2
-PASSES = 8          # OpenSim: at most this many passes over a wrap set of two or more ...
-CONVERGED = 5e-4    # m: ... until its (cached-location) length changes by less than this
+PASSES = 4
+"""Passes over a wrap set of two or more. OpenSim runs up to 8 until its (cached-location) length
+changes by less than CONVERGED. 4 cost half as much and give the same path wherever OpenSim stops
+within 4 passes and wherever its passes alternate between two paths (pass 3, like pass 7, is the
+second of the pair); elsewhere (slow convergence: MoBL-ARMS TMIN, LAT1, TRIlong at ~1 % of
+postures) the fourth pass's path. Measured on MoBL-ARMS (200 random postures, 50 muscles) against
+8: the same 8 length departures from OpenSim, 516 instead of 524 of the 542 pairs where OpenSim
+reports another length than its path's within 0.1 mm of that path; 1.6 M instead of 2.9 M
+instructions."""
+CONVERGED = 5e-4    # m
 
 COINCIDENT = 1e-15   # m: below this, two points count as one (for the derivative)
 

@@ -89,12 +89,14 @@ PLANE_BOUND = 1e3
 """Stands in for -infinity in the Newton start bound for a skipped axis (scaled units, a ~ 1)."""
 NEWTON_STEPS = 3
 """Newton steps per closest-point solve; 3 gives the same lengths as 40 (to 1e-7 m) on arm26."""
-ARC_NODES = 12
-"""Gauss-Legendre nodes for the arc length and the chord deficit of OpenSim's polyline."""
-LM_STEPS = 2
+ARC_NODES = 8
+"""Gauss-Legendre nodes for the arc length and the chord deficit of OpenSim's polyline (6,000
+random segments: 8 and 12 nodes give the same departures from OpenSim, 6 nodes 25 % more)."""
+LM_STEPS = 1
 """Steps of OpenSim's tangent search emulated to tell its two end points apart: on 6,846 random
 tangent searches (ellipsoids of 4 shapes, all quadrants) the chosen point agrees with a replica of
-OpenSim's search at 6,841 (1 step: 6,837; the point nearer the seed: 6,809)."""
+OpenSim's search at 6,837 (2 steps: 6,841, at 1,500 more instructions per wrap; the point nearer
+the seed: 6,809). On MoBL-ARMS 1 and 2 steps give the same lengths."""
 LM_DAMPING = 0.01
 LM_DOUBLINGS = 8
 
