@@ -118,8 +118,8 @@ def test_scapula_fixed_moment_arms_match_opensim(runs):
     theirs = theirs[(theirs.held_moment_arm_mm.abs() > 1e-3) | theirs.index.isin(fixed.index)]
     error = (fixed.reindex(theirs.index).fillna(0.0) - theirs.held_moment_arm_mm).abs()
     off = error[error > ARM_MM]
-    print(f"moment arms at the paper's postures: {len(clean) - len(off)} of {len(clean)} within "
-          f"0.1 mm of OpenSim's; off: {off.round(2).to_dict()}")
+    print(f"moment arms, scapula held: {len(theirs) - len(off)} of {len(theirs)} within 0.1 mm of "
+          f"OpenSim's; off: {off.round(2).to_dict()}")
     assert set(off.index.get_level_values("muscle")) <= set(KNOWN_ARMS) | {"LAT3"}, \
         off.to_string()
     assert len(theirs) >= 160 and len(off) <= 6
