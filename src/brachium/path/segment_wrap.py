@@ -28,13 +28,14 @@ QUADRANT_AXIS_SIGN = {
 class SegmentWrap:
     """How segment P1->P2 wraps: OpenSim code (0 noWrap, 1 insideRadius, 2 wrapped,
     3 mandatoryWrap),
-    tangent points r1 (nearest P1) and r2 (3x1), and the surface length r1->r2 (meaningful where
-    code >= 2)."""
+    tangent points r1 (nearest P1) and r2 (3x1), the surface length r1->r2 (meaningful where
+    code >= 2), and (cylinders) 0/1 whether OpenSim takes it as a wrap the long way round."""
 
     code: ca.SX
     r1: ca.SX
     r2: ca.SX
     arc_length: ca.SX
+    long_wrap: ca.SX | float = 0.0
 
 
 def on_side(x, sign: int):

@@ -195,4 +195,4 @@ def wrap_cylinder(
         r1 = ca.vertcat(r1[0], r1[1], ca.if_else(adjust, z1, r1[2]))
         r2 = ca.vertcat(r2[0], r2[1], ca.if_else(adjust, z2, r2[2]))
         arc = safe_sqrt((radius * theta) ** 2 + (r2[2] - r1[2]) ** 2)
-    return SegmentWrap(code=code, r1=r1, r2=r2, arc_length=arc)
+    return SegmentWrap(code=code, r1=r1, r2=r2, arc_length=arc, long_wrap=long_wrap)

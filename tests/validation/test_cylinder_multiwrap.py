@@ -1,0 +1,70 @@
+"""A segment over a cylinder in a path with several wraps, against OpenSim 4.6 run live
+(bench/opensim_cylinder_worker.py): 1,600 random segments over 8 cylinders (radius 5-25 mm,
+constrained quadrants and one unconstrained).
+
+With several wraps OpenSim slides the tangent points along the axis until the muscle line is
+tangent to the helix. Where it wraps the long way round (its ``long_wrap``) that iteration runs
+off: its length is then longer than the tangent path, by up to two orders of magnitude. We put
+the tangent points at the exact tangency (``wrap_cylinder``), which is where OpenSim's iteration
+ends whenever it converges. Measured, and asserted, on both sides.
+"""
+
+import subprocess
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from brachium.path.wrap_cylinder import wrap_cylinder
+
+WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_cylinder_worker.py"
+QUADRANTS = ["x", "-x", "y", "-y", "x", "-y", "all", "y"]
+SEGMENTS = 200
+TOL = 1e-4   # m
+
+
+def _cases(seed=5):
+    rng = np.random.default_rng(seed)
+    count = len(QUADRANTS)
+    radius = rng.uniform(0.005, 0.025, count)
+    ends = [rng.uniform(-0.08, 0.08, (count, SEGMENTS, 3)) for _ in range(2)]
+    for p in ends:
+        p[..., 2] *= 0.3
+        for k in range(count):                 # both ends outside the cylinder
+            rho = np.hypot(p[k, :, 0], p[k, :, 1])
+            near = rho < 1.3 * radius[k]
+            p[k, near, :2] *= (1.3 * radius[k] / rho[near])[:, None]
+    return dict(radius=radius, length=np.full(count, 0.3), quadrant=np.array(QUADRANTS),
+                p1=ends[0], p2=ends[1])
+
+
+def _ours(radius, length, quadrant, starts, ends):
+    a, b = ca.SX.sym("a", 3), ca.SX.sym("b", 3)
+    wrap = wrap_cylinder(a, b, radius=radius, length=length, quadrant=str(quadrant),
+                         single_wrap=False)
+    wrapped = wrap.code >= 2
+    path = ca.if_else(wrapped, ca.norm_2(a - wrap.r1) + wrap.arc_length + ca.norm_2(wrap.r2 - b),
+                      ca.norm_2(a - b))
+    f = ca.Function("length", [a, b], [path, wrap.long_wrap * wrapped]).map(len(starts))
+    return [np.array(x).ravel() for x in f(starts.T, ends.T)]
+
+
+def test_multiwrap_cylinder_against_opensim(opensim_python, tmp_path):
+    cases = _cases()
+    np.savez(tmp_path / "cases.npz", **cases)
+    subprocess.run([opensim_python, str(WORKER), str(tmp_path / "cases.npz"),
+                    str(tmp_path / "out.npy")], check=True, capture_output=True)
+    theirs = np.load(tmp_path / "out.npy").ravel()
+    ours, long_way = (np.concatenate(x) for x in zip(*[
+        _ours(r, n, q, a, b) for r, n, q, a, b in zip(
+            cases["radius"], cases["length"], cases["quadrant"], cases["p1"], cases["p2"],
+            strict=True)], strict=True))
+    long_way = long_way == 1
+    off = np.abs(ours - theirs) > TOL
+    ratio = theirs[off] / ours[off]
+    print(f"short way: {(~off[~long_way]).sum()} of {(~long_way).sum()} within 0.1 mm; long way: "
+          f"OpenSim off at {off[long_way].sum()} of {long_way.sum()}, longer by "
+          f"{ratio.min():.2f}x to {ratio.max():.0f}x")
+    assert not off[~long_way].any()
+    assert long_way.sum() > 100 and off[long_way].sum() > 50       # measured 109 of 221
+    assert (ratio > 1).all()                                       # OpenSim always longer
