@@ -15,35 +15,20 @@ import sys
 
 import numpy as np
 import opensim as osim
+from opensim_model import segment_lengths
 
 
 def case_lengths(radius, length, quadrant, starts, ends) -> list[float]:
-    model = osim.Model()
-    ground = model.updGround()
     cylinder = osim.WrapCylinder()
     cylinder.setName("cylinder")
     cylinder.set_radius(float(radius))
     cylinder.set_length(float(length))
     cylinder.set_quadrant(str(quadrant))
-    ground.addWrapObject(cylinder)
     far = osim.WrapSphere()
     far.setName("far")
     far.set_radius(1e-4)
     far.set_translation(osim.Vec3(10, 10, 10))
-    ground.addWrapObject(far)
-    actuators = []
-    for k, (start, end) in enumerate(zip(starts, ends, strict=True)):
-        actuator = osim.PathActuator()
-        actuator.setName(f"segment{k}")
-        actuator.addNewPathPoint("p1", ground, osim.Vec3(*start))
-        actuator.addNewPathPoint("p2", ground, osim.Vec3(*end))
-        model.addForce(actuator)
-        actuator.updGeometryPath().addPathWrap(cylinder)
-        actuator.updGeometryPath().addPathWrap(far)
-        actuators.append(actuator)
-    state = model.initSystem()
-    model.realizePosition(state)
-    return [a.getGeometryPath().getLength(state) for a in actuators]
+    return segment_lengths([cylinder, far], starts, ends)
 
 
 def main(cases_path, out_path):

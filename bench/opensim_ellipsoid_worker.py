@@ -13,30 +13,15 @@ import sys
 
 import numpy as np
 import opensim as osim
+from opensim_model import segment_lengths
 
 
 def case_lengths(dimensions, quadrant, method, starts, ends) -> list[float]:
-    model = osim.Model()
-    ground = model.updGround()
     ellipsoid = osim.WrapEllipsoid()
     ellipsoid.setName("ellipsoid")
     ellipsoid.set_dimensions(osim.Vec3(*dimensions))
     ellipsoid.set_quadrant(str(quadrant))
-    ground.addWrapObject(ellipsoid)
-    actuators = []
-    for k, (start, end) in enumerate(zip(starts, ends, strict=True)):
-        actuator = osim.PathActuator()
-        actuator.setName(f"segment{k}")
-        actuator.addNewPathPoint("p1", ground, osim.Vec3(*start))
-        actuator.addNewPathPoint("p2", ground, osim.Vec3(*end))
-        model.addForce(actuator)
-        actuator.updGeometryPath().addPathWrap(ellipsoid)
-        actuator.updGeometryPath().updWrapSet().get(0).setMethod(
-            getattr(osim.PathWrap, str(method)))
-        actuators.append(actuator)
-    state = model.initSystem()
-    model.realizePosition(state)
-    return [a.getGeometryPath().getLength(state) for a in actuators]
+    return segment_lengths([ellipsoid], starts, ends, str(method))
 
 
 def main(cases_path, out_path):

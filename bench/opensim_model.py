@@ -14,3 +14,29 @@ def open_model(model_path, log: str = "error"):
     coordinates = [coord_set.get(i) for i in range(coord_set.getSize())]
     muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
     return model, state, coordinates, muscles
+
+
+def segment_lengths(wraps, starts, ends, method: str | None = None) -> list[float]:
+    """OpenSim's length of each segment start -> end (ground points, m) as a path actuator whose
+    path has the given wrap objects (added to ground, in this order; ``method``: the first wrap's
+    PathWrap method)."""
+    model = osim.Model()
+    ground = model.updGround()
+    for wrap in wraps:
+        ground.addWrapObject(wrap)
+    actuators = []
+    for k, (start, end) in enumerate(zip(starts, ends, strict=True)):
+        actuator = osim.PathActuator()
+        actuator.setName(f"segment{k}")
+        actuator.addNewPathPoint("p1", ground, osim.Vec3(*start))
+        actuator.addNewPathPoint("p2", ground, osim.Vec3(*end))
+        model.addForce(actuator)
+        path = actuator.updGeometryPath()
+        for wrap in wraps:
+            path.addPathWrap(wrap)
+        if method is not None:
+            path.updWrapSet().get(0).setMethod(getattr(osim.PathWrap, method))
+        actuators.append(actuator)
+    state = model.initSystem()
+    model.realizePosition(state)
+    return [a.getGeometryPath().getLength(state) for a in actuators]
