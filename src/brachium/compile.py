@@ -69,29 +69,39 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
         lengths.append(path_length(model, muscle.path, rooted[root], q, may_wrap))
     total = ca.vertcat(*lengths) if lengths else ca.DM(0, 1)
     moment_arms = _moment_arms(model, lengths, q)
-    lengths_fn = _function("muscle_tendon_lengths", q, [total], ["lengths"], jit)
-    geometry_fn = _function("geometry", q, [total, moment_arms], ["lengths", "moment_arms"], jit)
+    lengths_fn = _function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"])
+    geometry_fn = _function("geometry", [q], [total, moment_arms], ["q"],
+                            ["lengths", "moment_arms"])
     if jit and simd_available():
         try:
             return CompiledModel(model, lengths_fn, geometry_fn, _batch(geometry_fn))
         except NotImplementedError:      # an operation without a four-lane form: scalar C
             pass
     if jit and compiler() is not None:
-        geometry_fn = native(geometry_fn)             # one library; lengths come out of it
+        geometry_fn = native(_cse(geometry_fn))       # one library; lengths come out of it
         q_mx = ca.MX.sym("q", q.shape[0])
         lengths_fn = ca.Function("muscle_tendon_lengths", [q_mx], [geometry_fn(q_mx)[0]], ["q"],
                                  ["lengths"])
     return CompiledModel(model=model, lengths=lengths_fn, geometry=geometry_fn)
 
 
-def _function(name: str, q, outputs, names, jit: bool) -> ca.Function:
-    """A CasADi function of the coordinates. Common-subexpression elimination pays for native
-    code and for small models; for the VM on a large one it costs more time to build (MoBL-ARMS:
-    116 s instead of 3 s) than it saves (22 % fewer instructions)."""
-    plain = ca.Function(name, [q], outputs, ["q"], names)
-    if not jit and plain.n_instructions() > LARGE:
+def _function(name: str, inputs, outputs, names_in, names_out) -> ca.Function:
+    """A CasADi function, with common-subexpression elimination only when it is small: on a large
+    one it takes longer than it saves in the VM (MoBL-ARMS: 116 s instead of 3 s to build, for
+    22 % fewer instructions). Native code applies it once, to what it compiles (``_cse``)."""
+    plain = ca.Function(name, inputs, outputs, names_in, names_out)
+    if plain.n_instructions() > LARGE:
         return plain
-    return ca.Function(name, [q], outputs, ["q"], names, {"cse": True})
+    return ca.Function(name, inputs, outputs, names_in, names_out, {"cse": True})
+
+
+def _cse(fn: ca.Function) -> ca.Function:
+    """A function from ``_function`` with its common subexpressions eliminated."""
+    if fn.n_instructions() <= LARGE:
+        return fn
+    inputs = fn.sx_in()
+    return ca.Function(fn.name(), inputs, fn.call(inputs), fn.name_in(), fn.name_out(),
+                       {"cse": True})
 
 
 @dataclass(frozen=True)
