@@ -418,10 +418,10 @@ def _place(model, wrap, slots, poses, index, single):
     else:
         results, codes, changes = [], [], []
         for slot in slots:
-            start, end = slot.start.position, slot.end
-            result = _segment_wrap(obj, wrap, X_WG.apply(start), X_WG.apply(end), single)
+            result = _segment_wrap(obj, wrap, X_WG.apply(slot.start.position),
+                                   X_WG.apply(slot.end), single)
             r1, r2 = X_GW.apply(result.r1), X_GW.apply(result.r2)
-            start, end = _ground(slot.start), slot.end_ground
+            start, end = _ground(slot.start), slot.end_ground     # OpenSim's cached locations
             changes.append(ca.norm_2(start - r1) + result.arc_length + ca.norm_2(r2 - end)
                            - ca.norm_2(start - end))
             codes.append(result.code)

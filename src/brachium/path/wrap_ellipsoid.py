@@ -198,7 +198,7 @@ def _fan(r1, e, a):
     for t, w in zip(*_fan_nodes(r1, e, a), strict=True):
         x = r1 + t * e
         vsum += w * _unit_or_zero(_closest(x, a) - x)
-    normals = [unit(ca.vertcat(*[r[i] / a[i] ** 2 for i in range(3)])) for r in (r1, r1 + e)]
+    normals = [unit(_scaled(r, a)) for r in (r1, r1 + e)]
     w1, w2 = FAN_END_WEIGHTS
     return _unit_or_zero(FAN_SPACING_INV * vsum - w1 * normals[0] - w2 * normals[1])
 
@@ -246,10 +246,15 @@ def _plane_point(p1, p2, r1, r2, a, method, axis, sign):
     return c1, seed
 
 
+def _scaled(x, a):
+    """x_i / a_i^2: half the gradient of the ellipsoid's equation at x."""
+    return ca.vertcat(*[x[i] / a[i] ** 2 for i in range(3)])
+
+
 def _residual_ssq(r, d, p, n, h, a):
     """Squared residual of OpenSim's tangent-point system: r in the plane n.x = h, on the
     ellipsoid, and the plane g.x + d = 0 (g = 2 r / a^2) tangent at r and through p."""
-    g = ca.vertcat(*[2 * r[i] / a[i] ** 2 for i in range(3)])
+    g = 2 * _scaled(r, a)
     e = ca.vertcat(ca.dot(n, r) - h, sum((r[i] / a[i]) ** 2 for i in range(3)) - 1,
                    ca.dot(g, r) + d, ca.dot(g, p) + d)
     return ca.sumsqr(e), e
@@ -261,13 +266,12 @@ def _descend(p, n, h, a, seed):
     doubled while the residual falls). Only used to tell which of the two tangent points that
     search ends at."""
     r = seed
-    d = -ca.dot(ca.vertcat(*[2 * r[i] / a[i] ** 2 for i in range(3)]), r)
+    d = -2 * ca.dot(_scaled(r, a), r)
     damping = LM_DAMPING
     for _ in range(LM_STEPS):
         _, e = _residual_ssq(r, d, p, n, h, a)
-        jac_t = ca.horzcat(n, ca.vertcat(*[2 * r[i] / a[i] ** 2 for i in range(3)]),
-                           ca.vertcat(*[4 * r[i] / a[i] ** 2 for i in range(3)]),
-                           ca.vertcat(*[2 * p[i] / a[i] ** 2 for i in range(3)]))
+        g = _scaled(r, a)
+        jac_t = ca.horzcat(n, 2 * g, 4 * g, 2 * _scaled(p, a))
         jac_t = ca.vertcat(jac_t, ca.DM([[0, 0, 1, 1]]))
         normal = jac_t @ jac_t.T
         normal = normal + ca.diag(ca.diag(normal)) * damping
@@ -289,7 +293,7 @@ def _tangent_point(p, pe, n, h, a, seed):
     """Point of the ellipsoid in plane n.x = h whose tangent plane contains p: of the two, the one
     OpenSim's search from ``seed`` reaches (nearer, in the ellipsoid's unit-sphere coordinates,
     to where ``_descend`` has got)."""
-    g = ca.vertcat(*[p[i] / a[i] ** 2 for i in range(3)])
+    g = _scaled(p, a)
     w = ca.cross(n, g)
     nn, ng, gg = ca.dot(n, n), ca.dot(n, g), ca.dot(g, g)
     det = nn * gg - ng**2
@@ -315,10 +319,6 @@ def _arc_points(a0, ar1, vy, a, phis):
         qa, qb, qc = ca.dot(ds, ds), 2 * ca.dot(ds, a0s), ca.dot(a0s, a0s) - 1
         pts.append(a0 + ((-qb + safe_sqrt(qb**2 - 4 * qa * qc)) / (2 * qa)) * d)
     return pts
-
-
-def _polyline(pts):
-    return sum(norm(q - p) for p, q in zip(pts[:-1], pts[1:], strict=True))
 
 
 def _arc(r1, r2, n, h, p1, p2, a, factor, constrained):
