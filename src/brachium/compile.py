@@ -59,16 +59,11 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
     CasADi's virtual machine."""
     q = ca.SX.sym("q", len(model.coordinates))
     reach = _segment_reach(model, q, body_transforms(model, q)) if prune else {}
-    rooted: dict[str, dict] = {}
-    lengths = []
-    for m, muscle in enumerate(model.muscles):
-        may_wrap = (lambda w, end, m=m: reach[m][w][end]) if prune else None
-        root = common_root(model, path_bodies(model, muscle))
-        if root not in rooted:
-            rooted[root] = body_transforms(model, q, root)
-        lengths.append(path_length(model, muscle.path, rooted[root], q, may_wrap))
+    filters = ([lambda w, end, m=m: reach[m][w][end] for m in range(len(model.muscles))]
+               if prune else None)
+    lengths = path_lengths(model, model.muscles, q, filters)
     total = ca.vertcat(*lengths) if lengths else ca.DM(0, 1)
-    moment_arms = _moment_arms(model, lengths, q)
+    moment_arms = moment_arm_matrix(model, lengths, q)
     lengths_fn = _function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"])
     geometry_fn = _function("geometry", [q], [total, moment_arms], ["q"],
                             ["lengths", "moment_arms"])
@@ -141,11 +136,11 @@ def length_coordinates(model: Model) -> list[int]:
             if c.name in independent and not c.locked and c.name not in rigid]
 
 
-def path_bodies(model: Model, muscle) -> set[str]:
-    """Bodies carrying the muscle's path points and wrap objects: its length depends only on
-    their relative poses."""
-    return ({p.body for p in muscle.path.points}
-            | {model.wrap_object(w.wrap_object).body for w in muscle.path.wraps})
+def path_bodies(model: Model, owner) -> set[str]:
+    """Bodies carrying the path points and wrap objects of a muscle's or ligament's path: its
+    length depends only on their relative poses."""
+    return ({p.body for p in owner.path.points}
+            | {model.wrap_object(w.wrap_object).body for w in owner.path.wraps})
 
 
 FORWARD = {"allow_reverse": False}
@@ -154,7 +149,21 @@ derivatives are infinite (a square root at 0, a point inside a surface) receives
 and turns it into NaN (0 x inf); forward mode masks such a branch's derivative instead."""
 
 
-def _moment_arms(model: Model, lengths: list, q):
+def path_lengths(model: Model, owners, q, filters=None) -> list:
+    """Length expressions of the paths of ``owners`` (muscles or ligaments), each in the frame
+    of its most distal common body; ``filters``: per owner, the segment filter of its wraps."""
+    rooted: dict[str, dict] = {}
+    lengths = []
+    for k, owner in enumerate(owners):
+        root = common_root(model, path_bodies(model, owner))
+        if root not in rooted:
+            rooted[root] = body_transforms(model, q, root)
+        lengths.append(path_length(model, owner.path, rooted[root], q,
+                                   filters[k] if filters else None))
+    return lengths
+
+
+def moment_arm_matrix(model: Model, lengths: list, q):
     """-dl/dq (M x C), one forward-mode Jacobian row per muscle (each length is a small part of
     the graph); columns of coordinates that cannot change a length are exactly zero."""
     columns = length_coordinates(model)

@@ -12,27 +12,17 @@ import casadi as ca
 import numpy as np
 
 from .analysis.geometry import as_postures
-from .compile import FORWARD, length_coordinates, path_bodies
-from .kinematics import body_transforms, common_root
+from .compile import moment_arm_matrix, path_lengths
 from .model import Model
-from .path.geometry_path import path_length
 
 
 @functools.lru_cache(maxsize=8)
 def _ligament_geometry(model: Model) -> ca.Function:
     q = ca.SX.sym("q", len(model.coordinates))
-    lengths = []
-    for ligament in model.ligaments:
-        root = common_root(model, path_bodies(model, ligament))
-        lengths.append(path_length(model, ligament.path, body_transforms(model, q, root), q))
-    total = ca.vertcat(*lengths)
-    columns = length_coordinates(model)
-    arms = ca.SX.zeros(len(lengths), q.shape[0])
-    if columns:
-        jac = -ca.jacobian(total, ca.vertcat(*[q[i] for i in columns]), FORWARD)
-        for k, i in enumerate(columns):
-            arms[:, i] = jac[:, k]
-    return ca.Function("ligament_geometry", [q], [total, arms], {"cse": True})
+    lengths = path_lengths(model, model.ligaments, q)
+    return ca.Function("ligament_geometry", [q],
+                       [ca.vertcat(*lengths), moment_arm_matrix(model, lengths, q)],
+                       {"cse": True})
 
 
 def ligament_forces(model: Model, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
