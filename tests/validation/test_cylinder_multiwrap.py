@@ -49,6 +49,33 @@ def _ours(radius, length, quadrant, starts, ends):
     return [np.array(x).ravel() for x in f(starts.T, ends.T)]
 
 
+def test_long_way_wraps_are_tangent(tmp_path):
+    """Analytic check of our side: with the helix angle fixed, moving either tangent point along
+    the axis does not shorten the path (P1-r1 straight, helix, r2-P2 straight) to first order."""
+    cases = _cases()
+    a, b = ca.SX.sym("a", 3), ca.SX.sym("b", 3)
+    gradients = []
+    for radius, length, quadrant, starts, ends in zip(cases["radius"], cases["length"],
+                                                      cases["quadrant"], cases["p1"],
+                                                      cases["p2"], strict=True):
+        wrap = wrap_cylinder(a, b, radius=radius, length=length, quadrant=str(quadrant),
+                             single_wrap=False)
+        turn = ca.sqrt(ca.fmax(wrap.arc_length**2 - (wrap.r2[2] - wrap.r1[2]) ** 2, 0))
+        z1, z2 = ca.SX.sym("z1"), ca.SX.sym("z2")
+        moved1 = ca.vertcat(wrap.r1[0], wrap.r1[1], z1)
+        moved2 = ca.vertcat(wrap.r2[0], wrap.r2[1], z2)
+        path = ca.norm_2(a - moved1) + ca.sqrt(turn**2 + (z2 - z1) ** 2) + ca.norm_2(moved2 - b)
+        grad = ca.substitute(ca.gradient(path, ca.vertcat(z1, z2)), ca.vertcat(z1, z2),
+                             ca.vertcat(wrap.r1[2], wrap.r2[2]))
+        keep = wrap.long_wrap * (wrap.code >= 2)
+        f = ca.Function("grad", [a, b], [ca.norm_inf(grad) * keep, keep]).map(len(starts))
+        g, k = (np.array(x).ravel() for x in f(starts.T, ends.T))
+        gradients.append(g[k == 1])
+    gradients = np.concatenate(gradients)
+    assert len(gradients) > 100
+    assert gradients.max() < 1e-6
+
+
 def test_multiwrap_cylinder_against_opensim(opensim_python, tmp_path):
     cases = _cases()
     np.savez(tmp_path / "cases.npz", **cases)
