@@ -10,8 +10,11 @@ with moving points (see ../shared/reference/README.md).
     python bench/opensim_fd_worker.py MODEL.osim postures.npy names.txt out.npz [h]
 
 Writes out.npz with ``length`` (N, M), ``path_length`` (N, M), ``q`` (N, C),
-``stencil`` (N, M, K, 2), ``ligament_length`` and ``ligament_tension`` (N, L) and ``muscles``,
-``coordinates``, ``ligaments``; prints the wall time in seconds.
+``stencil`` (N, M, K, 2), ``ligament_length`` and ``ligament_tension`` (N, L), the built path's
+points in ground ``path_points`` (N, M, P, 3; NaN past its end) with the index of the wrap each
+belongs to in the muscle's wrap set ``path_owner`` (N, M, P; -1 for path points, -2 past the end),
+the index in the path point set of each path point or (wrap points) the one that follows
+``path_index`` (N, M, P), and ``muscles``, ``coordinates``, ``ligaments``; prints the wall time in seconds.
 """
 
 import sys
@@ -21,6 +24,29 @@ import numpy as np
 import opensim as osim
 from opensim_geometry_worker import path_sum
 from opensim_model import open_model
+
+MAX_POINTS = 24
+
+
+def path_points(path, state) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Ground locations of OpenSim's current path points, the wrap (index in the path's wrap
+    set, -1: a path point) each belongs to and the index of the path point it is or precedes,
+    padded to MAX_POINTS."""
+    where, owner = np.full((MAX_POINTS, 3), np.nan), np.full(MAX_POINTS, -2)
+    index = np.full(MAX_POINTS, -1)
+    wraps = path.getWrapSet()
+    names = [wraps.get(k).getWrapObjectName() for k in range(wraps.getSize())]
+    original = path.getPathPointSet()
+    order = [original.get(k).getName() for k in range(original.getSize())]
+    points = path.getCurrentPath(state)
+    for k in reversed(range(points.getSize())):
+        point = points.get(k)
+        g = point.getParentFrame().findStationLocationInGround(state, point.getLocation(state))
+        where[k] = [g[0], g[1], g[2]]
+        wrap = osim.PathWrapPoint.safeDownCast(point)
+        owner[k] = -1 if wrap is None else names.index(wrap.getWrapObject().getName())
+        index[k] = order.index(point.getName()) if wrap is None else index[k + 1]
+    return where, owner, index
 
 
 def main(model_path, postures_path, names_path, out_path, h="1e-4"):
@@ -36,6 +62,8 @@ def main(model_path, postures_path, names_path, out_path, h="1e-4"):
     length, built = np.zeros((n, m)), np.zeros((n, m))
     q_full, stencil = np.zeros((n, len(all_coords))), np.zeros((n, m, k, 2))
     lig_length, lig_tension = np.zeros((n, len(ligaments))), np.zeros((n, len(ligaments)))
+    points, owners = np.zeros((n, m, MAX_POINTS, 3)), np.zeros((n, m, MAX_POINTS), int)
+    indices = np.zeros((n, m, MAX_POINTS), int)
 
     def pose(values):
         for c in all_coords:
@@ -50,6 +78,8 @@ def main(model_path, postures_path, names_path, out_path, h="1e-4"):
         pose(posture)
         length[i] = [mu.getLength(state) for mu in muscles]
         built[i] = [path_sum(mu.getGeometryPath(), state) for mu in muscles]
+        for j, mu in enumerate(muscles):
+            points[i, j], owners[i, j], indices[i, j] = path_points(mu.getGeometryPath(), state)
         q_full[i] = [c.getValue(state) for c in all_coords]
         lig_length[i] = [lig.getLength(state) for lig in ligaments]
         lig_tension[i] = [lig.getTension(state) for lig in ligaments]
@@ -61,7 +91,7 @@ def main(model_path, postures_path, names_path, out_path, h="1e-4"):
                 stencil[i, :, j, s] = [mu.getLength(state) for mu in muscles]
     print(time.perf_counter() - start)
     np.savez(out_path, length=length, path_length=built, q=q_full, stencil=stencil,
-             ligament_length=lig_length, ligament_tension=lig_tension,
+             path_points=points, path_owner=owners, path_index=indices, ligament_length=lig_length, ligament_tension=lig_tension,
              ligaments=np.array([lig.getName() for lig in ligaments]),
              muscles=np.array([mu.getName() for mu in muscles]),
              coordinates=np.array([c.getName() for c in all_coords]))

@@ -69,4 +69,4 @@ def test_segments_match_opensim(opensim_python, tmp_path):
           f"{off[~constrained].size}, constrained {1 - off[constrained].mean():.2%} of "
           f"{off[constrained].size}")
     assert not off[~constrained].any()
-    assert off[constrained].mean() <= 0.01      # measured 44 of 5,100 (0.86%)
+    assert off[constrained].mean() <= 0.01      # measured 32 of 5,100 (0.63%)

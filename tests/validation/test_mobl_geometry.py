@@ -6,9 +6,12 @@ OpenSim's lengths, the path it built, its assembled coordinates and central diff
 lengths (h = 1e-4 rad, re-assembled at accuracy 1e-12) -- never ``computeMomentArm``.
 
 OpenSim's wrapping fails on this model at many postures. A (posture, muscle) pair counts as
-OpenSim failing when its reported length is not finite, differs from the path it built by more
-than 0.1 mm, lies more than 5 cm above the straight-line (no-wrap) path, or stretches the fibre
-beyond twice its optimal length. A (posture, muscle, coordinate) triple is also left out of the
+OpenSim failing when its reported length is not finite, is not the length of the path it built
+(differs by more than 1e-7 m, beyond rounding: OpenSim sums cached tangent points, whose motion
+is not the path's, so neither is its derivative), lies more than 5 cm above the straight-line (no-wrap) path, stretches the fibre
+beyond twice its optimal length, or runs straight through one of its wrap objects (a segment
+within the wrap's range, both ends outside the surface, dips more than 1 mm inside it on the side
+its quadrant makes active: OpenSim's iteration left a mandatory wrap unwrapped). A (posture, muscle, coordinate) triple is also left out of the
 moment-arm comparison when OpenSim's difference stencil holds a jump (second difference above
 2e-8 m; a smooth path gives below 1e-9 m) or a conditional path point of the muscle switches
 inside it. The test output lists all of these. Where OpenSim's reported length is not its own
@@ -27,20 +30,22 @@ import pytest
 import brachium
 from brachium.compile import _segment_reach, compile_model
 from brachium.kinematics import body_transforms, coordinate_values
-from brachium.model import ConditionalPathPoint
-from brachium.path.geometry_path import path_length
+from brachium.model import ConditionalPathPoint, WrapCylinder, WrapEllipsoid, WrapSphere
+from brachium.path.geometry_path import _range, _wrap_frame, path_length
 
 WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_fd_worker.py"
 INDEPENDENT = ("elv_angle", "shoulder_elv", "shoulder_rot", "elbow_flexion", "pro_sup",
                "deviation", "flexion")
 POSTURES, STEP = 200, 1e-4
 LENGTH_TOL = 1e-4           # m
+STALE = 1e-7                # m, reported length minus the built path's beyond rounding
 ARM_TOL, ARM_TOL_ALL = 5e-4, 2e-3
+DEPTH = 1e-3               # m, inside a wrap surface
 JUMP = 2e-8                 # m, second difference of OpenSim's stencil
 SWEEP = np.radians(np.arange(-1.0, 1.0001, 0.05))
 CONTINUITY = 5e-4           # m per 0.05 deg step
 # Our reproduction of OpenSim's algorithm inherits some of its faults; measured, not hidden:
-KNOWN_DISCONTINUOUS = {"DELT1", "DELT3", "PECM1", "LAT3", "TRIlong"}
+KNOWN_DISCONTINUOUS = {"DELT1", "DELT3", "PECM1", "TRIlong"}
 KNOWN_IMPLAUSIBLE = {"SUP", "TMIN", "INFSP", "DELT3", "PECM1", "LAT2", "LAT3", "EDCM"}
 
 
@@ -72,7 +77,7 @@ def mobl(reference, opensim_python, tmp_path_factory):
     arms = np.array(arms).reshape(len(model.muscles), POSTURES, -1).transpose(1, 0, 2)
     return dict(model=model, q=q, columns=columns, osim=osim, length=np.array(lengths).T,
                 arm=arms[:, :, columns], no_wrap=no_wrap,
-                failing=_opensim_failing(model, osim, no_wrap))
+                failing=_opensim_failing(model, q, osim, no_wrap))
 
 
 def _without_wraps(model):
@@ -81,17 +86,69 @@ def _without_wraps(model):
     return compile_model(dataclasses.replace(model, muscles=muscles))
 
 
-def _opensim_failing(model, osim, no_wrap) -> dict[str, np.ndarray]:
+def _opensim_failing(model, q, osim, no_wrap) -> dict[str, np.ndarray]:
     """(N, M) masks, one per reason OpenSim's path is not sane."""
     length = osim["length"]
     slack = np.array([m.tendon_slack_length for m in model.muscles])
     optimal = np.array([m.optimal_fiber_length for m in model.muscles])
     return {
         "not finite": ~np.isfinite(length),
-        "reported length is not the built path's": np.abs(length - osim["path_length"]) > 1e-4,
+        "reported length is not the built path's": np.abs(length - osim["path_length"]) > STALE,
         "more than 5 cm above the no-wrap path": length - no_wrap > 0.05,
         "fibre beyond twice optimal": (length - slack) / optimal > 2,
+        "runs through a wrap object": _through_wrap_object(model, q, osim),
     }
+
+
+def _inside(obj, local: np.ndarray, margin: float) -> np.ndarray:
+    """Per point (wrap frame, m): more than ``margin`` inside the surface."""
+    if isinstance(obj, WrapEllipsoid):
+        d = np.array(obj.dimensions)
+        return np.linalg.norm(local / d, axis=-1) < 1 - margin / d.min()
+    if isinstance(obj, WrapSphere):
+        return np.linalg.norm(local, axis=-1) < obj.radius - margin
+    radial = np.hypot(local[..., 0], local[..., 1])
+    return (radial < obj.radius - margin) & (np.abs(local[..., 2]) < obj.length / 2 - margin)
+
+
+def _active_side(obj, local: np.ndarray) -> np.ndarray:
+    quadrant = obj.quadrant.lower()
+    if quadrant == "all":
+        return np.ones(local.shape[:-1], bool)
+    sign = -1 if quadrant.startswith("-") else 1
+    return sign * local[..., "xyz".index(quadrant[-1])] > 0
+
+
+def _through_wrap_object(model, q, osim) -> np.ndarray:
+    """(N, M): a straight segment of OpenSim's built path, in a wrap's range, both ends outside
+    that (ellipsoid, sphere or cylinder) surface, passes more than DEPTH inside it on its active
+    side. (A torus is left out: OpenSim wraps over a stand-in cylinder, not its surface.)"""
+    qs = ca.SX.sym("q", len(model.coordinates))
+    poses = body_transforms(model, qs)
+    points, owner, index = osim["path_points"], osim["path_owner"], osim["path_index"]
+    along = np.linspace(0, 1, 201)[:, None]
+    found = np.zeros(osim["length"].shape, bool)
+    for j, muscle in enumerate(model.muscles):
+        for k, wrap in enumerate(muscle.path.wraps):
+            obj = model.wrap_object(wrap.wrap_object)
+            if not obj.active or not isinstance(obj, WrapEllipsoid | WrapSphere | WrapCylinder):
+                continue
+            frame = _wrap_frame(obj, poses)
+            R, p = ca.Function("frame", [qs], [frame.R, frame.p]).map(len(q))(q.T)
+            R, p = np.array(R).reshape(3, len(q), 3).transpose(1, 0, 2), np.array(p).T
+            first, last = _range(muscle.path, wrap)
+            for i in range(len(q)):
+                mine = owner[i, j]
+                for s in range(int((mine > -2).sum()) - 1):
+                    same_wrap = mine[s] >= 0 and mine[s] == mine[s + 1]
+                    if same_wrap or not first + 1 <= index[i, j, s + 1] <= last:
+                        continue
+                    a, b = points[i, j, s], points[i, j, s + 1]
+                    local = (a + along * (b - a) - p[i]) @ R[i]
+                    ends_out = ~_inside(obj, local[[0, -1]], 0.0)
+                    deep = _inside(obj, local, DEPTH) & _active_side(obj, local)
+                    found[i, j] |= bool(ends_out.all() and deep.any())
+    return found
 
 
 def _insane(mobl) -> np.ndarray:
@@ -127,8 +184,7 @@ def test_lengths_match_where_opensim_is_sane(mobl):
     share = 1 - off.sum() / sane.sum()
     print(f"lengths within 0.1 mm at {share:.2%} of {sane.sum()} sane pairs")
     assert sane.sum() > 0.9 * sane.size
-    assert share >= 0.999              # measured 8 departures of 9,262 (99.91%)
-    assert {names[j] for j in np.argwhere(off)[:, 1]} <= {"TMIN", "ECU"}
+    assert share == 1.0
 
 
 def test_lengths_match_the_path_opensim_built_where_it_reports_another(mobl):
@@ -147,7 +203,7 @@ def test_lengths_match_the_path_opensim_built_where_it_reports_another(mobl):
           f"{(error <= LENGTH_TOL).mean():.2%} (largest {error.max() * 1e3:.2f} mm) and of the "
           f"reported value at {(np.abs(mobl['length'] - osim['length'])[pairs] <= LENGTH_TOL).sum()}")
     assert pairs.sum() > 400
-    assert (error <= LENGTH_TOL).mean() >= 0.95        # measured 516 of 542 (95.2%)
+    assert (error <= LENGTH_TOL).mean() >= 0.95        # measured 544 of 572 (95.1%)
 
 
 def test_ligaments_match_opensim(mobl):
@@ -198,8 +254,8 @@ def test_moment_arms_match_opensim_differences(mobl):
     print(f"moment arms: {used.sum()} triples, {within:.3%} within 0.5 mm, {within_all:.3%} "
           f"within 2 mm, largest {error.max() * 1e3:.1f} mm")
     assert np.isfinite(mobl["arm"]).all()
-    assert within >= 0.99               # issue target; measured 99.84%
-    assert within_all >= 0.999          # measured 99.92%
+    assert within >= 0.999              # issue target 99%; measured 99.994%
+    assert within_all == 1.0            # issue target; largest measured 1.1 mm
 
 
 @pytest.fixture(scope="module")

@@ -26,7 +26,8 @@ Departures from OpenSim (measured against OpenSim on arm26, see the report in th
   dependence on where its grid meets the abrupt turn, which the integral does not follow); the
   largest BIClong segment-length error vs OpenSim fell from 0.028 mm (32 midpoint samples) to
   0.0012 mm, at 2,300 instead of 4,700 SX operations (cse) for the whole wrap. Triaxial and oblate
-  ellipsoids (not in arm26) take the plane-split rule, good to about 1e-2 rad on random chords.
+  ellipsoids (not in arm26) split the nodes at the medial-disk plane and add the sum's share of
+  the field's jump there (``TRIAXIAL_FAN_NODES``, ``_jump_term``).
 * TRIlong (TRIlonghh): up to 0.023 mm, with any fan (also OpenSim's exact 298-sample one): OpenSim's
   tangent iteration stops short there (its r1 misses tangency by ~5e-3 in its residual, both
   points lie ~8e-3 off the plane through P1, P2 and our c1, scaled units): the first item.
@@ -74,6 +75,13 @@ With the sinh substitution (spheroid), the fan direction's largest difference fr
 integral at the arm26 BIClong / TRIlong postures: 4 -> 5e-3 / 2e-4, 6 -> 3e-4 / 3e-6,
 8 -> 2e-5 / 2e-7; equally spaced nodes in t need hundreds for 1e-3. Even: the triaxial and
 oblate case splits them half and half at the plane."""
+TRIAXIAL_FAN_NODES = 12
+"""Gauss-Legendre nodes (half each side of the medial-disk plane) for a triaxial or oblate fan.
+With ``_jump_term``, the fan direction's difference from OpenSim's 298-sample sum on 160 random
+chords over MoBL-ARMS's triaxial ellipsoids: median / 90th percentile / largest 1.5e-4 / 1.7e-3 /
+1.9e-2 rad (6 nodes without the jump term: 5.7e-3 / 2.5e-2 / 8.5e-2)."""
+JUMP_OFFSET = 1e-9
+"""Either side of the medial-disk crossing (in t) at which the field's jump is measured."""
 FAN_SPACING_INV = 300
 """OpenSim's fan samples lie at t = i/300."""
 FAN_END_WEIGHTS = (0.5, 1.5)
@@ -167,11 +175,10 @@ def _fan_nodes(r1, e, a):
     (chord's speed across it) around the closest approach t*; t = t* + delta sinh(u) makes it smooth
     in u, and Gauss-Legendre in u integrates it. Otherwise the set is a disk in the plane normal to
     the smallest axis, across which the field jumps: Gauss-Legendre on each side of the crossing."""
-    unique = sorted(set(a), key=a.index)
     gl_x, gl_w = np.polynomial.legendre.leggauss(FAN_NODES)
-    if len(unique) == 1 or (len(unique) == 2 and a.count(max(a)) == 1):
+    if not _has_medial_disk(a):
         axis = a.index(max(a))
-        across = [i for i in range(3) if len(unique) == 1 or i != axis]
+        across = [i for i in range(3) if len(set(a)) == 1 or i != axis]
         q1 = ca.vertcat(*[r1[i] for i in across])
         qe = ca.vertcat(*[e[i] for i in across])
         qq = ca.fmax(ca.dot(qe, qe), FAN_TINY)
@@ -182,25 +189,56 @@ def _fan_nodes(r1, e, a):
         ts = [t_star + delta * ca.sinh(u) for u in us]
         ws = [0.5 * (u1 - u0) * w * delta * ca.cosh(u) for u, w in zip(us, gl_w, strict=True)]
         return ts, ws
-    k = a.index(min(a))
-    t_c = ca.if_else(ca.fabs(e[k]) > FAN_TINY, ca.fmax(0, ca.fmin(1, -r1[k] / e[k])), 0.5)
-    half_x, half_w = np.polynomial.legendre.leggauss(FAN_NODES // 2)
+    t_c = _plane_crossing(r1, e, a)
+    half_x, half_w = np.polynomial.legendre.leggauss(TRIAXIAL_FAN_NODES // 2)
     ts = [0.5 * t_c * (1 + x) for x in half_x] + [t_c + 0.5 * (1 - t_c) * (1 + x) for x in half_x]
     ws = [0.5 * t_c * w for w in half_w] + [0.5 * (1 - t_c) * w for w in half_w]
     return ts, ws
 
 
+def _has_medial_disk(a) -> bool:
+    """Triaxial or oblate: the medial set is a disk (prolate or sphere: a piece of the axis)."""
+    return not (len(set(a)) == 1 or (len(set(a)) == 2 and a.count(max(a)) == 1))
+
+
+def _plane_crossing(r1, e, a):
+    """Where (t in [0, 1]) the chord r1 + t e crosses the plane normal to the smallest axis (the
+    plane of a triaxial or oblate ellipsoid's medial disk)."""
+    k = a.index(min(a))
+    return ca.if_else(ca.fabs(e[k]) > FAN_TINY, ca.fmax(0, ca.fmin(1, -r1[k] / e[k])), 0.5)
+
+
+def _blade(x, a):
+    """The fan's unit direction from x to its nearest surface point."""
+    return _unit_or_zero(_closest(x, a) - x)
+
+
 def _fan(r1, e, a):
     """OpenSim's unit fan direction: the sum over i = 1..298 of the unit directions from
     x_i = r1 + (i/300) e to their nearest surface points, from the integral of that field (see
-    ``FAN_NODES``) less the Riemann sum's end terms (see ``FAN_END_WEIGHTS``)."""
+    ``FAN_NODES``) less the Riemann sum's end terms (see ``FAN_END_WEIGHTS``) and, where the
+    field jumps (across a medial disk), plus the sum's share of the jump (see ``_jump_term``)."""
     vsum = ca.SX.zeros(3)
     for t, w in zip(*_fan_nodes(r1, e, a), strict=True):
-        x = r1 + t * e
-        vsum += w * _unit_or_zero(_closest(x, a) - x)
+        vsum += w * _blade(r1 + t * e, a)
     normals = [unit(_scaled(r, a)) for r in (r1, r1 + e)]
     w1, w2 = FAN_END_WEIGHTS
-    return _unit_or_zero(FAN_SPACING_INV * vsum - w1 * normals[0] - w2 * normals[1])
+    total = FAN_SPACING_INV * vsum - w1 * normals[0] - w2 * normals[1]
+    if _has_medial_disk(a):
+        total += _jump_term(r1, e, a)
+    return _unit_or_zero(total)
+
+
+def _jump_term(r1, e, a):
+    """Sum minus integral at a jump of the field at t_c (where the chord crosses the medial
+    disk): samples at i/300 past t_c take the far value, so the sum exceeds 300 * integral by
+    (f(t_c+) - f(t_c-)) (frac(300 t_c) - 1/2). Zero where the chord passes outside the disk (no
+    jump). It makes OpenSim's fan a sawtooth in t_c, which this follows."""
+    t_c = _plane_crossing(r1, e, a)
+    inside = ca.logic_and(t_c > JUMP_OFFSET, t_c < 1 - JUMP_OFFSET)
+    jump = _blade(r1 + (t_c + JUMP_OFFSET) * e, a) - _blade(r1 + (t_c - JUMP_OFFSET) * e, a)
+    grid = FAN_SPACING_INV * t_c
+    return ca.if_else(inside, jump * (grid - ca.floor(grid) - 0.5), ca.DM.zeros(3))
 
 
 def _plane_point(p1, p2, r1, r2, a, method, axis, sign):

@@ -2,7 +2,7 @@
 
 Works in the torus's own frame (centre at the origin, symmetry axis z, tube centre circle of
 radius ``outer_radius`` in z = 0, tube radius ``inner_radius``); all lengths in m. Returns CasADi
-SX expressions, branch-free (``if_else``, fixed Newton iteration count).
+SX expressions, branch-free (``if_else``, fixed iteration counts).
 
 OpenSim does not wrap over the torus surface. It finds a point on the tube's centre circle close to
 the muscle line, puts an (effectively infinite) cylinder of radius ``inner_radius`` there, tangent
@@ -12,10 +12,11 @@ the inner rim wraps. Reproduced:
 * the closest-point search: OpenSim drives to zero, from u = 0 at either end of the line, a
   residual that is the derivative along the line of (rho - 2 R)^2 + z^2 -- a factor-2 slip makes it
   the stationary point w.r.t. a circle of radius 2 * outer_radius, not outer_radius. It runs
-  MINPACK ``lmdif`` (1 unknown, 1 residual, tolerances 1e-4); we take a fixed number of Newton
-  steps on the same residual from the same starts. Of the two passes it keeps the one nearer the
-  true circle (radius ``outer_radius``), or the one on the constrained side of the torus's
-  quadrant; none on that side means no wrap;
+  MINPACK ``lmdif`` (1 unknown, 1 residual, tolerances 1e-4, step bound 0.2), and so do we
+  (``lmdif.lmdif_1d``, step for step): where the residual has no root near the start, lmdif stops
+  near a minimum of |residual| that depends on its trust-region history. Of the two passes it
+  keeps the one nearer the true circle (radius ``outer_radius``), or the one on the constrained
+  side of the torus's quadrant; none on that side means no wrap;
 * the cylinder frame at the chosen circle point and the cylinder wrap itself (``wrap_cylinder``
   with quadrant "+x", length ``CYLINDER_LENGTH``, and OpenSim's single/multi-wrap behaviour);
 * OpenSim's code: a torus reports "wrapped" (never "mandatory") whenever the search succeeds,
@@ -26,14 +27,10 @@ Departures from OpenSim:
   previous wrap's tangent points (state history); on a path with several candidate segments such a
   segment can then win OpenSim's least-length-change choice and suppress a genuine wrap on another
   segment. We report NO_WRAP there.
-* Damped Newton instead of lmdif. Where the residual has a root near the start both find it to
-  rounding. Where it has none (a line nearly along the torus axis), lmdif stalls at a local minimum
-  of |residual| that depends on its trust-region history, and ours stalls elsewhere; the cylinder
-  is then placed differently. Measured on MoBL-ARMS (11 tori, 300 random postures, neighbours of
-  the wrap not moved by other wrap objects): 2758 wrapped samples, median length error 2e-14 m,
-  42 above 1e-7 m and 15 above 1e-5 m (up to 6 cm, 5 of them not wrapped by us); with quadrants set
-  to +-x/y/z, 112 of 1719 and 160 of 1222 above 1e-5 m. Emulating lmdif's 1-D iteration brings
-  the unconstrained failures to 6 (scipy's MINPACK ``leastsq`` as a stand-in).
+* Measured (tests/validation/test_torus_segments.py, 4,000 random segments through and past 40
+  tori in every quadrant, against OpenSim run live): all unconstrained and all but 1 of 3,400
+  constrained lengths within 0.1 mm (that one 0.21 mm). With damped Newton steps in place of
+  lmdif, 97.5 % and 98.9 % (up to 11 mm).
 * Multi-wrap paths inherit ``wrap_cylinder``'s closed-form tangency: up to 1.9e-6 m in length.
 """
 
@@ -50,6 +47,7 @@ from .segment_wrap import (
     on_side,
     safe_sqrt,
 )
+from .lmdif import lmdif_1d
 from .wrap_cylinder import wrap_cylinder
 
 __all__ = ["SegmentWrap", "wrap_torus"]
@@ -60,41 +58,26 @@ CYLINDER_QUADRANT = "+x"
 """The stand-in cylinder wraps on its side facing the torus axis."""
 SEARCH_RADIUS_FACTOR = 2.0
 """OpenSim's closest-point residual is stationary w.r.t. a circle of this times outer_radius."""
-NEWTON_ITERATIONS = 16
-"""Fixed Newton steps of the closest-point search."""
-STEP_HALVINGS = 4
-"""Shortened Newton steps tried (step / 2, ..., step / 2**STEP_HALVINGS) when a full one fails."""
-
-
-def _residual(u, c2, c3, c4, c5, k):
-    """OpenSim's closest-point residual at u and its derivative."""
-    rho = safe_sqrt(c4 * u**2 + 2 * c3 * u + c5)
-    lin = c4 * u + c3
-    return c2 + 2 * u - k * lin / rho, 2 - k * (c4 * rho**2 - lin**2) / rho**3
+SEARCH_TOLERANCE = 1e-4
+"""lmdif's ftol and xtol in OpenSim's closest-point search."""
+SEARCH_STEP_FACTOR = 0.2
+"""lmdif's initial step bound in OpenSim's closest-point search."""
 
 
 def _search(start, end, radius):
-    """OpenSim's closest point on the line start->end, searched from u = 0 at start: Newton
-    steps on the residual, each the longest of step / 2**j (j <= STEP_HALVINGS) that lowers
-    |residual| (none: stay), so that like lmdif it descends |residual| and stalls where it has a
-    local minimum instead of a root."""
+    """OpenSim's closest point on the line start->end: lmdif on its residual, from u = 0 at start
+    (where the residual has no root near the start, lmdif stops near a minimum of |residual|,
+    and only the same iteration stops at the same place)."""
     n = (end - start) / norm(end - start)
-    coefficients = (
-        2 * ca.dot(start, n),
-        start[0] * n[0] + start[1] * n[1],
-        n[0] ** 2 + n[1] ** 2,
-        start[0] ** 2 + start[1] ** 2,
-        2 * SEARCH_RADIUS_FACTOR * radius,
-    )
-    u = ca.SX(0)
-    for _ in range(NEWTON_ITERATIONS):
-        g, dg = _residual(u, *coefficients)
-        step = -g / dg
-        new = u
-        for j in range(STEP_HALVINGS, -1, -1):
-            trial = u + step / 2**j
-            new = ca.if_else(ca.fabs(_residual(trial, *coefficients)[0]) < ca.fabs(g), trial, new)
-        u = new
+    c2, c3 = 2 * ca.dot(start, n), start[0] * n[0] + start[1] * n[1]
+    c4, c5 = n[0] ** 2 + n[1] ** 2, start[0] ** 2 + start[1] ** 2
+    k = 2 * SEARCH_RADIUS_FACTOR * radius
+
+    def residual(u):
+        return c2 + 2 * u - k * (c4 * u + c3) / safe_sqrt(c4 * u**2 + 2 * c3 * u + c5)
+
+    u = lmdif_1d(residual, 0.0, ftol=SEARCH_TOLERANCE, xtol=SEARCH_TOLERANCE,
+                 factor=SEARCH_STEP_FACTOR)
     a = start + u * n
     rho = norm(a[:2])
     distance = safe_sqrt(ca.sumsqr(a) + radius**2 - 2 * radius * rho)
