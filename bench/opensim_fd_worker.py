@@ -91,7 +91,8 @@ def main(model_path, postures_path, names_path, out_path, h="1e-4"):
                 stencil[i, :, j, s] = [mu.getLength(state) for mu in muscles]
     print(time.perf_counter() - start)
     np.savez(out_path, length=length, path_length=built, q=q_full, stencil=stencil,
-             path_points=points, path_owner=owners, path_index=indices, ligament_length=lig_length, ligament_tension=lig_tension,
+             path_points=points, path_owner=owners, path_index=indices,
+             ligament_length=lig_length, ligament_tension=lig_tension,
              ligaments=np.array([lig.getName() for lig in ligaments]),
              muscles=np.array([mu.getName() for mu in muscles]),
              coordinates=np.array([c.getName() for c in all_coords]))

@@ -8,6 +8,7 @@ from scipy.optimize import leastsq
 from brachium.path.lmdif import lmdif_1d
 
 SETTINGS = dict(ftol=1e-4, xtol=1e-4, factor=0.2)     # OpenSim's WrapTorus
+FULL = dict(trials=16, lmpar_iterations=3)             # enough for MINPACK's own stop
 
 
 def _minpack(function, x0, ftol, xtol, factor):
@@ -25,7 +26,7 @@ def _torus_residual(p1, p2, radius):
 
 
 def _ours(function, x0, **settings):
-    return float(ca.evalf(lmdif_1d(function, x0, **settings)))
+    return float(ca.evalf(lmdif_1d(function, x0, **FULL, **settings)))
 
 
 def test_torus_searches_match_minpack():
@@ -37,17 +38,20 @@ def test_torus_searches_match_minpack():
     b = np.column_stack([rng.uniform(-1.5, 1.5, (300, 2)), -rng.uniform(0.3, 1.5, 300)])
     a, b = a * radius[:, None], b * radius[:, None]
     start, end, r = ca.SX.sym("start", 3), ca.SX.sym("end", 3), ca.SX.sym("r")
+    residual = _torus_residual(start, end, r)
     search = ca.Function("search", [start, end, r],
-                         [lmdif_1d(_torus_residual(start, end, r), 0.0, **SETTINGS)])
-    ours = np.array(search.map(300)(a.T, b.T, radius)).ravel()
+                         [lmdif_1d(residual, 0.0, **SETTINGS, **FULL),
+                          lmdif_1d(residual, 0.0, **SETTINGS)])        # the torus's default
+    ours, short = (np.array(v).ravel() for v in search.map(300)(a.T, b.T, radius))
     theirs = np.zeros(300)
     stalled = 0
     for k in range(300):
         g = _torus_residual(a[k], b[k], radius[k])
-        theirs[k] = _minpack(lambda u: float(g(u)), 0.0, **SETTINGS)
+        theirs[k] = _minpack(lambda u, g=g: float(g(u)), 0.0, **SETTINGS)
         stalled += abs(float(g(theirs[k]))) > 1e-8
     assert stalled > 10           # the hard case is sampled
     assert np.abs(ours - theirs).max() < 1e-9
+    assert (np.abs(short - theirs) < 1e-6).mean() >= 0.99
 
 
 @pytest.mark.parametrize("function, x0", [

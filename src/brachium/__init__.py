@@ -18,18 +18,19 @@ from .analysis.geometric_moment_arm import geometric_moment_arms
 from .analysis.protocols import Protocol, run_protocol
 from .builtin import PROTOCOLS
 from .compile import compile_model
+from .dynamics import compile_dynamics
 from .errors import InputError, ModelError, OsimError
 from .limit_force import coordinate_limit_forces
 from .loading import load_model
 from .model import Model
+from .motion import inverse_dynamics, inverse_kinematics, simulate
 
 __version__ = "0.1.0"
 
 __all__ = [
     "PROTOCOLS", "CalibrationResult", "InputError", "IsometricStrength", "Model", "ModelError",
-    "OsimError", "Protocol", "TorqueCurve", "calibrate", "compile_model", "coordinate_limit_forces",
-    "geometric_moment_arms",
-    "read_torque_curves", "run_protocol",
-    "lengthening_velocities", "lengths_and_moment_arms", "load_model", "max_isometric_moment", "moment_arms",
-    "muscle_tendon_lengths",
+    "OsimError", "Protocol", "TorqueCurve", "calibrate", "compile_dynamics", "compile_model",
+    "coordinate_limit_forces", "geometric_moment_arms", "inverse_dynamics", "inverse_kinematics",
+    "lengthening_velocities", "lengths_and_moment_arms", "load_model", "max_isometric_moment",
+    "moment_arms", "muscle_tendon_lengths", "read_torque_curves", "run_protocol", "simulate",
 ]

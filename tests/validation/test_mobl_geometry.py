@@ -8,10 +8,11 @@ lengths (h = 1e-4 rad, re-assembled at accuracy 1e-12) -- never ``computeMomentA
 OpenSim's wrapping fails on this model at many postures. A (posture, muscle) pair counts as
 OpenSim failing when its reported length is not finite, is not the length of the path it built
 (differs by more than 1e-7 m, beyond rounding: OpenSim sums cached tangent points, whose motion
-is not the path's, so neither is its derivative), lies more than 5 cm above the straight-line (no-wrap) path, stretches the fibre
-beyond twice its optimal length, or runs straight through one of its wrap objects (a segment
-within the wrap's range, both ends outside the surface, dips more than 1 mm inside it on the side
-its quadrant makes active: OpenSim's iteration left a mandatory wrap unwrapped). A (posture, muscle, coordinate) triple is also left out of the
+is not the path's, so neither is its derivative), lies more than 5 cm above the straight-line
+(no-wrap) path, stretches the fibre beyond twice its optimal length, or runs straight through
+one of its wrap objects (a segment within the wrap's range, both ends outside the surface, dips
+more than 1 mm inside it on the side its quadrant makes active: OpenSim's iteration left a
+mandatory wrap unwrapped). A (posture, muscle, coordinate) triple is also left out of the
 moment-arm comparison when OpenSim's difference stencil holds a jump (second difference above
 2e-8 m; a smooth path gives below 1e-9 m) or a conditional path point of the muscle switches
 inside it. The test output lists all of these. Where OpenSim's reported length is not its own
@@ -129,7 +130,7 @@ def _through_wrap_object(model, q, osim) -> np.ndarray:
     along = np.linspace(0, 1, 201)[:, None]
     found = np.zeros(osim["length"].shape, bool)
     for j, muscle in enumerate(model.muscles):
-        for k, wrap in enumerate(muscle.path.wraps):
+        for wrap in muscle.path.wraps:
             obj = model.wrap_object(wrap.wrap_object)
             if not obj.active or not isinstance(obj, WrapEllipsoid | WrapSphere | WrapCylinder):
                 continue

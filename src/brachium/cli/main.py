@@ -288,3 +288,6 @@ def calibrate(
     if not result.success:
         typer.echo(f"warning: {result.message}", err=True)
         raise typer.Exit(1)
+
+
+from . import motion as _motion  # noqa: E402,F401  (registers ik, id, forward)

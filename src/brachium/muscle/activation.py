@@ -19,14 +19,17 @@ def activation_rate_gonzalez(excitation, activation, tau_rise, tau_fall, minimum
 
 
 def activation_rate_thelen(excitation, activation, tau_activation, tau_deactivation,
-                           minimum_activation=0.01):
+                           minimum_activation=0.01, clamp_excitation=True):
     """Winters/Thelen form (seed 001 eq. A.3, OpenSim ``Thelen2003Muscle``):
     da/dt = (u - a)/τ, τ = τ_act (0.5 + 1.5 a) if u > a else τ_deact / (0.5 + 1.5 a).
 
-    Activation and excitation are clamped to [a_min, 1] before use, as OpenSim does (its
-    min_control equals minimum_activation); τ in s."""
+    Activation is clamped to [a_min, 1] before use, as OpenSim does. ``clamp_excitation``: so is
+    the excitation, so that activation settles at the floor; OpenSim 4.6 does not clamp it, and
+    its activation state then falls below the floor (linearly, about -0.13/s at zero excitation)
+    while the force uses the floor. τ in s."""
     a = mo.clip(activation, minimum_activation, 1.0)
-    excitation = mo.clip(excitation, minimum_activation, 1.0)
+    if clamp_excitation:
+        excitation = mo.clip(excitation, minimum_activation, 1.0)
     scale = 0.5 + 1.5 * a
     tau = mo.where(excitation > a, tau_activation * scale, tau_deactivation / scale)
     return (excitation - a) / tau

@@ -16,10 +16,13 @@ from collections.abc import Callable
 import casadi as ca
 import numpy as np
 
-TRIALS = 16
-"""Trial steps (function evaluations after the first). Measured on 8,000 torus searches: 99 % of
-them stop within 10, all but one (a zero Jacobian) within 16."""
-LMPAR_ITERATIONS = 3
+TRIALS = 10
+"""Trial steps (function evaluations after the first). On 8,000 torus searches
+(tests/validation/test_torus_segments.py's segments, both directions): 99 % stop within 10; with
+16 trials and 3 lmpar iterations every search ends within 1e-8 of MINPACK's, with 10 and 2 all but
+15 within 1e-6 (5 beyond 1e-4), at half the instructions (the torus lengths of that test are the
+same)."""
+LMPAR_ITERATIONS = 2
 """Iterations of lmpar's search for the damping parameter (MINPACK allows 10; on the torus
 searches more than 3 never changed a result)."""
 EPSMCH = float(np.finfo(float).eps)
@@ -28,20 +31,21 @@ DWARF = float(np.finfo(float).tiny)
 Residual = Callable[[ca.SX], ca.SX]
 
 
-def lmdif_1d(residual: Residual, x0: float, *, ftol: float, xtol: float,
-             factor: float) -> ca.SX:
-    """The point where ``lmdif`` (epsfcn 0, gtol 0) stops, started from ``x0``."""
+def lmdif_1d(residual: Residual, x0: float, *, ftol: float, xtol: float, factor: float,
+             trials: int = TRIALS, lmpar_iterations: int = LMPAR_ITERATIONS) -> ca.SX:
+    """The point where ``lmdif`` (epsfcn 0, gtol 0) stops, started from ``x0`` (or where it is
+    after ``trials`` trial steps)."""
     x, fv = ca.SX(x0), residual(ca.SX(x0))
     fnorm, jacobian = ca.fabs(fv), _jacobian(residual, x, fv)
     diag = ca.if_else(jacobian == 0, 1.0, ca.fabs(jacobian))
     xnorm = ca.fabs(diag * x)
     delta = ca.if_else(xnorm == 0, factor, factor * xnorm)
     par, first, done = ca.SX(0), ca.SX(1), fnorm == 0
-    for _ in range(TRIALS):
+    for _ in range(trials):
         jacobian = _jacobian(residual, x, fv)
         diag = ca.fmax(diag, ca.fabs(jacobian))
         r = -jacobian
-        par_new, step = _lmpar(r, diag, -fv, delta, par)
+        par_new, step = _lmpar(r, diag, -fv, delta, par, lmpar_iterations)
         step = -step
         trial = x + step
         pnorm = ca.fabs(diag * step)
@@ -89,7 +93,7 @@ def _jacobian(residual: Residual, x: ca.SX, fv: ca.SX) -> ca.SX:
     return (residual(x + h) - fv) / h
 
 
-def _lmpar(r: ca.SX, diag: ca.SX, qtb: ca.SX, delta: ca.SX, par: ca.SX):
+def _lmpar(r: ca.SX, diag: ca.SX, qtb: ca.SX, delta: ca.SX, par: ca.SX, iterations: int):
     """MINPACK's lmpar for one unknown: (damping parameter, step solving
     (r^2 + par diag^2) x = r qtb with |diag x| within 10 % of ``delta``, or the Gauss-Newton step
     with par 0 where that is short enough)."""
@@ -104,8 +108,8 @@ def _lmpar(r: ca.SX, diag: ca.SX, qtb: ca.SX, delta: ca.SX, par: ca.SX):
     paru = ca.if_else(paru == 0, DWARF / ca.fmin(delta, 0.1), paru)
     p = ca.fmin(ca.fmax(par, parl), paru)
     p = ca.if_else(p == 0, gnorm / dxnorm, p)
-    step, settled = gauss_newton, short
-    for k in range(LMPAR_ITERATIONS):
+    step, settled, result_par = gauss_newton, short, p
+    for k in range(iterations):
         p = ca.if_else(p == 0, ca.fmax(DWARF, 0.001 * paru), p)
         s = ca.sqrt(r * r + p * diag * diag)
         x = r * qtb / (s * s)
@@ -114,7 +118,7 @@ def _lmpar(r: ca.SX, diag: ca.SX, qtb: ca.SX, delta: ca.SX, par: ca.SX):
         accept = ca.logic_or(ca.fabs(fp_new) <= 0.1 * delta,
                              ca.logic_and(parl == 0, ca.logic_and(fp_new <= previous,
                                                                   previous < 0)))
-        if k == LMPAR_ITERATIONS - 1:
+        if k == iterations - 1:
             accept = ca.SX(1)
         w = diag * (diag * x / dx) / s
         parc = ((fp_new / delta) / ca.fabs(w)) / ca.fabs(w)
@@ -123,7 +127,7 @@ def _lmpar(r: ca.SX, diag: ca.SX, qtb: ca.SX, delta: ca.SX, par: ca.SX):
         p_next = ca.fmax(parl_new, p + parc)
         live = ca.logic_not(settled)
         step = ca.if_else(live, x, step)
-        result_par = p if k == 0 else ca.if_else(live, p, result_par)
+        result_par = ca.if_else(live, p, result_par)
         fp = ca.if_else(live, fp_new, fp)
         parl = ca.if_else(live, parl_new, parl)
         paru = ca.if_else(live, paru_new, paru)

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import casadi as ca
 
+from .lmdif import lmdif_1d
 from .segment_wrap import (
     NO_WRAP,
     QUADRANT_AXIS_SIGN,
@@ -47,7 +48,6 @@ from .segment_wrap import (
     on_side,
     safe_sqrt,
 )
-from .lmdif import lmdif_1d
 from .wrap_cylinder import wrap_cylinder
 
 __all__ = ["SegmentWrap", "wrap_torus"]

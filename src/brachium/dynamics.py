@@ -1,0 +1,107 @@
+"""Multibody dynamics of a model's free coordinates, from its body inertias and joint transforms.
+
+The equations of motion come from the Lagrangian of the body poses that ``body_transforms``
+gives as CasADi expressions (so any CustomJoint, spline or coupler of a loaded model is
+included exactly, and coupled coordinates follow their independent ones):
+
+    M(q) q̈ + b(q, q̇) + g(q) = τ
+
+with M the mass matrix, b the Coriolis and centrifugal terms, g the gravity terms and τ the
+generalized forces (N·m for rotational, N for translational coordinates). In seed 000's notation
+A(q) q̈ = B(q) q̇² + C(q) + M(q) F: A = M, B q̇² = −b, C = −g, M(q) F = τ.
+
+The free coordinates are the model's independent ones that are not locked; functions take and
+return them in model order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .kinematics import body_transforms
+from .model import GROUND, Model
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """Compiled dynamics (CasADi functions of the free coordinates ``coordinates``)."""
+
+    coordinates: tuple[str, ...]
+    mass_matrix: ca.Function      # q -> M (n, n)
+    bias: ca.Function             # (q, q̇) -> b (n,)
+    gravity: ca.Function          # q -> g (n,)
+    inverse: ca.Function          # (q, q̇, q̈) -> τ (n,)
+    forward: ca.Function          # (q, q̇, τ) -> q̈ (n,)
+    energy: ca.Function           # (q, q̇) -> (kinetic, potential) (J)
+
+    def full_coordinates(self, model: Model, q_free) -> np.ndarray:
+        """(N, C) model coordinate vectors from (N, n) free ones (others at their defaults)."""
+        q_free = np.atleast_2d(q_free)
+        q = np.tile([c.default_value for c in model.coordinates], (len(q_free), 1))
+        q[:, [model.coordinate_index(n) for n in self.coordinates]] = q_free
+        return q
+
+
+def free_coordinates(model: Model) -> list[str]:
+    """The coordinates that move independently: independent and not locked."""
+    independent = set(model.independent_coordinate_names)
+    return [c.name for c in model.coordinates if c.name in independent and not c.locked]
+
+
+def compile_dynamics(model: Model) -> Dynamics:
+    """Build the equations of motion of ``model`` (see the module docstring)."""
+    names = free_coordinates(model)
+    n = len(names)
+    q, qdot, qddot, tau = (ca.SX.sym(s, n) for s in ("q", "qdot", "qddot", "tau"))
+    kinetic, potential = _energies(model, names, q, qdot)
+    mass = ca.hessian(kinetic, qdot)[0]
+    momentum = ca.gradient(kinetic, qdot)
+    bias = ca.mtimes(ca.jacobian(momentum, q), qdot) - ca.gradient(kinetic, q)
+    gravity = ca.gradient(potential, q)
+    inverse = ca.mtimes(mass, qddot) + bias + gravity
+    forward = ca.solve(mass, tau - bias - gravity)
+    opts = {"cse": True}
+    return Dynamics(
+        coordinates=tuple(names),
+        mass_matrix=ca.Function("mass_matrix", [q], [mass], ["q"], ["M"], opts),
+        bias=ca.Function("bias", [q, qdot], [bias], ["q", "qdot"], ["b"], opts),
+        gravity=ca.Function("gravity", [q], [gravity], ["q"], ["g"], opts),
+        inverse=ca.Function("inverse_dynamics", [q, qdot, qddot], [inverse],
+                            ["q", "qdot", "qddot"], ["tau"], opts),
+        forward=ca.Function("forward_dynamics", [q, qdot, tau], [forward],
+                            ["q", "qdot", "tau"], ["qddot"], opts),
+        energy=ca.Function("energy", [q, qdot], [kinetic, potential], ["q", "qdot"],
+                           ["kinetic", "potential"], opts),
+    )
+
+
+def _energies(model: Model, names: list[str], q: ca.SX, qdot: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """Kinetic and potential energy (J) of all bodies, as expressions of the free q, q̇."""
+    full = [ca.SX(c.default_value) for c in model.coordinates]
+    for k, name in enumerate(names):
+        full[model.coordinate_index(name)] = q[k]
+    poses = body_transforms(model, ca.vertcat(*full))
+    g = ca.DM(model.gravity)
+    kinetic, potential = ca.SX(0), ca.SX(0)
+    for body in model.bodies:
+        if body.name == GROUND or (body.mass == 0 and not any(body.inertia)):
+            continue
+        pose = poses[body.name]
+        center = pose.apply(ca.DM(body.mass_center))
+        velocity = ca.jtimes(center, q, qdot)
+        rotation_rate = ca.reshape(ca.jtimes(ca.vec(pose.R), q, qdot), 3, 3)
+        spin = ca.mtimes(pose.R.T, rotation_rate)             # skew(omega) in the body frame
+        omega = ca.vertcat(spin[2, 1], spin[0, 2], spin[1, 0])
+        kinetic += 0.5 * body.mass * ca.sumsqr(velocity)
+        kinetic += 0.5 * ca.mtimes([omega.T, _inertia_matrix(body.inertia), omega])
+        potential -= body.mass * ca.dot(g, center)
+    return kinetic, potential
+
+
+def _inertia_matrix(inertia) -> ca.DM:
+    """OpenSim's (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) about the mass centre, body frame (kg m^2)."""
+    xx, yy, zz, xy, xz, yz = inertia
+    return ca.DM([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])

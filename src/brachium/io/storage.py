@@ -1,0 +1,116 @@
+"""OpenSim's tabular files ``.sto`` and ``.mot``: header (OpenSim 4 ``key=value`` lines or the
+older SIMM ``key value`` style) up to ``endheader``, a line of column labels, then rows of
+numbers separated by tabs or spaces. Read into a DataFrame indexed by time; written atomically
+in the form OpenSim 4.6 reads."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InputError
+from ..model import Model
+from .atomic import write_atomic
+
+SIMM_KEYS = ("datacolumns", "datarows", "range", "name")
+
+
+def read_storage(path: str | Path) -> pd.DataFrame:
+    """A ``.sto``/``.mot`` file as a DataFrame: index ``time`` (s), one column per label, values
+    as in the file. ``attrs``: ``name``, ``in_degrees`` (bool), ``header`` (the key/value lines)
+    and ``comments`` (other header lines)."""
+    path = Path(path)
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as err:
+        raise InputError(f"{path}: cannot read ({err})") from None
+    end = next((i for i, line in enumerate(lines) if line.strip().lower() == "endheader"), None)
+    if end is None:
+        raise InputError(f"{path}: no 'endheader' line; not an OpenSim .sto/.mot file")
+    name, header, comments = _header(lines[:end])
+    body = [(i, line) for i, line in enumerate(lines[end + 1:], start=end + 2) if line.strip()]
+    if not body:
+        raise InputError(f"{path}: no column labels after 'endheader'")
+    labels = _split_labels(body[0][1])
+    rows = []
+    for number, line in body[1:]:
+        fields = line.split()
+        if len(fields) != len(labels):
+            raise InputError(f"{path}, line {number}: {len(fields)} values for {len(labels)} "
+                             f"columns {labels}")
+        try:
+            rows.append([float(f) for f in fields])
+        except ValueError:
+            raise InputError(f"{path}, line {number}: not a number in {fields}") from None
+    frame = pd.DataFrame(np.array(rows, float).reshape(-1, len(labels)), columns=labels)
+    time = next((c for c in labels if c.lower() == "time"), None)
+    if time is None:
+        raise InputError(f"{path}: no 'time' column in {labels}")
+    frame = frame.set_index(time).rename_axis("time")
+    frame.attrs.update(name=name, header=header, comments=comments,
+                       in_degrees=header.get("inDegrees", "no").lower() == "yes")
+    return frame
+
+
+def _header(lines: list[str]) -> tuple[str, dict[str, str], list[str]]:
+    name, header, comments = "", {}, []
+    for k, raw in enumerate(lines):
+        line = raw.strip()
+        key, _, value = line.partition("=")
+        first, _, rest = line.partition(" ")
+        if "=" in line:
+            header[key.strip()] = value.strip()
+        elif first.lower() in SIMM_KEYS:
+            if first.lower() == "name":
+                name = rest.strip()
+            else:
+                header[first.lower()] = rest.strip()
+        elif k == 0 and line:
+            name = line
+        elif line:
+            comments.append(line)
+    return name, header, comments
+
+
+def _split_labels(line: str) -> list[str]:
+    return [label.strip() for label in line.split("\t")] if "\t" in line else line.split()
+
+
+def write_storage(frame: pd.DataFrame, path: str | Path, *, name: str | None = None,
+                  in_degrees: bool | None = None) -> Path:
+    """Write ``frame`` (index: time in s) as an OpenSim 4 ``.sto``/``.mot`` (tab separated,
+    ``inDegrees`` from the argument or ``frame.attrs``), atomically."""
+    in_degrees = bool(frame.attrs.get("in_degrees", False)) if in_degrees is None else in_degrees
+    name = name or frame.attrs.get("name") or Path(path).stem
+    labels = ["time", *map(str, frame.columns)]
+    data = np.column_stack([frame.index.to_numpy(float), frame.to_numpy(float)])
+
+    def write(handle):
+        handle.write(f"{name}\nversion=1\nnRows={len(data)}\nnColumns={len(labels)}\n"
+                     f"inDegrees={'yes' if in_degrees else 'no'}\nendheader\n")
+        handle.write("\t".join(labels) + "\n")
+        for row in data:
+            handle.write("\t".join(f"{v:.10g}" for v in row) + "\n")
+
+    return write_atomic(path, write)
+
+
+def motion_coordinates(model: Model, table: pd.DataFrame, *, source: str = "motion"
+                       ) -> np.ndarray:
+    """(N, C) model coordinates (rad, m) from a table of coordinate columns (degrees where the
+    table says ``in_degrees``); coordinates it lacks take their default values, columns that
+    are not coordinates are an error naming them."""
+    unknown = [c for c in table.columns if c not in model.coordinate_names]
+    if unknown:
+        raise InputError(f"{source}: column(s) {unknown} are not coordinates of model "
+                         f"'{model.name}' ({model.coordinate_names})")
+    q = np.tile([c.default_value for c in model.coordinates], (len(table), 1))
+    degrees = table.attrs.get("in_degrees", False)
+    for i, coordinate in enumerate(model.coordinates):
+        if coordinate.name in table.columns:
+            values = table[coordinate.name].to_numpy(float)
+            rotational = coordinate.motion_type == "rotational"
+            q[:, i] = np.radians(values) if degrees and rotational else values
+    return q

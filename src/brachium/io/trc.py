@@ -1,0 +1,78 @@
+"""Marker trajectories in OpenSim's ``.trc`` format (tab separated; a missing marker is blank).
+
+Read into a DataFrame indexed by time (s) with columns (marker, "x"/"y"/"z") in metres; written
+atomically in mm or m."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InputError
+from .atomic import write_atomic
+
+UNITS = {"mm": 1e-3, "m": 1.0, "cm": 1e-2}
+AXES = ("x", "y", "z")
+
+
+def read_trc(path: str | Path) -> pd.DataFrame:
+    """Markers (m) from a ``.trc``; blanks become NaN. ``attrs``: ``data_rate`` (Hz),
+    ``file_units`` and ``frames`` (the file's frame numbers)."""
+    path = Path(path)
+    try:
+        lines = path.read_text().splitlines()
+    except OSError as err:
+        raise InputError(f"{path}: cannot read ({err})") from None
+    if len(lines) < 5 or not lines[0].startswith("PathFileType"):
+        raise InputError(f"{path}: not a .trc file (first line should start 'PathFileType')")
+    settings = dict(zip(lines[1].split("\t"), lines[2].split("\t"), strict=False))
+    units = settings.get("Units", "mm").strip()
+    if units not in UNITS:
+        raise InputError(f"{path}, line 3: unknown Units '{units}' (expected {list(UNITS)})")
+    markers = [m.strip() for m in lines[3].split("\t")[2::3] if m.strip()]
+    frames, times, rows = [], [], []
+    for number, line in enumerate(lines[5:], start=6):
+        if not line.strip():
+            continue
+        fields = line.split("\t")
+        values = (fields[2:] + [""] * (3 * len(markers)))[:3 * len(markers)]
+        try:
+            frames.append(int(float(fields[0])))
+            times.append(float(fields[1]))
+            rows.append([float(v) if v.strip() else np.nan for v in values])
+        except (ValueError, IndexError):
+            raise InputError(f"{path}, line {number}: expected frame, time and "
+                             f"{3 * len(markers)} coordinates") from None
+    columns = pd.MultiIndex.from_product([markers, AXES], names=["marker", "axis"])
+    frame = pd.DataFrame(np.array(rows, float).reshape(-1, len(columns)) * UNITS[units],
+                         index=pd.Index(times, name="time"), columns=columns)
+    frame.attrs.update(data_rate=float(settings.get("DataRate", "nan") or "nan"),
+                       file_units=units, frames=frames)
+    return frame
+
+
+def write_trc(frame: pd.DataFrame, path: str | Path, *, units: str = "mm") -> Path:
+    """Write markers (``frame`` as ``read_trc`` returns it, m) to a ``.trc`` in ``units``."""
+    if units not in UNITS:
+        raise InputError(f"{path}: unknown units '{units}' (expected {list(UNITS)})")
+    markers = list(dict.fromkeys(frame.columns.get_level_values(0)))
+    times = frame.index.to_numpy(float)
+    rate = frame.attrs.get("data_rate") or (1 / np.median(np.diff(times)) if len(times) > 1 else 1)
+    data = frame.to_numpy(float) / UNITS[units]
+
+    def write(handle):
+        n = len(times)
+        handle.write(f"PathFileType\t4\t(X/Y/Z)\t{Path(path).name}\n")
+        handle.write("DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\t"
+                     "OrigDataStartFrame\tOrigNumFrames\n")
+        handle.write(f"{rate:g}\t{rate:g}\t{n}\t{len(markers)}\t{units}\t{rate:g}\t1\t{n}\n")
+        handle.write("Frame#\tTime\t" + "".join(f"{m}\t\t\t" for m in markers).rstrip("\t") + "\n")
+        handle.write("\t\t" + "\t".join(f"{a}{k + 1}" for k in range(len(markers))
+                                        for a in "XYZ") + "\n\n")
+        for k, (t, row) in enumerate(zip(times, data, strict=True)):
+            cells = ["" if np.isnan(v) else f"{v:.10g}" for v in row]
+            handle.write(f"{k + 1}\t{t:.8g}\t" + "\t".join(cells) + "\n")
+
+    return write_atomic(path, write)

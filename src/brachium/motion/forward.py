@@ -1,0 +1,198 @@
+"""Muscle-driven forward simulation (seed 000 eq. 1–3): excitation → activation → contraction →
+skeletal dynamics, integrated with a stiff, error-controlled method.
+
+States: free coordinates q (rad, m), their speeds, and per muscle its activation and fibre
+length (m; compliant tendon). Excitations are functions of time, tables (linear between
+samples, held at the ends) or a ``.sto`` of controls. Initial fibre lengths default to isometric
+equilibrium (zero fibre velocity) at the initial posture and activations. Coordinate limit
+forces act where the model has them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pandas as pd
+from scipy.integrate import solve_ivp
+
+from ..compile import compile_model
+from ..dynamics import compile_dynamics, free_coordinates
+from ..errors import InputError, ModelError
+from ..io.storage import read_storage, write_storage
+from ..kinematics import coordinate_values
+from ..limit_force import limit_force
+from ..model import Model, Muscle
+from ..muscle.activation import activation_rate_thelen
+from ..muscle.contraction import fiber_velocity
+from ..muscle.equilibrium import solve_isometric_equilibrium
+from ..muscle.families import curve_family
+from ..muscle.pennation import fiber_length_along_tendon
+
+Excitations = Callable[[float], np.ndarray] | pd.DataFrame | str | Path
+FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012")
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """``states`` per output time (OpenSim's column names: coordinates, ``<c>_u``,
+    ``<m>.activation``, ``<m>.fiber_length``); ``muscles``: tendon force (N) per muscle;
+    ``message``: the integrator's report."""
+
+    states: pd.DataFrame
+    muscles: pd.DataFrame
+    success: bool
+    message: str
+
+    def to_sto(self, path: str | Path) -> Path:
+        """Write the states as an OpenSim ``.sto`` (radians)."""
+        return write_storage(self.states, path, name="states", in_degrees=False)
+
+
+@dataclass(frozen=True)
+class _System:
+    rhs: ca.Function           # (x, u) -> dx/dt
+    jacobian: ca.Function      # (x, u) -> d rhs / dx
+    tendon: ca.Function        # x -> tendon forces (M)
+    lengths: ca.Function       # q -> muscle-tendon lengths (M)
+    names: list[str]
+
+
+def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: float = 0.0,
+             initial: dict | None = None, step: float = 0.01, rtol: float = 1e-6,
+             atol: float = 1e-8, method: str = "BDF", excitation_floor: bool = True
+             ) -> SimulationResult:
+    """Integrate from ``t_start`` to ``t_end`` (s); results every ``step`` s. ``initial`` may set
+    ``q`` and ``qdot`` (free coordinates, rad), ``activation`` and ``fiber_length`` (per muscle,
+    m); missing values: default coordinates, zero speeds, the excitation at ``t_start`` (floored
+    at the minimum activation) and isometric equilibrium. ``excitation_floor=False`` integrates
+    activation as OpenSim 4.6 does (excitation not clamped at the minimum activation, so the
+    activation state may fall below it; see ``activation_rate_thelen``)."""
+    if t_end <= t_start:
+        raise InputError(f"t_end ({t_end}) must be after t_start ({t_start})")
+    system = _system(model, excitation_floor)
+    excite = _excitation_function(model, excitations)
+    x0 = _initial_state(model, system, excite(t_start), initial or {})
+    times = np.arange(t_start, t_end + step / 2, step)
+    solution = solve_ivp(lambda t, x: np.array(system.rhs(x, excite(t))).ravel(),
+                         (t_start, times[-1]), x0, method=method, t_eval=times, rtol=rtol,
+                         atol=atol, jac=lambda t, x: np.array(system.jacobian(x, excite(t))))
+    states = pd.DataFrame(solution.y.T, index=pd.Index(solution.t, name="time"),
+                          columns=system.names)
+    tendon = np.array(system.tendon.map(len(solution.t))(solution.y)).T
+    muscles = pd.DataFrame(tendon.reshape(len(solution.t), -1), index=states.index,
+                           columns=[f"{m.name}.tendon_force" for m in model.muscles])
+    return SimulationResult(states, muscles, bool(solution.success), solution.message)
+
+
+def _system(model: Model, excitation_floor: bool = True) -> _System:
+    for muscle in model.muscles:
+        if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in FIRST_ORDER_ACTIVATION:
+            raise ModelError(f"muscle '{muscle.name}': forward simulation supports Thelen2003 and "
+                             "Millard2012 muscles (first-order activation dynamics) only")
+        if muscle.ignore_tendon_compliance:
+            raise ModelError(f"muscle '{muscle.name}': rigid-tendon muscles are not supported by "
+                             "forward simulation yet")
+    dynamics = compile_dynamics(model)
+    names = free_coordinates(model)
+    n, m = len(names), len(model.muscles)
+    x, u = ca.SX.sym("x", 2 * n + 2 * m), ca.SX.sym("u", m)
+    q, qdot, a, lm = x[:n], x[n:2 * n], x[2 * n:2 * n + m], x[2 * n + m:]
+    full = [ca.SX(c.default_value) for c in model.coordinates]
+    for k, name in enumerate(names):
+        full[model.coordinate_index(name)] = q[k]
+    full_q = ca.vertcat(*full)
+    lengths = compile_model(model).lengths(full_q) if m else ca.SX(0, 1)
+    muscles = list(enumerate(model.muscles))
+    tendon = _column([_tendon_force(mu, lengths[i], lm[i]) for i, mu in muscles])
+    tau = -ca.mtimes(ca.jacobian(lengths, q).T, tendon) + _limit_forces(model, full_q, q, qdot)
+    qddot = dynamics.forward(q, qdot, tau)
+    adot = _column([activation_rate_thelen(u[i], a[i], mu.activation_time_constant,
+                                           mu.deactivation_time_constant, mu.minimum_activation,
+                                           excitation_floor)
+                    for i, mu in muscles])
+    lmdot = _column([fiber_velocity(mu, a[i], lengths[i], lm[i]) for i, mu in muscles])
+    rhs = ca.vertcat(qdot, qddot, adot, lmdot)
+    opts = {"cse": True}
+    labels = (names + [f"{c}_u" for c in names] + [f"{mu.name}.activation" for mu in model.muscles]
+              + [f"{mu.name}.fiber_length" for mu in model.muscles])
+    q_only = ca.SX.sym("q", n)
+    return _System(ca.Function("rhs", [x, u], [rhs], opts),
+                   ca.Function("rhs_jacobian", [x, u], [ca.jacobian(rhs, x)], opts),
+                   ca.Function("tendon", [x], [tendon], opts),
+                   ca.Function("lengths", [q_only], [ca.substitute(lengths, q, q_only)]),
+                   labels)
+
+
+def _column(entries) -> ca.SX:
+    return ca.vertcat(ca.SX(0, 1), *entries)
+
+
+def _tendon_force(muscle: Muscle, mt_length, fiber_length):
+    family = curve_family(muscle)
+    width = muscle.optimal_fiber_length * np.sin(muscle.pennation_angle_at_optimal)
+    along = fiber_length_along_tendon(fiber_length, width)
+    strain = (mt_length - along) / muscle.tendon_slack_length - 1.0
+    return muscle.max_isometric_force * family.tendon_force_length(strain, muscle.curves)
+
+
+def _limit_forces(model: Model, full_q, q, qdot):
+    """Generalized limit forces on the free coordinates (through the couplers)."""
+    total = ca.SX.zeros(q.shape[0])
+    if not model.limit_forces:
+        return total
+    values = coordinate_values(model, full_q)
+    for force in model.limit_forces:
+        value = values[force.coordinate]
+        gradient = ca.gradient(value, q) if not isinstance(value, ca.DM) else None
+        if gradient is None:
+            continue
+        speed = ca.dot(gradient, qdot)
+        total += gradient * limit_force(force, value, speed)
+    return total
+
+
+def _excitation_function(model: Model, excitations: Excitations) -> Callable[[float], np.ndarray]:
+    names = model.muscle_names
+    if callable(excitations) and not isinstance(excitations, pd.DataFrame):
+        def checked(t):
+            value = np.asarray(excitations(t), float).ravel()
+            if value.shape != (len(names),):
+                raise InputError(f"excitations({t}) gave {value.shape[0]} values for "
+                                 f"{len(names)} muscles {names}")
+            return value
+        return checked
+    table = excitations if isinstance(excitations, pd.DataFrame) else read_storage(excitations)
+    missing = [n for n in names if n not in table.columns]
+    if missing:
+        raise InputError(f"excitations: no column for muscle(s) {missing} (columns "
+                         f"{list(table.columns)})")
+    times = table.index.to_numpy(float)
+    values = table[names].to_numpy(float)
+    return lambda t: np.array([np.interp(t, times, column) for column in values.T])
+
+
+def _initial_state(model, system, excitation, initial) -> np.ndarray:
+    names = free_coordinates(model)
+    muscles = model.muscles
+    q = np.asarray(initial.get("q", [model.coordinate(c).default_value for c in names]), float)
+    qdot = np.asarray(initial.get("qdot", np.zeros(len(names))), float)
+    floor = np.array([mu.minimum_activation for mu in muscles])
+    a = np.asarray(initial.get("activation", np.maximum(excitation, floor)), float)
+    if "fiber_length" in initial or not muscles:
+        lm = np.asarray(initial.get("fiber_length", []), float)
+    else:
+        lengths = np.array(system.lengths(q)).reshape(1, -1)
+        state = solve_isometric_equilibrium(list(muscles), lengths, a.reshape(1, -1))
+        if not state.converged.all():
+            raise InputError("initial state: " + "; ".join(state.failures(model.muscle_names)))
+        lm = state.fiber_length.ravel()
+    for label, value, size in (("q", q, len(names)), ("qdot", qdot, len(names)),
+                               ("activation", a, len(muscles)), ("fiber_length", lm, len(muscles))):
+        if value.shape != (size,):
+            raise InputError(f"initial['{label}'] has {value.size} values, expected {size}")
+    return np.concatenate([q, qdot, a, lm])
+

@@ -1,0 +1,75 @@
+"""Inverse dynamics: the generalized forces that produce a motion, frame by frame.
+
+τ = M(q) q̈ + b(q, q̇) + g(q) − τ_limit(q, q̇): the model's coordinate limit forces are kept (as
+OpenSim does for forces it is not told to exclude; muscles are excluded), mapped onto the free
+coordinates through the couplers. Speeds and accelerations come from the coordinates as OpenSim's
+InverseDynamicsTool makes them (``smoothing="opensim"``: padding, its Butterworth low-pass and a
+quintic spline, see ``smoothing.py``) or from a cubic smoothing spline whose smoothing is chosen
+by generalized cross-validation (``smoothing="spline"``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pandas as pd
+from scipy.interpolate import make_smoothing_spline
+
+from ..dynamics import Dynamics, compile_dynamics
+from ..errors import InputError
+from ..io.storage import motion_coordinates, read_storage
+from ..kinematics import coordinate_values
+from ..limit_force import coordinate_limit_forces
+from ..model import Model
+from .smoothing import differentiate
+
+
+def inverse_dynamics(model: Model, motion: pd.DataFrame | str | Path, *,
+                     lowpass_hz: float | None = 6.0, smoothing: str = "opensim",
+                     dynamics: Dynamics | None = None) -> pd.DataFrame:
+    """Generalized forces per frame (index time, s; columns ``<coordinate>_moment`` in N·m or
+    ``<coordinate>_force`` in N) for ``motion``: a coordinates table (``io.read_storage``, degrees
+    where it says so) or the path of a ``.mot``/``.sto``."""
+    if not isinstance(motion, pd.DataFrame):
+        motion = read_storage(motion)
+    dynamics = dynamics or compile_dynamics(model)
+    q_full = motion_coordinates(model, motion, source=motion.attrs.get("name") or "motion")
+    columns = [model.coordinate_index(n) for n in dynamics.coordinates]
+    times = motion.index.to_numpy(float)
+    q, qdot, qddot = _derivatives(times, q_full[:, columns], lowpass_hz, smoothing)
+    n = len(times)
+    tau = np.array(dynamics.inverse.map(n)(q.T, qdot.T, qddot.T)).T.reshape(n, -1)
+    if model.limit_forces:
+        tau -= _limit_forces(model, dynamics, q, qdot)
+    labels = [f"{name}_{'moment' if model.coordinate(name).motion_type == 'rotational' else 'force'}"
+              for name in dynamics.coordinates]
+    result = pd.DataFrame(tau, index=pd.Index(times, name="time"), columns=labels)
+    result.attrs.update(name="Inverse Dynamics", in_degrees=False)
+    return result
+
+
+def _derivatives(times, q, lowpass_hz, smoothing):
+    if smoothing == "opensim":
+        return differentiate(times, q, lowpass_hz=lowpass_hz)
+    if smoothing == "spline":
+        splines = [make_smoothing_spline(times, column) for column in q.T]
+        return tuple(np.column_stack([s(times, k) for s in splines]) for k in range(3))
+    raise InputError(f"smoothing '{smoothing}': expected 'opensim' or 'spline'")
+
+
+def _limit_forces(model: Model, dynamics: Dynamics, q: np.ndarray, qdot: np.ndarray):
+    """Limit forces (N, n) on the free coordinates: J^T F, J = d q_all / d q_free."""
+    free = ca.SX.sym("q", len(dynamics.coordinates))
+    full = [ca.SX(c.default_value) for c in model.coordinates]
+    for k, name in enumerate(dynamics.coordinates):
+        full[model.coordinate_index(name)] = free[k]
+    values = coordinate_values(model, ca.vertcat(*full))
+    every = ca.vertcat(*[values[c.name] for c in model.coordinates])
+    mapping = ca.Function("coupling", [free], [every, ca.jacobian(every, free)])
+    out = np.zeros_like(q)
+    for i, (qi, vi) in enumerate(zip(q, qdot, strict=True)):
+        q_all, J = (np.array(x) for x in mapping(qi))
+        speeds = J @ vi
+        out[i] = J.T @ coordinate_limit_forces(model, q_all.T, speeds[None, :])[0]
+    return out

@@ -1,0 +1,105 @@
+"""Inverse kinematics from markers: per frame, the free coordinates that minimise the weighted
+sum of squared distances between the model's markers and the measured ones (seed 001 eq. 1),
+within the ranges of clamped coordinates (OpenSim's rule), coupled coordinates following their
+couplers, warm-started from the previous frame."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pandas as pd
+from scipy.optimize import least_squares
+
+from ..dynamics import free_coordinates
+from ..errors import InputError
+from ..io.storage import write_storage
+from ..kinematics import body_transforms
+from ..model import Model
+
+
+@dataclass(frozen=True)
+class InverseKinematicsResult:
+    """``coordinates`` (rad, m) per frame (index time, s); ``errors`` per frame: RMS and
+    largest marker distance (m), markers used, and the solver's status."""
+
+    coordinates: pd.DataFrame
+    errors: pd.DataFrame
+
+    def to_mot(self, model: Model, path: str | Path) -> Path:
+        """Write the coordinates as an OpenSim motion (rotational coordinates in degrees)."""
+        table = self.coordinates.copy()
+        for name in table.columns:
+            if model.coordinate(name).motion_type == "rotational":
+                table[name] = np.degrees(table[name])
+        return write_storage(table, path, name="Coordinates", in_degrees=True)
+
+
+def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
+                       weights: dict[str, float] | None = None,
+                       tolerance: float = 1e-10) -> InverseKinematicsResult:
+    """Coordinates per frame from ``markers`` (DataFrame as ``io.read_trc`` gives it: index time,
+    columns (marker, axis), m). Markers named in both the model's MarkerSet and the table are
+    used, with ``weights`` (default 1); a marker missing (NaN) in a frame is left out there."""
+    names = free_coordinates(model)
+    used = [m.name for m in model.markers if m.name in markers.columns.get_level_values(0)]
+    if not used:
+        raise InputError(f"no marker of model '{model.name}' ({[m.name for m in model.markers]}) "
+                         f"is in the marker table")
+    weights = weights or {}
+    unknown = set(weights) - {m.name for m in model.markers}
+    if unknown:
+        raise InputError(f"weights for unknown marker(s) {sorted(unknown)}")
+    w = np.sqrt(np.repeat([weights.get(n, 1.0) for n in used], 3))
+    position = _marker_function(model, names, used)
+    jacobian = position.jacobian()
+    lower, upper = _bounds(model, names)
+    measured = markers.loc[:, used].to_numpy(float)
+    q = np.clip([model.coordinate(n).default_value for n in names], lower, upper)
+    rows, errors = [], []
+    for frame, target in enumerate(measured):
+        seen = np.isfinite(target)
+        if seen.sum() < 3:
+            raise InputError(f"frame {frame} (t = {markers.index[frame]:g} s): no marker seen")
+        goal = np.where(seen, target, 0.0)
+        scale = w * seen
+
+        def residual(x, goal=goal, scale=scale):
+            return scale * (np.array(position(x)).ravel() - goal)
+
+        def residual_jacobian(x, scale=scale):
+            return scale[:, None] * np.array(jacobian(x, 0))
+
+        fit = least_squares(residual, q, jac=residual_jacobian, bounds=(lower, upper),
+                            xtol=tolerance, ftol=tolerance, gtol=tolerance, method="trf")
+        q = fit.x
+        distance = np.linalg.norm((np.array(position(q)).ravel() - goal).reshape(-1, 3), axis=1)
+        distance = distance[seen.reshape(-1, 3).all(axis=1)]
+        rows.append(q)
+        errors.append((np.sqrt(np.mean(distance**2)), distance.max(), len(distance), fit.status))
+    index = markers.index
+    return InverseKinematicsResult(
+        pd.DataFrame(rows, index=index, columns=names),
+        pd.DataFrame(errors, index=index, columns=["rms", "max", "markers", "status"]))
+
+
+def _marker_function(model, names, used) -> ca.Function:
+    q = ca.SX.sym("q", len(names))
+    full = [ca.SX(c.default_value) for c in model.coordinates]
+    for k, name in enumerate(names):
+        full[model.coordinate_index(name)] = q[k]
+    poses = body_transforms(model, ca.vertcat(*full))
+    by_name = {m.name: m for m in model.markers}
+    points = [poses[by_name[n].body].apply(ca.DM(by_name[n].location)) for n in used]
+    return ca.Function("markers", [q], [ca.vertcat(*points)], {"cse": True})
+
+
+def _bounds(model, names) -> tuple[np.ndarray, np.ndarray]:
+    """Ranges of clamped coordinates (OpenSim's IK bounds only those); others free."""
+    lower = [model.coordinate(n).range[0] if model.coordinate(n).clamped else -np.inf
+             for n in names]
+    upper = [model.coordinate(n).range[1] if model.coordinate(n).clamped else np.inf
+             for n in names]
+    return np.array(lower), np.array(upper)

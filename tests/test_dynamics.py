@@ -1,0 +1,81 @@
+"""Multibody dynamics against the analytic double pendulum, and energy conservation."""
+
+import numpy as np
+import pytest
+
+from brachium.dynamics import compile_dynamics
+from brachium.functions import LinearFunction
+from brachium.model import Body, Coordinate, Joint, Model, OffsetFrame, TransformAxis
+from brachium.motion.forward import simulate
+
+M1, M2, L1, C1, C2, I1, I2, G = 2.0, 1.5, 0.3, 0.14, 0.12, 0.02, 0.011, 9.80665
+
+
+def pendulum() -> Model:
+    """Two links in the x-y plane hanging along -y, hinged about z; angles from hanging."""
+    def hinge(name, parent, offset, child, coordinate):
+        return Joint(name, OffsetFrame(parent, offset), OffsetFrame(child),
+                     (Coordinate(coordinate, range=(-10.0, 10.0)),),
+                     (TransformAxis("rotation", (0, 0, 1), (coordinate,), LinearFunction()),))
+    bodies = (Body("link1", M1, (0, -C1, 0), (0.01, 0.01, I1, 0, 0, 0)),
+              Body("link2", M2, (0, -C2, 0), (0.01, 0.01, I2, 0, 0, 0)))
+    joints = (hinge("shoulder", "ground", (0, 0, 0), "link1", "theta1"),
+              hinge("elbow", "link1", (0, -L1, 0), "link2", "theta2"))
+    return Model("pendulum", bodies, joints, gravity=(0.0, -G, 0.0))
+
+
+def analytic(q, qdot):
+    t1, t2 = q
+    w1, w2 = qdot
+    h = M2 * L1 * C2
+    mass = np.array([[I1 + I2 + M1 * C1**2 + M2 * (L1**2 + C2**2) + 2 * h * np.cos(t2),
+                      I2 + M2 * C2**2 + h * np.cos(t2)],
+                     [I2 + M2 * C2**2 + h * np.cos(t2), I2 + M2 * C2**2]])
+    bias = np.array([-h * np.sin(t2) * (2 * w1 * w2 + w2**2), h * np.sin(t2) * w1**2])
+    gravity = np.array([(M1 * C1 + M2 * L1) * G * np.sin(t1) + M2 * C2 * G * np.sin(t1 + t2),
+                        M2 * C2 * G * np.sin(t1 + t2)])
+    return mass, bias, gravity
+
+
+def energy(dynamics, q, qdot):
+    kinetic, potential = dynamics.energy(q, qdot)
+    return float(kinetic) + float(potential)
+
+
+def test_mass_matrix_coriolis_and_gravity_are_analytic():
+    dynamics = compile_dynamics(pendulum())
+    assert dynamics.coordinates == ("theta1", "theta2")
+    rng = np.random.default_rng(0)
+    for q, qdot in zip(rng.uniform(-3, 3, (20, 2)), rng.uniform(-5, 5, (20, 2)), strict=True):
+        mass, bias, gravity = analytic(q, qdot)
+        np.testing.assert_allclose(np.array(dynamics.mass_matrix(q)), mass, atol=1e-10)
+        np.testing.assert_allclose(np.array(dynamics.bias(q, qdot)).ravel(), bias, atol=1e-10)
+        np.testing.assert_allclose(np.array(dynamics.gravity(q)).ravel(), gravity, atol=1e-10)
+        qddot = rng.normal(size=2)
+        tau = np.array(dynamics.inverse(q, qdot, qddot)).ravel()
+        np.testing.assert_allclose(tau, mass @ qddot + bias + gravity, atol=1e-10)
+        np.testing.assert_allclose(np.array(dynamics.forward(q, qdot, tau)).ravel(), qddot,
+                                   atol=1e-9)
+
+
+def test_free_swing_conserves_energy():
+    model = pendulum()
+    dynamics = compile_dynamics(model)
+    start = dict(q=[1.2, -0.7], qdot=[0.0, 2.0])
+    result = simulate(model, lambda t: np.zeros(0), t_end=1.0, initial=start, step=0.05,
+                      rtol=1e-11, atol=1e-12)
+    assert result.success
+    q = result.states[["theta1", "theta2"]].to_numpy()
+    qdot = result.states[["theta1_u", "theta2_u"]].to_numpy()
+    energies = np.array([energy(dynamics, a, b) for a, b in zip(q, qdot, strict=True)])
+    swing = np.ptp(q[:, 0])
+    assert swing > 1.0                                  # it really swings
+    assert np.abs(energies - energies[0]).max() / abs(energies[0]) < 1e-6
+
+
+def test_energy_is_kinetic_plus_potential():
+    dynamics = compile_dynamics(pendulum())
+    kinetic, potential = (float(v) for v in dynamics.energy([0.0, 0.0], [1.0, 0.0]))
+    mass, _, _ = analytic([0.0, 0.0], [1.0, 0.0])
+    assert kinetic == pytest.approx(0.5 * mass[0, 0])
+    assert potential == pytest.approx(-G * (M1 * C1 + M2 * (L1 + C2)))

@@ -1,0 +1,145 @@
+"""The arm26 tutorial pipeline against OpenSim: markers -> inverse kinematics -> inverse dynamics,
+and muscle-driven forward simulation.
+
+IK and ID are checked against OpenSim's reference outputs in ../shared/reference/arm26 (OpenSim
+4.6 reproduces them to all printed digits). The forward-dynamics references there come from an
+older OpenSim whose muscle activation dynamics differ (no (0.5 + 1.5 a) factor in the time
+constants, no activation floor): OpenSim 4.6 itself, driven by the same controls from the same
+initial state, ends 7.8 deg (shoulder) and 24 deg (elbow) away from them. So forward simulation
+is checked against OpenSim 4.6 run live (bench/opensim_forward_worker.py) on the same controls;
+the distance of both from the old reference is printed. At equal states our tendon forces and
+fibre velocities equal OpenSim's to 1e-11 N and 1e-12 m/s; the accelerations differ where an
+ellipsoid wrap is active, because OpenSim applies path tension there with its
+``computeMomentArm``-like geometry, which is not -dL/dq (see README, 'Where OpenSim is wrong').
+And OpenSim 4.6 does not clamp excitation at the activation floor (its activation state drifts
+below it); ``simulate(..., excitation_floor=False)`` does the same. So the comparison runs on
+arm26 as it is (our default and OpenSim's activation semantics) and with its ellipsoid wraps
+deactivated in both.
+"""
+
+import dataclasses
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from brachium.io.storage import read_storage
+from brachium.io.trc import read_trc
+from brachium.model import WrapEllipsoid
+from brachium.motion.forward import simulate
+from brachium.motion.inverse_dynamics import inverse_dynamics
+from brachium.motion.inverse_kinematics import inverse_kinematics
+
+WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_forward_worker.py"
+COORDINATES = ["r_shoulder_elev", "r_elbow_flex"]
+
+
+@pytest.fixture(scope="module")
+def tutorial(reference):
+    return reference / "arm26"
+
+
+def test_inverse_kinematics_matches_opensim(arm26, tutorial):
+    markers = read_trc(tutorial / "InverseKinematics" / "arm26_elbow_flex.trc")
+    result = inverse_kinematics(arm26, markers)
+    theirs = read_storage(tutorial / "OutputReference" / "InverseKinematics"
+                          / "arm26_InverseKinematics.mot")
+    error = np.degrees(result.coordinates[COORDINATES].to_numpy()) - theirs[COORDINATES].to_numpy()
+    rms = np.sqrt((error**2).mean(axis=0))
+    print(f"IK RMS vs OpenSim (deg): {rms}; marker RMS up to {result.errors['rms'].max() * 1e3:.2f} mm")
+    assert (rms < 0.1).all()                       # issue target; measured 3e-4, 1.2e-3 deg
+    assert (rms < 0.01).all()
+    assert result.errors["rms"].max() < 1.5e-3     # OpenSim's ~0.6 mm
+    assert (result.errors["markers"] == 3).all()
+
+
+@pytest.mark.parametrize("folder, lowpass, tolerance", [
+    ("FilteredResults", 6.0, 1e-3),      # issue target 1e-2 N m; measured 4e-5
+    ("UnfilteredResults", None, 1e-6),   # same quintic spline, no filter; measured 3e-9
+])
+def test_inverse_dynamics_matches_opensim(arm26, tutorial, folder, lowpass, tolerance):
+    out = tutorial / "OutputReference"
+    motion = read_storage(out / "InverseKinematics" / "arm26_InverseKinematics.mot")
+    ours = inverse_dynamics(arm26, motion, lowpass_hz=lowpass)
+    theirs = read_storage(out / "InverseDynamics" / folder / "arm26_InverseDynamics.sto")
+    assert list(ours.columns) == list(theirs.columns)
+    rms = np.sqrt(((ours.to_numpy() - theirs.to_numpy()) ** 2).mean(axis=0))
+    print(f"ID {folder} RMS vs OpenSim (N m): {rms}")
+    assert (rms < tolerance).all()
+    assert np.abs(theirs.to_numpy()).max() > 2.0              # a real load
+
+
+def test_spline_smoothing_option_is_close(arm26, tutorial):
+    out = tutorial / "OutputReference"
+    motion = read_storage(out / "InverseKinematics" / "arm26_InverseKinematics.mot")
+    ours = inverse_dynamics(arm26, motion, smoothing="spline")
+    theirs = read_storage(out / "InverseDynamics" / "FilteredResults" / "arm26_InverseDynamics.sto")
+    inner = slice(10, -10)            # a cubic smoothing spline differs most at the ends
+    rms = np.sqrt(((ours.to_numpy() - theirs.to_numpy())[inner] ** 2).mean(axis=0))
+    print(f"ID with a GCV smoothing spline, RMS vs OpenSim's filter (N m): {rms}")
+    assert (rms < 0.05).all()
+
+
+def _initial(states, muscles):
+    row = states.iloc[0]
+    return dict(coordinates={c: row[c] for c in COORDINATES},
+                speeds={c: row[f"{c}_u"] for c in COORDINATES},
+                activation={m: row[f"{m}.activation"] for m in muscles},
+                fiber_length={m: row[f"{m}.fiber_length"] for m in muscles})
+
+
+def _without_ellipsoids(model):
+    def keep(wrap):
+        return not isinstance(model.wrap_object(wrap.wrap_object), WrapEllipsoid)
+    muscles = tuple(dataclasses.replace(m, path=dataclasses.replace(
+        m.path, wraps=tuple(filter(keep, m.path.wraps)))) for m in model.muscles)
+    return dataclasses.replace(model, muscles=muscles)
+
+
+@pytest.mark.parametrize("ellipsoids, floor, tolerance", [
+    (True, True, 0.6),      # measured 0.23-0.55 deg
+    (True, False, 0.6),     # OpenSim's non-conservative ellipsoid path forces
+    (False, False, 0.15),   # measured 0.04-0.13 deg
+])
+@pytest.mark.parametrize("variant", ["Physiological", "Nonphysiological", "ModifiedPhysiological"])
+def test_forward_simulation_matches_opensim(arm26, tutorial, opensim_python, tmp_path, variant,
+                                            ellipsoids, floor, tolerance):
+    model = arm26 if ellipsoids else _without_ellipsoids(arm26)
+    folder = tutorial / "OutputReference" / "ForwardDynamics" / f"{variant}Results"
+    old = read_storage(folder / "arm26_states.sto")
+    controls = folder / "arm26_controls.sto"
+    start = _initial(old, arm26.muscle_names)
+    (tmp_path / "initial.json").write_text(json.dumps(start))
+    t0, t1 = old.index[0], old.index[-1]
+    worker = subprocess.Popen([opensim_python, str(WORKER), str(tutorial.parent / "models" /
+                               "arm26.osim"), str(controls), str(tmp_path / "initial.json"),
+                               str(t0), str(t1), "0.01", str(tmp_path / "os.npz"),
+                               *([] if ellipsoids else ["--without-ellipsoids"])],
+                              cwd=WORKER.parent, stderr=subprocess.PIPE)
+    result = simulate(model, controls, t_start=t0, t_end=t1, step=0.01, rtol=1e-8, atol=1e-10,
+                      excitation_floor=floor,
+                      initial=dict(q=[start["coordinates"][c] for c in COORDINATES],
+                                   qdot=[start["speeds"][c] for c in COORDINATES],
+                                   activation=[start["activation"][m] for m in arm26.muscle_names],
+                                   fiber_length=[start["fiber_length"][m]
+                                                 for m in arm26.muscle_names]))
+    assert worker.wait(timeout=300) == 0, worker.stderr.read().decode()
+    assert result.success, result.message
+    theirs = np.load(tmp_path / "os.npz")
+    names = list(theirs["names"])
+    for c, joint in zip(COORDINATES, ("r_shoulder", "r_elbow"), strict=True):
+        opensim = theirs["states"][:, names.index(f"/jointset/{joint}/{c}/value")]
+        ours = result.states[c].to_numpy()
+        assert len(ours) == len(opensim)
+        gap = np.degrees(np.abs(ours - opensim)).max()
+        drift = [np.degrees(np.abs(v - np.interp(theirs["time"], old.index, old[c]))).max()
+                 for v in (ours, opensim)]
+        setting = ("" if ellipsoids else ", no ellipsoid wraps") + ("" if floor else
+                                                                   ", OpenSim's activation")
+        print(f"{variant} {c}{setting}: ours vs OpenSim 4.6 "
+              f"{gap:.3f} deg; vs the old reference: ours {drift[0]:.2f}, OpenSim 4.6 "
+              f"{drift[1]:.2f} deg")
+        assert gap < tolerance
+        assert np.ptp(np.degrees(opensim)) > 1.0      # it moves
