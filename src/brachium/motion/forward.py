@@ -10,6 +10,7 @@ forces act where the model has them.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -73,9 +74,11 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     activation state may fall below it; see ``activation_rate_thelen``)."""
     if t_end <= t_start:
         raise InputError(f"t_end ({t_end}) must be after t_start ({t_start})")
-    system = _system(model, excitation_floor)
     excite = _excitation_function(model, excitations)
-    x0 = _initial_state(model, system, excite(t_start), initial or {})
+    first = excite(t_start)                     # checks the excitations before building
+    _check_initial(model, initial or {})
+    system = _system(model, excitation_floor)
+    x0 = _initial_state(model, system, first, initial or {})
     times = np.arange(t_start, t_end + step / 2, step)
     solution = solve_ivp(lambda t, x: np.array(system.rhs(x, excite(t))).ravel(),
                          (t_start, times[-1]), x0, method=method, t_eval=times, rtol=rtol,
@@ -88,7 +91,9 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     return SimulationResult(states, muscles, bool(solution.success), solution.message)
 
 
+@functools.lru_cache(maxsize=8)
 def _system(model: Model, excitation_floor: bool = True) -> _System:
+    """The ODE of ``model`` as CasADi functions (built once per model and activation setting)."""
     for muscle in model.muscles:
         if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in FIRST_ORDER_ACTIVATION:
             raise ModelError(f"muscle '{muscle.name}': forward simulation supports Thelen2003 and "
@@ -190,9 +195,17 @@ def _initial_state(model, system, excitation, initial) -> np.ndarray:
         if not state.converged.all():
             raise InputError("initial state: " + "; ".join(state.failures(model.muscle_names)))
         lm = state.fiber_length.ravel()
-    for label, value, size in (("q", q, len(names)), ("qdot", qdot, len(names)),
-                               ("activation", a, len(muscles)), ("fiber_length", lm, len(muscles))):
-        if value.shape != (size,):
-            raise InputError(f"initial['{label}'] has {value.size} values, expected {size}")
     return np.concatenate([q, qdot, a, lm])
+
+
+def _check_initial(model: Model, initial: dict) -> None:
+    sizes = {"q": len(free_coordinates(model)), "qdot": len(free_coordinates(model)),
+             "activation": len(model.muscles), "fiber_length": len(model.muscles)}
+    unknown = set(initial) - set(sizes)
+    if unknown:
+        raise InputError(f"initial: unknown key(s) {sorted(unknown)}; expected {list(sizes)}")
+    for label, value in initial.items():
+        if np.size(value) != sizes[label]:
+            raise InputError(f"initial['{label}'] has {np.size(value)} values, expected "
+                             f"{sizes[label]}")
 

@@ -1,0 +1,53 @@
+"""Bad input to the motion functions: clear errors that name what is wrong."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import brachium
+from brachium.errors import InputError
+from brachium.motion.smoothing import butterworth3, differentiate, pad_reflected
+
+from .test_dynamics import pendulum
+
+
+def test_simulate_refuses_bad_times_and_excitations(arm26):
+    with pytest.raises(InputError, match="t_end"):
+        brachium.simulate(pendulum(), lambda t: np.zeros(0), t_end=0.0)
+    table = pd.DataFrame({"BRA": [0.1, 0.1]}, index=[0.0, 1.0])
+    with pytest.raises(InputError, match=r"no column for muscle\(s\) \['TRIlong'"):
+        brachium.simulate(arm26, table, t_end=0.1)
+    with pytest.raises(InputError, match="gave 1 values for 6 muscles"):
+        brachium.simulate(arm26, lambda t: [0.1], t_end=0.1)
+    with pytest.raises(InputError, match=r"initial\['q'\] has 1 values, expected 2"):
+        brachium.simulate(pendulum(), lambda t: np.zeros(0), t_end=0.1, initial={"q": [0.0]})
+
+
+def test_inverse_kinematics_needs_model_markers(arm26):
+    columns = pd.MultiIndex.from_product([["nowhere"], ["x", "y", "z"]])
+    markers = pd.DataFrame(np.zeros((2, 3)), columns=columns, index=[0.0, 0.01])
+    with pytest.raises(InputError, match="no marker of model"):
+        brachium.inverse_kinematics(arm26, markers)
+
+
+def test_differentiation_refuses_bad_times():
+    with pytest.raises(InputError, match="frame 3 .* times must increase"):
+        differentiate([0, 1, 2, 2, 4, 5, 6], np.zeros(7))
+    with pytest.raises(InputError, match="at least 6"):
+        differentiate([0, 1, 2], np.zeros(3))
+
+
+def test_padding_and_filter_keep_a_line():
+    """OpenSim's padding keeps value and slope; its filter passes a straight line unchanged."""
+    x = np.linspace(0.0, 1.0, 50)[:, None] * [2.0, -1.0]
+    padded = pad_reflected(x, 25)
+    steps = np.diff(padded, axis=0)
+    np.testing.assert_allclose(steps, np.broadcast_to(steps[0], steps.shape), atol=1e-12)
+    assert padded.shape == (100, 2)
+    t = np.arange(200) * 0.01
+    line = 3 + 0.5 * t
+    filtered = butterworth3(pad_reflected(line, 100), 0.01, 6.0)[100:-100]
+    np.testing.assert_allclose(filtered, line, atol=1e-9)
+    value, speed, acceleration = differentiate(t, np.sin(2 * t), lowpass_hz=None)
+    np.testing.assert_allclose(speed[5:-5, 0], 2 * np.cos(2 * t[5:-5]), atol=1e-6)   # natural ends
+    np.testing.assert_allclose(acceleration[10:-10, 0], -4 * np.sin(2 * t[10:-10]), atol=1e-4)
