@@ -6,7 +6,7 @@ fibre lengths given in INITIAL.json, integrates with OpenSim's Manager (RungeKut
 accuracy 1e-8) from t0 to t1 and records the states every STEP seconds.
 
     python bench/opensim_forward_worker.py MODEL.osim CONTROLS.sto INITIAL.json t0 t1 STEP out.npz
-        [--without-ellipsoids]
+        [--without-ellipsoids] [--accuracy=1e-8]
 
 ``--without-ellipsoids`` removes the ellipsoid wraps from every path first (OpenSim's applied
 path forces are not -dL/dq where an ellipsoid wrap is active).
@@ -55,7 +55,8 @@ def main(model_path, controls_path, initial_path, t0, t1, step, out_path, *flags
                                         initial[variable][name])
     state.setTime(t0)
     manager = osim.Manager(model)
-    manager.setIntegratorAccuracy(1e-8)
+    accuracy = [float(f.split("=", 1)[1]) for f in flags if f.startswith("--accuracy=")]
+    manager.setIntegratorAccuracy(accuracy[0] if accuracy else 1e-8)
     manager.initialize(state)
     names = list(model.getStateVariableNames().to_numpy()) if hasattr(
         model.getStateVariableNames(), "to_numpy") else [
