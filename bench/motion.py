@@ -43,6 +43,8 @@ def main():
         model = brachium.load_model(model_path)
         ik.to_mot(model, work / "ik.mot")
         t_id, _ = timed(lambda: brachium.inverse_dynamics(model, work / "ik.mot"))
+        t_ik2, _ = timed(lambda: brachium.inverse_kinematics(model, read_trc(markers_path)))
+        t_id2, _ = timed(lambda: brachium.inverse_dynamics(model, work / "ik.mot"))
         t_build, _ = timed(lambda: brachium.simulate(model, controls, t_end=0.01))
         t_fd, run = timed(lambda: brachium.simulate(model, controls, t_end=1.0))
         done = subprocess.run([sys.executable, str(Path(__file__).with_name(
@@ -56,6 +58,8 @@ def main():
     for name, ours, theirs in (("inverse kinematics", t_ik, o_ik), ("inverse dynamics", t_id, o_id),
                                ("forward simulation", t_fd, o_fd)):
         print(f"{name:24s}{ours:11.3f}s{theirs:13.3f}s{theirs / ours:8.2f}x")
+    print(f"again, functions built: inverse kinematics {t_ik2:.3f} s ({o_ik / t_ik2:.2f}x), "
+          f"inverse dynamics {t_id2:.3f} s ({o_id / t_id2:.2f}x)")
     print(f"forward: first call builds the ODE functions ({t_build:.1f} s, once per model); "
           f"{run.message}")
 

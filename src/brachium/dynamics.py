@@ -16,6 +16,7 @@ return them in model order.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import casadi as ca
@@ -51,8 +52,9 @@ def free_coordinates(model: Model) -> list[str]:
     return [c.name for c in model.coordinates if c.name in independent and not c.locked]
 
 
+@functools.lru_cache(maxsize=16)
 def compile_dynamics(model: Model) -> Dynamics:
-    """Build the equations of motion of ``model`` (see the module docstring)."""
+    """Build the equations of motion of ``model`` (see the module docstring); cached per model."""
     names = free_coordinates(model)
     n = len(names)
     q, qdot, qddot, tau = (ca.SX.sym(s, n) for s in ("q", "qdot", "qddot", "tau"))

@@ -7,6 +7,7 @@ from pathlib import Path
 import typer
 
 from ..errors import InputError, ModelError
+from ..io.c3d import read_c3d
 from ..io.storage import write_storage
 from ..io.tables import write_csv_atomic
 from ..io.trc import read_trc
@@ -21,7 +22,7 @@ def _fail(err: Exception):
 @app.command()
 def ik(
     model: str = typer.Argument(..., help=MODEL_HELP),
-    markers: Path = typer.Argument(..., help="Marker trajectories (.trc)."),
+    markers: Path = typer.Argument(..., help="Marker trajectories (.trc or .c3d)."),
     output: Path = typer.Option(Path("ik.mot"), help="Motion to write (.mot, degrees)."),
     weight: list[str] = typer.Option([], help="Marker weight, e.g. --weight r_acromion=2. "
                                      "Repeatable; others 1."),
@@ -36,7 +37,8 @@ def ik(
     m = _load(model)
     try:
         weights = {k: float(v) for k, v in (w.split("=", 1) for w in weight)}
-        result = inverse_kinematics(m, read_trc(markers), weights=weights)
+        table = read_c3d(markers).markers if markers.suffix.lower() == ".c3d" else read_trc(markers)
+        result = inverse_kinematics(m, table, weights=weights)
     except (InputError, ModelError, ValueError) as err:
         _fail(err)
     errors = output.with_name(output.stem + "_errors.csv")

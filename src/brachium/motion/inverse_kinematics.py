@@ -8,6 +8,7 @@ and its exact Jacobian, projected onto the bounds, until the step is below ``tol
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,7 +56,7 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
     if unknown:
         raise InputError(f"weights for unknown marker(s) {sorted(unknown)}")
     w = np.sqrt(np.repeat([weights.get(n, 1.0) for n in used], 3))
-    markers_and_jacobian = _marker_function(model, names, used)
+    markers_and_jacobian = _marker_function(model, tuple(names), tuple(used))
     lower, upper = _bounds(model, names)
     measured = markers.loc[:, used].to_numpy(float)
     q = np.clip([model.coordinate(n).default_value for n in names], lower, upper)
@@ -108,6 +109,7 @@ def _solve_frame(markers_and_jacobian, q, goal, scale, lower, upper, tolerance):
     return q, MAX_ITERATIONS
 
 
+@functools.lru_cache(maxsize=16)
 def _marker_function(model, names, used) -> ca.Function:
     q = ca.SX.sym("q", len(names))
     full = [ca.SX(c.default_value) for c in model.coordinates]
