@@ -47,6 +47,9 @@ def main():
         t_id2, _ = timed(lambda: brachium.inverse_dynamics(model, work / "ik.mot"))
         t_build, _ = timed(lambda: brachium.simulate(model, controls, t_end=0.01))
         t_fd, run = timed(lambda: brachium.simulate(model, controls, t_end=1.0))
+        t_jit_first, _ = timed(lambda: brachium.simulate(model, controls, t_end=0.01, jit=True))
+        t_jit, run_jit = timed(lambda: brachium.simulate(model, controls, t_end=1.0, jit=True))
+        gap = (run_jit.states - run.states).abs().to_numpy().max()
         done = subprocess.run([sys.executable, str(Path(__file__).with_name(
             "opensim_motion_worker.py")), str(model_path), str(markers_path), str(controls),
             str(work)], capture_output=True, text=True, cwd=Path(__file__).parent)
@@ -56,12 +59,14 @@ def main():
     print("arm26 tutorial (121 frames; forward 1 s, rtol 1e-6); times include model load")
     print(f"{'':24s}{'brachium':>12s}{'OpenSim 4.6':>14s}{'ratio':>9s}")
     for name, ours, theirs in (("inverse kinematics", t_ik, o_ik), ("inverse dynamics", t_id, o_id),
-                               ("forward simulation", t_fd, o_fd)):
+                               ("forward simulation", t_fd, o_fd),
+                               ("forward, jit=True", t_jit, o_fd)):
         print(f"{name:24s}{ours:11.3f}s{theirs:13.3f}s{theirs / ours:8.2f}x")
     print(f"again, functions built: inverse kinematics {t_ik2:.3f} s ({o_ik / t_ik2:.2f}x), "
           f"inverse dynamics {t_id2:.3f} s ({o_id / t_id2:.2f}x)")
     print(f"forward: first call builds the ODE functions ({t_build:.1f} s, once per model); "
-          f"{run.message}")
+          f"jit=True first call {t_jit_first:.1f} s (compiles or loads the cached library); "
+          f"states agree to {gap:.1e}; {run.message}")
 
 
 if __name__ == "__main__":

@@ -79,3 +79,12 @@ def test_energy_is_kinetic_plus_potential():
     mass, _, _ = analytic([0.0, 0.0], [1.0, 0.0])
     assert kinetic == pytest.approx(0.5 * mass[0, 0])
     assert potential == pytest.approx(-G * (M1 * C1 + M2 * (L1 + C2)))
+
+
+def test_compiled_right_hand_side_gives_the_same_motion():
+    model = pendulum()
+    start = dict(q=[0.8, 0.3], qdot=[0.0, 0.0])
+    plain = simulate(model, lambda t: np.zeros(0), t_end=0.5, initial=start, step=0.05)
+    compiled = simulate(model, lambda t: np.zeros(0), t_end=0.5, initial=start, step=0.05,
+                        jit=True)
+    np.testing.assert_allclose(compiled.states.to_numpy(), plain.states.to_numpy(), atol=1e-5)

@@ -64,14 +64,16 @@ class _System:
 
 def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: float = 0.0,
              initial: dict | None = None, step: float = 0.01, rtol: float = 1e-6,
-             atol: float = 1e-8, method: str = "BDF", excitation_floor: bool = True
-             ) -> SimulationResult:
+             atol: float = 1e-8, method: str = "BDF", excitation_floor: bool = True,
+             jit: bool = False) -> SimulationResult:
     """Integrate from ``t_start`` to ``t_end`` (s); results every ``step`` s. ``initial`` may set
     ``q`` and ``qdot`` (free coordinates, rad), ``activation`` and ``fiber_length`` (per muscle,
     m); missing values: default coordinates, zero speeds, the excitation at ``t_start`` (floored
     at the minimum activation) and isometric equilibrium. ``excitation_floor=False`` integrates
     activation as OpenSim 4.6 does (excitation not clamped at the minimum activation, so the
-    activation state may fall below it; see ``activation_rate_thelen``)."""
+    activation state may fall below it; see ``activation_rate_thelen``). ``jit=True`` compiles
+    the right-hand side to machine code (about a minute for arm26, once; cached on disk) and lets
+    the integrator difference it for its Jacobian (compiling the exact Jacobian takes minutes)."""
     if t_end <= t_start:
         raise InputError(f"t_end ({t_end}) must be after t_start ({t_start})")
     excite = _excitation_function(model, excitations)
@@ -80,9 +82,11 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     system = _system(model, excitation_floor)
     x0 = _initial_state(model, system, first, initial or {})
     times = np.arange(t_start, t_end + step / 2, step)
-    solution = solve_ivp(lambda t, x: np.array(system.rhs(x, excite(t))).ravel(),
+    rhs = _native_rhs(model, excitation_floor) if jit else system.rhs
+    jacobian = None if jit else (lambda t, x: np.array(system.jacobian(x, excite(t))))
+    solution = solve_ivp(lambda t, x: np.array(rhs(x, excite(t))).ravel(),
                          (t_start, times[-1]), x0, method=method, t_eval=times, rtol=rtol,
-                         atol=atol, jac=lambda t, x: np.array(system.jacobian(x, excite(t))))
+                         atol=atol, jac=jacobian)
     states = pd.DataFrame(solution.y.T, index=pd.Index(solution.t, name="time"),
                           columns=system.names)
     tendon = np.array(system.tendon.map(len(solution.t))(solution.y)).T
@@ -130,6 +134,13 @@ def _system(model: Model, excitation_floor: bool = True) -> _System:
                    ca.Function("tendon", [x], [tendon], opts),
                    ca.Function("lengths", [q_only], [ca.substitute(lengths, q, q_only)]),
                    labels)
+
+
+@functools.lru_cache(maxsize=8)
+def _native_rhs(model: Model, excitation_floor: bool) -> ca.Function:
+    from ..native import native
+
+    return native(_system(model, excitation_floor).rhs)
 
 
 def _column(entries) -> ca.SX:
