@@ -6,10 +6,11 @@ fibre lengths given in INITIAL.json, integrates with OpenSim's Manager (RungeKut
 accuracy 1e-8) from t0 to t1 and records the states every STEP seconds.
 
     python bench/opensim_forward_worker.py MODEL.osim CONTROLS.sto INITIAL.json t0 t1 STEP out.npz
-        [--without-ellipsoids] [--accuracy=1e-8]
+        [--without-ellipsoids] [--accuracy=1e-8] [--reserve=NAME:COORDINATE:OPTIMAL_FORCE ...]
 
 ``--without-ellipsoids`` removes the ellipsoid wraps from every path first (OpenSim's applied
-path forces are not -dL/dq where an ellipsoid wrap is active).
+path forces are not -dL/dq where an ellipsoid wrap is active). ``--reserve`` adds an unbounded
+CoordinateActuator driven by the CONTROLS column of that name.
 
 out.npz holds ``time`` (K,), ``states`` (K, S) and ``names`` (S,) in OpenSim's state-variable
 names (e.g. ``/jointset/r_elbow/r_elbow_flex/value``), and ``wall`` (s).
@@ -41,8 +42,23 @@ def main(model_path, controls_path, initial_path, t0, t1, step, out_path, *flags
             function.addPoint(float(t), float(v))
         controller.addActuator(muscles.get(k))
         controller.prescribeControlForActuator(name, function)
+    for flag in flags:
+        if flag.startswith("--reserve="):
+            name, coordinate, force = flag.split("=", 1)[1].split(":")
+            actuator = osim.CoordinateActuator(coordinate)
+            actuator.setName(name)
+            actuator.setOptimalForce(float(force))
+            actuator.setMinControl(-1e9)
+            actuator.setMaxControl(1e9)
+            model.addForce(actuator)
+            function = osim.PiecewiseLinearFunction()
+            for t, v in zip(times, table.getDependentColumn(name).to_numpy(), strict=True):
+                function.addPoint(float(t), float(v))
+            controller.addActuator(actuator)
+            controller.prescribeControlForActuator(name, function)
     model.addController(controller)
     state = model.initSystem()
+    muscles = model.getMuscles()
     initial = json.load(open(initial_path))
     for name, value in initial["coordinates"].items():
         coordinate = model.getCoordinateSet().get(name)

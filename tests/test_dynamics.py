@@ -1,6 +1,7 @@
 """Multibody dynamics against the analytic double pendulum, and energy conservation."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from brachium.dynamics import compile_dynamics
@@ -88,3 +89,22 @@ def test_compiled_right_hand_side_gives_the_same_motion():
     compiled = simulate(model, lambda t: np.zeros(0), t_end=0.5, initial=start, step=0.05,
                         jit=True)
     np.testing.assert_allclose(compiled.states.to_numpy(), plain.states.to_numpy(), atol=1e-5)
+
+
+def test_reserve_torques_from_inverse_dynamics_replay_the_motion():
+    """Drive the pendulum's two coordinates by reserve actuators with the inverse-dynamics
+    torques of a known motion: forward simulation gives that motion back."""
+    model = pendulum()
+    dynamics = compile_dynamics(model)
+    t = np.linspace(0.0, 1.0, 2001)
+    q = np.column_stack([0.6 * np.sin(2 * np.pi * t), 0.4 * (1 - np.cos(3 * t))])
+    qdot = np.column_stack([1.2 * np.pi * np.cos(2 * np.pi * t), 1.2 * np.sin(3 * t)])
+    qddot = np.column_stack([-2.4 * np.pi**2 * np.sin(2 * np.pi * t), 3.6 * np.cos(3 * t)])
+    tau = np.array(dynamics.inverse.map(len(t))(q.T, qdot.T, qddot.T)).T
+    controls = pd.DataFrame(tau / [2.0, 0.5], index=t, columns=["shoulder_motor", "elbow_motor"])
+    result = simulate(model, controls, t_end=1.0, step=0.05, rtol=1e-10, atol=1e-12,
+                      initial=dict(q=q[0], qdot=qdot[0]),
+                      reserves={"shoulder_motor": ("theta1", 2.0), "elbow_motor": ("theta2", 0.5)})
+    expected = np.column_stack([np.interp(result.states.index, t, q[:, k]) for k in range(2)])
+    np.testing.assert_allclose(result.states[["theta1", "theta2"]].to_numpy(), expected,
+                               atol=1e-4)

@@ -15,10 +15,12 @@ def test_simulate_refuses_bad_times_and_excitations(arm26):
     with pytest.raises(InputError, match="t_end"):
         brachium.simulate(pendulum(), lambda t: np.zeros(0), t_end=0.0)
     table = pd.DataFrame({"BRA": [0.1, 0.1]}, index=[0.0, 1.0])
-    with pytest.raises(InputError, match=r"no column for muscle\(s\) \['TRIlong'"):
+    with pytest.raises(InputError, match=r"no column for muscle\(s\) or reserve\(s\) \['TRIlong'"):
         brachium.simulate(arm26, table, t_end=0.1)
-    with pytest.raises(InputError, match="gave 1 values for 6 muscles"):
+    with pytest.raises(InputError, match="gave 1 values for 6 muscles and reserves"):
         brachium.simulate(arm26, lambda t: [0.1], t_end=0.1)
+    with pytest.raises(InputError, match="'elbow' is not a free coordinate"):
+        brachium.simulate(arm26, table, t_end=0.1, reserves={"r": ("elbow", 1.0)})
     with pytest.raises(InputError, match=r"initial\['q'\] has 1 values, expected 2"):
         brachium.simulate(pendulum(), lambda t: np.zeros(0), t_end=0.1, initial={"q": [0.0]})
 

@@ -65,7 +65,8 @@ class _System:
 def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: float = 0.0,
              initial: dict | None = None, step: float = 0.01, rtol: float = 1e-6,
              atol: float = 1e-8, method: str = "BDF", excitation_floor: bool = True,
-             jit: bool = False) -> SimulationResult:
+             jit: bool = False, reserves: dict[str, tuple[str, float]] | None = None
+             ) -> SimulationResult:
     """Integrate from ``t_start`` to ``t_end`` (s); results every ``step`` s. ``initial`` may set
     ``q`` and ``qdot`` (free coordinates, rad), ``activation`` and ``fiber_length`` (per muscle,
     m); missing values: default coordinates, zero speeds, the excitation at ``t_start`` (floored
@@ -73,16 +74,20 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     activation as OpenSim 4.6 does (excitation not clamped at the minimum activation, so the
     activation state may fall below it; see ``activation_rate_thelen``). ``jit=True`` compiles
     the right-hand side to machine code (about a minute for arm26, once; cached on disk) and lets
-    the integrator difference it for its Jacobian (compiling the exact Jacobian takes minutes)."""
+    the integrator difference it for its Jacobian (compiling the exact Jacobian takes minutes).
+    ``reserves``: coordinate actuators, ``{name: (coordinate, optimal force)}``, each adding
+    control × optimal force (N·m or N, control unbounded) to a free coordinate; their controls
+    come after the muscles' (a callable returns them last, a table names them)."""
     if t_end <= t_start:
         raise InputError(f"t_end ({t_end}) must be after t_start ({t_start})")
-    excite = _excitation_function(model, excitations)
+    actuators = _reserve_actuators(model, reserves or {})
+    excite = _excitation_function(model, excitations, [name for name, _, _ in actuators])
     first = excite(t_start)                     # checks the excitations before building
     _check_initial(model, initial or {})
-    system = _system(model, excitation_floor)
-    x0 = _initial_state(model, system, first, initial or {})
+    system = _system(model, excitation_floor, actuators)
+    x0 = _initial_state(model, system, first[:len(model.muscles)], initial or {})
     times = np.arange(t_start, t_end + step / 2, step)
-    rhs = _native_rhs(model, excitation_floor) if jit else system.rhs
+    rhs = _native_rhs(model, excitation_floor, actuators) if jit else system.rhs
     jacobian = None if jit else (lambda t, x: np.array(system.jacobian(x, excite(t))))
     solution = solve_ivp(lambda t, x: np.array(rhs(x, excite(t))).ravel(),
                          (t_start, times[-1]), x0, method=method, t_eval=times, rtol=rtol,
@@ -95,8 +100,17 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     return SimulationResult(states, muscles, bool(solution.success), solution.message)
 
 
+def _reserve_actuators(model: Model, reserves: dict) -> tuple[tuple[str, str, float], ...]:
+    free = free_coordinates(model)
+    for name, (coordinate, _) in reserves.items():
+        if coordinate not in free:
+            raise InputError(f"reserve '{name}': '{coordinate}' is not a free coordinate of "
+                             f"model '{model.name}' ({free})")
+    return tuple((name, coordinate, float(force)) for name, (coordinate, force) in reserves.items())
+
+
 @functools.lru_cache(maxsize=8)
-def _system(model: Model, excitation_floor: bool = True) -> _System:
+def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) -> _System:
     """The ODE of ``model`` as CasADi functions (built once per model and activation setting)."""
     for muscle in model.muscles:
         if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in FIRST_ORDER_ACTIVATION:
@@ -108,7 +122,7 @@ def _system(model: Model, excitation_floor: bool = True) -> _System:
     dynamics = compile_dynamics(model)
     names = free_coordinates(model)
     n, m = len(names), len(model.muscles)
-    x, u = ca.SX.sym("x", 2 * n + 2 * m), ca.SX.sym("u", m)
+    x, u = ca.SX.sym("x", 2 * n + 2 * m), ca.SX.sym("u", m + len(actuators))
     q, qdot, a, lm = x[:n], x[n:2 * n], x[2 * n:2 * n + m], x[2 * n + m:]
     full = [ca.SX(c.default_value) for c in model.coordinates]
     for k, name in enumerate(names):
@@ -118,6 +132,8 @@ def _system(model: Model, excitation_floor: bool = True) -> _System:
     muscles = list(enumerate(model.muscles))
     tendon = _column([_tendon_force(mu, lengths[i], lm[i]) for i, mu in muscles])
     tau = -ca.mtimes(ca.jacobian(lengths, q).T, tendon) + _limit_forces(model, full_q, q, qdot)
+    for k, (_, coordinate, force) in enumerate(actuators):
+        tau[names.index(coordinate)] += force * u[m + k]
     qddot = dynamics.forward(q, qdot, tau)
     adot = _column([activation_rate_thelen(u[i], a[i], mu.activation_time_constant,
                                            mu.deactivation_time_constant, mu.minimum_activation,
@@ -137,10 +153,10 @@ def _system(model: Model, excitation_floor: bool = True) -> _System:
 
 
 @functools.lru_cache(maxsize=8)
-def _native_rhs(model: Model, excitation_floor: bool) -> ca.Function:
+def _native_rhs(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Function:
     from ..native import native
 
-    return native(_system(model, excitation_floor).rhs)
+    return native(_system(model, excitation_floor, actuators).rhs)
 
 
 def _column(entries) -> ca.SX:
@@ -171,20 +187,21 @@ def _limit_forces(model: Model, full_q, q, qdot):
     return total
 
 
-def _excitation_function(model: Model, excitations: Excitations) -> Callable[[float], np.ndarray]:
-    names = model.muscle_names
+def _excitation_function(model: Model, excitations: Excitations, reserves=()
+                         ) -> Callable[[float], np.ndarray]:
+    names = model.muscle_names + list(reserves)
     if callable(excitations) and not isinstance(excitations, pd.DataFrame):
         def checked(t):
             value = np.asarray(excitations(t), float).ravel()
             if value.shape != (len(names),):
                 raise InputError(f"excitations({t}) gave {value.shape[0]} values for "
-                                 f"{len(names)} muscles {names}")
+                                 f"{len(names)} muscles and reserves {names}")
             return value
         return checked
     table = excitations if isinstance(excitations, pd.DataFrame) else read_storage(excitations)
     missing = [n for n in names if n not in table.columns]
     if missing:
-        raise InputError(f"excitations: no column for muscle(s) {missing} (columns "
+        raise InputError(f"excitations: no column for muscle(s) or reserve(s) {missing} (columns "
                          f"{list(table.columns)})")
     times = table.index.to_numpy(float)
     values = table[names].to_numpy(float)
