@@ -52,6 +52,15 @@ def free_coordinates(model: Model) -> list[str]:
     return [c.name for c in model.coordinates if c.name in independent and not c.locked]
 
 
+def full_coordinate_vector(model: Model, names, q: ca.SX) -> ca.SX:
+    """The model's coordinate vector (C) with the free coordinates ``names`` set to the
+    symbols ``q`` and the others at their default values."""
+    full = [ca.SX(c.default_value) for c in model.coordinates]
+    for k, name in enumerate(names):
+        full[model.coordinate_index(name)] = q[k]
+    return ca.vertcat(*full)
+
+
 @functools.lru_cache(maxsize=16)
 def compile_dynamics(model: Model) -> Dynamics:
     """Build the equations of motion of ``model`` (see the module docstring); cached per model."""
@@ -82,10 +91,7 @@ def compile_dynamics(model: Model) -> Dynamics:
 
 def _energies(model: Model, names: list[str], q: ca.SX, qdot: ca.SX) -> tuple[ca.SX, ca.SX]:
     """Kinetic and potential energy (J) of all bodies, as expressions of the free q, q̇."""
-    full = [ca.SX(c.default_value) for c in model.coordinates]
-    for k, name in enumerate(names):
-        full[model.coordinate_index(name)] = q[k]
-    poses = body_transforms(model, ca.vertcat(*full))
+    poses = body_transforms(model, full_coordinate_vector(model, names, q))
     g = ca.DM(model.gravity)
     kinetic, potential = ca.SX(0), ca.SX(0)
     for body in model.bodies:

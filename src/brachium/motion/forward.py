@@ -21,7 +21,7 @@ import pandas as pd
 from scipy.integrate import solve_ivp
 
 from ..compile import compile_model
-from ..dynamics import compile_dynamics, free_coordinates
+from ..dynamics import compile_dynamics, free_coordinates, full_coordinate_vector
 from ..errors import InputError, ModelError
 from ..io.storage import read_storage, write_storage
 from ..kinematics import coordinate_values
@@ -124,10 +124,7 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) 
     n, m = len(names), len(model.muscles)
     x, u = ca.SX.sym("x", 2 * n + 2 * m), ca.SX.sym("u", m + len(actuators))
     q, qdot, a, lm = x[:n], x[n:2 * n], x[2 * n:2 * n + m], x[2 * n + m:]
-    full = [ca.SX(c.default_value) for c in model.coordinates]
-    for k, name in enumerate(names):
-        full[model.coordinate_index(name)] = q[k]
-    full_q = ca.vertcat(*full)
+    full_q = full_coordinate_vector(model, names, q)
     lengths = compile_model(model).lengths(full_q) if m else ca.SX(0, 1)
     muscles = list(enumerate(model.muscles))
     tendon = _column([_tendon_force(mu, lengths[i], lm[i]) for i, mu in muscles])

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import make_smoothing_spline
 
-from ..dynamics import Dynamics, compile_dynamics
+from ..dynamics import Dynamics, compile_dynamics, full_coordinate_vector
 from ..errors import InputError
 from ..io.storage import motion_coordinates, read_storage
 from ..kinematics import coordinate_values
@@ -61,10 +61,7 @@ def _derivatives(times, q, lowpass_hz, smoothing):
 def _limit_forces(model: Model, dynamics: Dynamics, q: np.ndarray, qdot: np.ndarray):
     """Limit forces (N, n) on the free coordinates: J^T F, J = d q_all / d q_free."""
     free = ca.SX.sym("q", len(dynamics.coordinates))
-    full = [ca.SX(c.default_value) for c in model.coordinates]
-    for k, name in enumerate(dynamics.coordinates):
-        full[model.coordinate_index(name)] = free[k]
-    values = coordinate_values(model, ca.vertcat(*full))
+    values = coordinate_values(model, full_coordinate_vector(model, dynamics.coordinates, free))
     every = ca.vertcat(*[values[c.name] for c in model.coordinates])
     mapping = ca.Function("coupling", [free], [every, ca.jacobian(every, free)])
     out = np.zeros_like(q)

@@ -16,7 +16,7 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
-from ..dynamics import free_coordinates
+from ..dynamics import free_coordinates, full_coordinate_vector
 from ..errors import InputError
 from ..io.storage import write_storage
 from ..kinematics import body_transforms
@@ -112,10 +112,7 @@ def _solve_frame(markers_and_jacobian, q, goal, scale, lower, upper, tolerance):
 @functools.lru_cache(maxsize=16)
 def _marker_function(model, names, used) -> ca.Function:
     q = ca.SX.sym("q", len(names))
-    full = [ca.SX(c.default_value) for c in model.coordinates]
-    for k, name in enumerate(names):
-        full[model.coordinate_index(name)] = q[k]
-    poses = body_transforms(model, ca.vertcat(*full))
+    poses = body_transforms(model, full_coordinate_vector(model, names, q))
     by_name = {m.name: m for m in model.markers}
     points = [poses[by_name[n].body].apply(ca.DM(by_name[n].location)) for n in used]
     where = ca.vertcat(*points)
