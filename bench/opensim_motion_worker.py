@@ -53,6 +53,7 @@ def inverse_dynamics(model_path, motion, work):
 
 def main(model_path, markers, controls, work):
     osim.Logger.setLevelString("error")
+    osim.Logger.removeFileSink()        # the tools would write opensim.log into the cwd
     work = Path(work)
     start = time.perf_counter()
     inverse_kinematics(model_path, markers, work / "ik.mot")

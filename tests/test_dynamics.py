@@ -1,9 +1,12 @@
 """Multibody dynamics against the analytic double pendulum, and energy conservation."""
 
+import dataclasses
+
 import numpy as np
 import pandas as pd
 import pytest
 
+import brachium
 from brachium.dynamics import compile_dynamics
 from brachium.functions import LinearFunction
 from brachium.model import Body, Coordinate, Joint, Model, OffsetFrame, TransformAxis
@@ -108,3 +111,34 @@ def test_reserve_torques_from_inverse_dynamics_replay_the_motion():
     expected = np.column_stack([np.interp(result.states.index, t, q[:, k]) for k in range(2)])
     np.testing.assert_allclose(result.states[["theta1", "theta2"]].to_numpy(), expected,
                                atol=1e-4)
+
+
+def test_limit_forces_through_a_coupler():
+    """A limit force on a coordinate that follows another through a coupler (theta2 = 2 theta1 +
+    0.1) acts on the independent one as 2 F (virtual work), with the coupled speed 2 theta1_u;
+    inverse dynamics subtracts it."""
+    from brachium.limit_force import limit_force
+    from brachium.model import CoordinateCoupler, CoordinateLimitForce
+
+    base = pendulum()
+    limit = CoordinateLimitForce("stop", "theta2", 20.0, 0.3, 15.0, -0.2, damping=0.5,
+                                 transition=0.1)
+    coupled = dataclasses.replace(
+        base, limit_forces=(limit,),
+        couplers=(CoordinateCoupler("follow", "theta2", ("theta1",), LinearFunction(2.0, 0.1)),))
+    dynamics = compile_dynamics(coupled)
+    assert dynamics.coordinates == ("theta1",)
+    for theta1, speed in [(0.5, 1.0), (-0.4, -2.0), (0.0, 0.3)]:
+        theta2, speed2 = 2 * theta1 + 0.1, 2 * speed
+        expected = 2 * limit_force(limit, theta2, speed2)
+        assert abs(expected) > 0.1 or theta1 == 0.0
+        assert float(dynamics.limit_forces(theta1, speed)) == pytest.approx(expected, abs=1e-12)
+    t = np.linspace(0, 1, 101)
+    motion = pd.DataFrame({"theta1": 0.6 * np.sin(3 * t)}, index=pd.Index(t, name="time"))
+    with_limit = brachium.inverse_dynamics(coupled, motion, lowpass_hz=None)
+    without = brachium.inverse_dynamics(dataclasses.replace(coupled, limit_forces=()), motion,
+                                        lowpass_hz=None)
+    q, qdot = 0.6 * np.sin(3 * t), 1.8 * np.cos(3 * t)
+    forces = [2 * limit_force(limit, 2 * a + 0.1, 2 * b) for a, b in zip(q, qdot, strict=True)]
+    np.testing.assert_allclose((without - with_limit).to_numpy().ravel()[5:-5],
+                               np.array(forces)[5:-5], atol=1e-4)

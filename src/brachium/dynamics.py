@@ -11,7 +11,9 @@ generalized forces (N·m for rotational, N for translational coordinates). In se
 A(q) q̈ = B(q) q̇² + C(q) + M(q) F: A = M, B q̇² = −b, C = −g, M(q) F = τ.
 
 The free coordinates are the model's independent ones that are not locked; functions take and
-return them in model order.
+return them in model order. The model's coordinate limit forces are compiled beside (they are
+forces in τ, not part of the multibody terms), mapped onto the free coordinates through the
+couplers.
 """
 
 from __future__ import annotations
@@ -22,7 +24,8 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .kinematics import body_transforms
+from .kinematics import body_transforms, coordinate_values
+from .limit_force import limit_force
 from .model import GROUND, Model
 
 
@@ -37,6 +40,7 @@ class Dynamics:
     inverse: ca.Function          # (q, q̇, q̈) -> τ (n,)
     forward: ca.Function          # (q, q̇, τ) -> q̈ (n,)
     energy: ca.Function           # (q, q̇) -> (kinetic, potential) (J)
+    limit_forces: ca.Function     # (q, q̇) -> generalized coordinate limit forces (n,)
 
     def full_coordinates(self, model: Model, q_free) -> np.ndarray:
         """(N, C) model coordinate vectors from (N, n) free ones (others at their defaults)."""
@@ -86,7 +90,22 @@ def compile_dynamics(model: Model) -> Dynamics:
                             ["q", "qdot", "tau"], ["qddot"], opts),
         energy=ca.Function("energy", [q, qdot], [kinetic, potential], ["q", "qdot"],
                            ["kinetic", "potential"], opts),
+        limit_forces=ca.Function("limit_forces", [q, qdot],
+                                 [_limit_forces(model, names, q, qdot)], ["q", "qdot"], ["tau"],
+                                 opts),
     )
+
+
+def _limit_forces(model: Model, names, q: ca.SX, qdot: ca.SX) -> ca.SX:
+    """Each limit force on its coordinate's value and speed, as a generalized force on the free
+    coordinates: J^T F with J = d(coordinate)/dq (a coupled coordinate through its coupler)."""
+    values = coordinate_values(model, full_coordinate_vector(model, names, q))
+    total = ca.SX.zeros(len(names))
+    for force in model.limit_forces:
+        value = values[force.coordinate]
+        gradient = ca.gradient(ca.SX(value), q)
+        total += gradient * limit_force(force, value, ca.dot(gradient, qdot))
+    return total
 
 
 def _energies(model: Model, names: list[str], q: ca.SX, qdot: ca.SX) -> tuple[ca.SX, ca.SX]:

@@ -1,5 +1,5 @@
 """A segment over a cylinder in a path with several wraps, against OpenSim 4.6 run live
-(bench/opensim_cylinder_worker.py): 1,600 random segments over 8 cylinders (radius 5-25 mm,
+(bench/opensim_segment_worker.py): 1,600 random segments over 8 cylinders (radius 5-25 mm,
 constrained quadrants and one unconstrained).
 
 With several wraps OpenSim slides the tangent points along the axis until the muscle line is
@@ -9,15 +9,14 @@ the tangent points at the exact tangency (``wrap_cylinder``), which is where Ope
 ends whenever it converges. Measured, and asserted, on both sides.
 """
 
-import subprocess
-from pathlib import Path
-
 import casadi as ca
 import numpy as np
 
+from brachium.path.segment_wrap import WRAPPED
 from brachium.path.wrap_cylinder import wrap_cylinder
 
-WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_cylinder_worker.py"
+from .segments import opensim_lengths, our_lengths
+
 QUADRANTS = ["x", "-x", "y", "-y", "x", "-y", "all", "y"]
 SEGMENTS = 200
 TOL = 1e-4   # m
@@ -39,14 +38,12 @@ def _cases(seed=5):
 
 
 def _ours(radius, length, quadrant, starts, ends):
-    a, b = ca.SX.sym("a", 3), ca.SX.sym("b", 3)
-    wrap = wrap_cylinder(a, b, radius=radius, length=length, quadrant=str(quadrant),
-                         single_wrap=False)
-    wrapped = wrap.code >= 2
-    path = ca.if_else(wrapped, ca.norm_2(a - wrap.r1) + wrap.arc_length + ca.norm_2(wrap.r2 - b),
-                      ca.norm_2(a - b))
-    f = ca.Function("length", [a, b], [path, wrap.long_wrap * wrapped]).map(len(starts))
-    return [np.array(x).ravel() for x in f(starts.T, ends.T)]
+    """Lengths and 0/1 long-way wrap per segment."""
+    def surface(p1, p2):
+        return wrap_cylinder(p1, p2, radius=radius, length=length, quadrant=str(quadrant),
+                             single_wrap=False)
+    return our_lengths(surface, starts, ends,
+                       lambda wrap: [wrap.long_wrap * (wrap.code >= WRAPPED)])
 
 
 def test_long_way_wraps_are_tangent(tmp_path):
@@ -67,7 +64,7 @@ def test_long_way_wraps_are_tangent(tmp_path):
         path = ca.norm_2(a - moved1) + ca.sqrt(turn**2 + (z2 - z1) ** 2) + ca.norm_2(moved2 - b)
         grad = ca.substitute(ca.gradient(path, ca.vertcat(z1, z2)), ca.vertcat(z1, z2),
                              ca.vertcat(wrap.r1[2], wrap.r2[2]))
-        keep = wrap.long_wrap * (wrap.code >= 2)
+        keep = wrap.long_wrap * (wrap.code >= WRAPPED)
         f = ca.Function("grad", [a, b], [ca.norm_inf(grad) * keep, keep]).map(len(starts))
         g, k = (np.array(x).ravel() for x in f(starts.T, ends.T))
         gradients.append(g[k == 1])
@@ -78,10 +75,7 @@ def test_long_way_wraps_are_tangent(tmp_path):
 
 def test_multiwrap_cylinder_against_opensim(opensim_python, tmp_path):
     cases = _cases()
-    np.savez(tmp_path / "cases.npz", **cases)
-    subprocess.run([opensim_python, str(WORKER), str(tmp_path / "cases.npz"),
-                    str(tmp_path / "out.npy")], check=True, capture_output=True)
-    theirs = np.load(tmp_path / "out.npy").ravel()
+    theirs = opensim_lengths(opensim_python, "cylinder", cases, tmp_path).ravel()
     ours, long_way = (np.concatenate(x) for x in zip(*[
         _ours(r, n, q, a, b) for r, n, q, a, b in zip(
             cases["radius"], cases["length"], cases["quadrant"], cases["p1"], cases["p2"],

@@ -1,4 +1,4 @@
-"""Single segments over ellipsoids against OpenSim 4.6 run live (bench/opensim_ellipsoid_worker.py).
+"""Single segments over ellipsoids against OpenSim 4.6 run live (bench/opensim_segment_worker.py).
 
 60 ellipsoids (prolate along z or x, triaxial, MoBL's thorax), every quadrant, 100 random
 segments each with the end points on roughly opposite sides, up to four semi-axes away. This
@@ -6,15 +6,12 @@ checks the choices OpenSim's ``WrapEllipsoid`` makes -- wrap plane, which tangen
 search reaches, far-side wraps -- and its polyline arc, away from any one model's postures.
 """
 
-import subprocess
-from pathlib import Path
-
-import casadi as ca
 import numpy as np
 
 from brachium.path.wrap_ellipsoid import wrap_ellipsoid
 
-WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_ellipsoid_worker.py"
+from .segments import opensim_lengths, our_lengths
+
 QUADRANTS = ["all", "x", "-x", "y", "-y", "z", "-z"]
 TOL = 1e-4   # m
 
@@ -45,24 +42,13 @@ def _cases(count=60, segments=100, seed=7):
                 method=np.array(["hybrid"] * count), p1=np.array(p1), p2=np.array(p2))
 
 
-def _ours(dimensions, quadrant, starts, ends) -> np.ndarray:
-    p1, p2 = ca.SX.sym("p1", 3), ca.SX.sym("p2", 3)
-    wrap = wrap_ellipsoid(p1, p2, dimensions=tuple(dimensions), quadrant=str(quadrant),
-                          method="hybrid")
-    wrapped = ca.norm_2(p1 - wrap.r1) + wrap.arc_length + ca.norm_2(wrap.r2 - p2)
-    length = ca.if_else(wrap.code > 0, wrapped, ca.norm_2(p1 - p2))
-    f = ca.Function("length", [p1, p2], [length]).map(len(starts))
-    return np.array(f(starts.T, ends.T)).ravel()
-
-
 def test_segments_match_opensim(opensim_python, tmp_path):
     cases = _cases()
-    np.savez(tmp_path / "cases.npz", **cases)
-    subprocess.run([opensim_python, str(WORKER), str(tmp_path / "cases.npz"),
-                    str(tmp_path / "out.npy")], check=True, capture_output=True)
-    theirs = np.load(tmp_path / "out.npy")
-    ours = np.array([_ours(d, q, a, b) for d, q, a, b in zip(
-        cases["dimensions"], cases["quadrant"], cases["p1"], cases["p2"], strict=True)])
+    theirs = opensim_lengths(opensim_python, "ellipsoid", cases, tmp_path)
+    ours = np.array([our_lengths(lambda p1, p2, d=d, q=q: wrap_ellipsoid(
+        p1, p2, dimensions=tuple(d), quadrant=str(q), method="hybrid"), a, b)[0]
+        for d, q, a, b in zip(cases["dimensions"], cases["quadrant"], cases["p1"], cases["p2"],
+                              strict=True)])
     off = np.abs(ours - theirs) > TOL
     constrained = cases["quadrant"] != "all"
     print(f"within 0.1 mm: unconstrained {1 - off[~constrained].mean():.2%} of "

@@ -120,23 +120,35 @@ def _active_side(obj, local: np.ndarray) -> np.ndarray:
     return sign * local[..., "xyz".index(quadrant[-1])] > 0
 
 
+def _wrap_frames(model, q) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Per active ellipsoid, sphere or cylinder: its rotation (N, 3, 3) and origin (N, 3) in
+    ground at the postures q."""
+    qs = ca.SX.sym("q", len(model.coordinates))
+    poses = body_transforms(model, qs)
+    frames = {}
+    for obj in model.wrap_objects:
+        if obj.active and isinstance(obj, WrapEllipsoid | WrapSphere | WrapCylinder):
+            frame = _wrap_frame(obj, poses)
+            R, p = ca.Function("frame", [qs], [frame.R, frame.p]).map(len(q))(q.T)
+            frames[obj.name] = (np.array(R).reshape(3, len(q), 3).transpose(1, 0, 2),
+                                np.array(p).T)
+    return frames
+
+
 def _through_wrap_object(model, q, osim) -> np.ndarray:
     """(N, M): a straight segment of OpenSim's built path, in a wrap's range, both ends outside
     that (ellipsoid, sphere or cylinder) surface, passes more than DEPTH inside it on its active
     side. (A torus is left out: OpenSim wraps over a stand-in cylinder, not its surface.)"""
-    qs = ca.SX.sym("q", len(model.coordinates))
-    poses = body_transforms(model, qs)
     points, owner, index = osim["path_points"], osim["path_owner"], osim["path_index"]
+    frames = _wrap_frames(model, q)
     along = np.linspace(0, 1, 201)[:, None]
     found = np.zeros(osim["length"].shape, bool)
     for j, muscle in enumerate(model.muscles):
         for wrap in muscle.path.wraps:
             obj = model.wrap_object(wrap.wrap_object)
-            if not obj.active or not isinstance(obj, WrapEllipsoid | WrapSphere | WrapCylinder):
+            if wrap.wrap_object not in frames:
                 continue
-            frame = _wrap_frame(obj, poses)
-            R, p = ca.Function("frame", [qs], [frame.R, frame.p]).map(len(q))(q.T)
-            R, p = np.array(R).reshape(3, len(q), 3).transpose(1, 0, 2), np.array(p).T
+            R, p = frames[wrap.wrap_object]
             first, last = _range(muscle.path, wrap)
             for i in range(len(q)):
                 mine = owner[i, j]

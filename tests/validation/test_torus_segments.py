@@ -1,4 +1,4 @@
-"""Single segments through tori against OpenSim 4.6 run live (bench/opensim_torus_worker.py).
+"""Single segments through tori against OpenSim 4.6 run live (bench/opensim_segment_worker.py).
 
 40 tori (tube and centre-circle radii of MoBL-ARMS's wrist and finger tori and around them),
 every quadrant, 100 random segments each that run through or past the hole, from one side of the
@@ -7,15 +7,12 @@ residual that may have no root, where lmdif stops at the minimum of |residual|),
 cylinder and its choices, away from any one model's postures.
 """
 
-import subprocess
-from pathlib import Path
-
-import casadi as ca
 import numpy as np
 
 from brachium.path.wrap_torus import wrap_torus
 
-WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_torus_worker.py"
+from .segments import opensim_lengths, our_lengths
+
 QUADRANTS = ["all", "x", "-x", "y", "-y", "z", "-z"]
 TOL = 1e-4   # m
 
@@ -39,25 +36,14 @@ def _cases(count=40, segments=100, seed=11):
                 p1=np.array(p1), p2=np.array(p2))
 
 
-def _ours(inner, outer, quadrant, starts, ends) -> np.ndarray:
-    p1, p2 = ca.SX.sym("p1", 3), ca.SX.sym("p2", 3)
-    wrap = wrap_torus(p1, p2, inner_radius=float(inner), outer_radius=float(outer),
-                      quadrant=str(quadrant), single_wrap=True)
-    wrapped = ca.norm_2(p1 - wrap.r1) + wrap.arc_length + ca.norm_2(wrap.r2 - p2)
-    length = ca.if_else(wrap.code > 0, wrapped, ca.norm_2(p1 - p2))
-    f = ca.Function("length", [p1, p2], [length]).map(len(starts))
-    return np.array(f(starts.T, ends.T)).ravel()
-
-
 def test_segments_match_opensim(opensim_python, tmp_path):
     cases = _cases()
-    np.savez(tmp_path / "cases.npz", **cases)
-    subprocess.run([opensim_python, str(WORKER), str(tmp_path / "cases.npz"),
-                    str(tmp_path / "out.npy")], check=True, capture_output=True)
-    theirs = np.load(tmp_path / "out.npy")
-    ours = np.array([_ours(*row) for row in zip(cases["inner"], cases["outer"],
-                                                cases["quadrant"], cases["p1"], cases["p2"],
-                                                strict=True)])
+    theirs = opensim_lengths(opensim_python, "torus", cases, tmp_path)
+    ours = np.array([our_lengths(lambda p1, p2, r=r, big=big, q=q: wrap_torus(
+        p1, p2, inner_radius=float(r), outer_radius=float(big), quadrant=str(q),
+        single_wrap=True), a, b)[0]
+        for r, big, q, a, b in zip(cases["inner"], cases["outer"], cases["quadrant"],
+                                   cases["p1"], cases["p2"], strict=True)])
     straight = np.linalg.norm(cases["p1"] - cases["p2"], axis=2)
     wrapped = theirs > straight + 1e-9
     off = np.abs(ours - theirs) > TOL

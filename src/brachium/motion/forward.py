@@ -19,13 +19,12 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 from scipy.integrate import solve_ivp
+from scipy.interpolate import interp1d
 
 from ..compile import compile_model
 from ..dynamics import compile_dynamics, free_coordinates, full_coordinate_vector
 from ..errors import InputError, ModelError
 from ..io.storage import read_storage, write_storage
-from ..kinematics import coordinate_values
-from ..limit_force import limit_force
 from ..model import Model, Muscle
 from ..muscle.activation import activation_rate_thelen
 from ..muscle.contraction import fiber_velocity
@@ -58,7 +57,6 @@ class _System:
     rhs: ca.Function           # (x, u) -> dx/dt
     jacobian: ca.Function      # (x, u) -> d rhs / dx
     tendon: ca.Function        # x -> tendon forces (M)
-    lengths: ca.Function       # q -> muscle-tendon lengths (M)
     names: list[str]
 
 
@@ -85,7 +83,7 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     first = excite(t_start)                     # checks the excitations before building
     _check_initial(model, initial or {})
     system = _system(model, excitation_floor, actuators)
-    x0 = _initial_state(model, system, first[:len(model.muscles)], initial or {})
+    x0 = _initial_state(model, first[:len(model.muscles)], initial or {})
     times = np.arange(t_start, t_end + step / 2, step)
     rhs = _native_rhs(model, excitation_floor, actuators) if jit else system.rhs
     jacobian = None if jit else (lambda t, x: np.array(system.jacobian(x, excite(t))))
@@ -128,7 +126,7 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) 
     lengths = compile_model(model).lengths(full_q) if m else ca.SX(0, 1)
     muscles = list(enumerate(model.muscles))
     tendon = _column([_tendon_force(mu, lengths[i], lm[i]) for i, mu in muscles])
-    tau = -ca.mtimes(ca.jacobian(lengths, q).T, tendon) + _limit_forces(model, full_q, q, qdot)
+    tau = -ca.mtimes(ca.jacobian(lengths, q).T, tendon) + dynamics.limit_forces(q, qdot)
     for k, (_, coordinate, force) in enumerate(actuators):
         tau[names.index(coordinate)] += force * u[m + k]
     qddot = dynamics.forward(q, qdot, tau)
@@ -141,11 +139,9 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) 
     opts = {"cse": True}
     labels = (names + [f"{c}_u" for c in names] + [f"{mu.name}.activation" for mu in model.muscles]
               + [f"{mu.name}.fiber_length" for mu in model.muscles])
-    q_only = ca.SX.sym("q", n)
     return _System(ca.Function("rhs", [x, u], [rhs], opts),
                    ca.Function("rhs_jacobian", [x, u], [ca.jacobian(rhs, x)], opts),
                    ca.Function("tendon", [x], [tendon], opts),
-                   ca.Function("lengths", [q_only], [ca.substitute(lengths, q, q_only)]),
                    labels)
 
 
@@ -168,22 +164,6 @@ def _tendon_force(muscle: Muscle, mt_length, fiber_length):
     return muscle.max_isometric_force * family.tendon_force_length(strain, muscle.curves)
 
 
-def _limit_forces(model: Model, full_q, q, qdot):
-    """Generalized limit forces on the free coordinates (through the couplers)."""
-    total = ca.SX.zeros(q.shape[0])
-    if not model.limit_forces:
-        return total
-    values = coordinate_values(model, full_q)
-    for force in model.limit_forces:
-        value = values[force.coordinate]
-        gradient = ca.gradient(value, q) if not isinstance(value, ca.DM) else None
-        if gradient is None:
-            continue
-        speed = ca.dot(gradient, qdot)
-        total += gradient * limit_force(force, value, speed)
-    return total
-
-
 def _excitation_function(model: Model, excitations: Excitations, reserves=()
                          ) -> Callable[[float], np.ndarray]:
     names = model.muscle_names + list(reserves)
@@ -200,12 +180,12 @@ def _excitation_function(model: Model, excitations: Excitations, reserves=()
     if missing:
         raise InputError(f"excitations: no column for muscle(s) or reserve(s) {missing} (columns "
                          f"{list(table.columns)})")
-    times = table.index.to_numpy(float)
     values = table[names].to_numpy(float)
-    return lambda t: np.array([np.interp(t, times, column) for column in values.T])
+    return interp1d(table.index.to_numpy(float), values, axis=0, bounds_error=False,
+                    fill_value=(values[0], values[-1]), assume_sorted=True)
 
 
-def _initial_state(model, system, excitation, initial) -> np.ndarray:
+def _initial_state(model, excitation, initial) -> np.ndarray:
     names = free_coordinates(model)
     muscles = model.muscles
     q = np.asarray(initial.get("q", [model.coordinate(c).default_value for c in names]), float)
@@ -215,7 +195,8 @@ def _initial_state(model, system, excitation, initial) -> np.ndarray:
     if "fiber_length" in initial or not muscles:
         lm = np.asarray(initial.get("fiber_length", []), float)
     else:
-        lengths = np.array(system.lengths(q)).reshape(1, -1)
+        full = compile_dynamics(model).full_coordinates(model, q)
+        lengths = np.array(compile_model(model).lengths(full[0])).reshape(1, -1)
         state = solve_isometric_equilibrium(list(muscles), lengths, a.reshape(1, -1))
         if not state.converged.all():
             raise InputError("initial state: " + "; ".join(state.failures(model.muscle_names)))

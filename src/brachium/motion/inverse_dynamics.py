@@ -11,16 +11,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 import pandas as pd
 from scipy.interpolate import make_smoothing_spline
 
-from ..dynamics import Dynamics, compile_dynamics, full_coordinate_vector
+from ..dynamics import Dynamics, compile_dynamics
 from ..errors import InputError
 from ..io.storage import motion_coordinates, read_storage
-from ..kinematics import coordinate_values
-from ..limit_force import coordinate_limit_forces
 from ..model import Model
 from .smoothing import differentiate
 
@@ -41,7 +38,7 @@ def inverse_dynamics(model: Model, motion: pd.DataFrame | str | Path, *,
     n = len(times)
     tau = np.array(dynamics.inverse.map(n)(q.T, qdot.T, qddot.T)).T.reshape(n, -1)
     if model.limit_forces:
-        tau -= _limit_forces(model, dynamics, q, qdot)
+        tau -= np.array(dynamics.limit_forces.map(n)(q.T, qdot.T)).T.reshape(n, -1)
     labels = [f"{name}_{'moment' if model.coordinate(name).motion_type == 'rotational' else 'force'}"
               for name in dynamics.coordinates]
     result = pd.DataFrame(tau, index=pd.Index(times, name="time"), columns=labels)
@@ -57,16 +54,3 @@ def _derivatives(times, q, lowpass_hz, smoothing):
         return tuple(np.column_stack([s(times, k) for s in splines]) for k in range(3))
     raise InputError(f"smoothing '{smoothing}': expected 'opensim' or 'spline'")
 
-
-def _limit_forces(model: Model, dynamics: Dynamics, q: np.ndarray, qdot: np.ndarray):
-    """Limit forces (N, n) on the free coordinates: J^T F, J = d q_all / d q_free."""
-    free = ca.SX.sym("q", len(dynamics.coordinates))
-    values = coordinate_values(model, full_coordinate_vector(model, dynamics.coordinates, free))
-    every = ca.vertcat(*[values[c.name] for c in model.coordinates])
-    mapping = ca.Function("coupling", [free], [every, ca.jacobian(every, free)])
-    out = np.zeros_like(q)
-    for i, (qi, vi) in enumerate(zip(q, qdot, strict=True)):
-        q_all, J = (np.array(x) for x in mapping(qi))
-        speeds = J @ vi
-        out[i] = J.T @ coordinate_limit_forces(model, q_all.T, speeds[None, :])[0]
-    return out
