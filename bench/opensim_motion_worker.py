@@ -1,20 +1,17 @@
 """OpenSim 4.6 timings for the arm26 tutorial pipeline, run in its own process.
 
-Times OpenSim's InverseKinematicsTool on the markers, InverseDynamicsTool (6 Hz low-pass) on the
-IK result, and a 1 s forward simulation (Manager, accuracy 1e-6) from the tutorial's
-Physiological static-optimization controls; prints three wall times in seconds (each includes its
-model load, as OpenSim's tools load their own).
+Times OpenSim's InverseKinematicsTool on the markers and InverseDynamicsTool (6 Hz low-pass) on
+the IK result; prints two wall times in seconds (each includes its model load, as OpenSim's tools
+load their own).
 
-    python bench/opensim_motion_worker.py MODEL.osim MARKERS.trc CONTROLS.sto WORKDIR
+    python bench/opensim_motion_worker.py MODEL.osim MARKERS.trc WORKDIR
 """
 
-import json
 import sys
 import time
 from pathlib import Path
 
 import opensim as osim
-from opensim_forward_worker import main as forward
 
 
 def inverse_kinematics(model_path, markers, out):
@@ -51,7 +48,7 @@ def inverse_dynamics(model_path, motion, work):
     tool.run()
 
 
-def main(model_path, markers, controls, work):
+def main(model_path, markers, work):
     osim.Logger.setLevelString("error")
     osim.Logger.removeFileSink()        # the tools would write opensim.log into the cwd
     work = Path(work)
@@ -61,24 +58,7 @@ def main(model_path, markers, controls, work):
     start = time.perf_counter()
     inverse_dynamics(model_path, work / "ik.mot", work)
     id_ = time.perf_counter() - start
-    model = osim.Model(model_path)
-    state = model.initSystem()
-    model.equilibrateMuscles(state)
-    names = [model.getMuscles().get(k).getName() for k in range(model.getMuscles().getSize())]
-    initial = {"coordinates": {}, "speeds": {},
-               "activation": {n: 0.01 for n in names},
-               "fiber_length": {n: model.getMuscles().get(n).getFiberLength(state)
-                                for n in names}}
-    for k in range(model.getCoordinateSet().getSize()):
-        c = model.getCoordinateSet().get(k)
-        initial["coordinates"][c.getName()] = c.getValue(state)
-        initial["speeds"][c.getName()] = 0.0
-    (work / "initial.json").write_text(json.dumps(initial))
-    start = time.perf_counter()
-    forward(model_path, str(controls), str(work / "initial.json"), "0", "1", "0.01",
-            str(work / "forward.npz"), "--accuracy=1e-6")
-    fd = time.perf_counter() - start
-    print(ik, id_, fd)
+    print(ik, id_)
 
 
 if __name__ == "__main__":

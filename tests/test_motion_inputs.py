@@ -53,3 +53,18 @@ def test_padding_and_filter_keep_a_line():
     value, speed, acceleration = differentiate(t, np.sin(2 * t), lowpass_hz=None)
     np.testing.assert_allclose(speed[5:-5, 0], 2 * np.cos(2 * t[5:-5]), atol=1e-6)   # natural ends
     np.testing.assert_allclose(acceleration[10:-10, 0], -4 * np.sin(2 * t[10:-10]), atol=1e-4)
+
+
+def test_inverse_kinematics_continues_over_missing_markers(arm26, reference):
+    from brachium.io import read_trc
+
+    markers = read_trc(reference / "arm26" / "InverseKinematics" / "arm26_elbow_flex.trc")
+    full = brachium.inverse_kinematics(arm26, markers)
+    gappy = markers.copy()
+    gappy.iloc[10:20, gappy.columns.get_loc(("r_radius_styloid", "x"))] = np.nan
+    result = brachium.inverse_kinematics(arm26, gappy)
+    assert (result.errors["missing"].iloc[10:20] == "r_radius_styloid").all()
+    assert (result.errors["missing"].drop(result.errors.index[10:20]) == "").all()
+    assert (result.errors["markers"].iloc[10:20] == full.errors["markers"].iloc[0] - 1).all()
+    gap = np.abs(result.coordinates - full.coordinates).to_numpy()
+    assert gap[:10].max() < 1e-9 and gap[10:20].max() < np.radians(2.0)

@@ -29,8 +29,10 @@ def cache_dir() -> Path:
     return Path(os.environ.get("BRACHIUM_CACHE", Path.home() / ".cache" / "brachium"))
 
 
-def native(fn: ca.Function) -> ca.Function:
-    """``fn`` as a function loaded from a compiled shared library (built if not cached)."""
+def native(fn: ca.Function, options: dict | None = None) -> ca.Function:
+    """``fn`` as a function loaded from a compiled shared library (built if not cached);
+    ``options`` go to ``casadi.external`` (e.g. ``{"enable_fd": True}``: derivatives by finite
+    differences, where a caller such as an integrator asks for them)."""
     cc = compiler()
     if cc is None:
         raise RuntimeError("no C compiler (gcc, cc or clang) on PATH; use jit=False")
@@ -48,4 +50,4 @@ def native(fn: ca.Function) -> ca.Function:
             subprocess.run([cc, *FLAGS, str(source), "-o", str(built), "-lm"], check=True,
                            capture_output=True)
             os.replace(built, library)
-    return ca.external(fn.name(), str(library))
+    return ca.external(fn.name(), str(library), options or {})

@@ -27,7 +27,7 @@ from ..errors import InputError, ModelError
 from ..io.storage import read_storage, write_storage
 from ..model import Model, Muscle
 from ..muscle.activation import activation_rate_thelen
-from ..muscle.contraction import fiber_velocity
+from ..muscle.contraction import fiber_velocity, rigid_tendon_force
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family
 from ..muscle.pennation import fiber_length_along_tendon
@@ -62,40 +62,127 @@ class _System:
 
 def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: float = 0.0,
              initial: dict | None = None, step: float = 0.01, rtol: float = 1e-6,
-             atol: float = 1e-8, method: str = "BDF", excitation_floor: bool = True,
+             atol: float = 1e-8, method: str = "adams", excitation_floor: bool = True,
              jit: bool = False, reserves: dict[str, tuple[str, float]] | None = None
              ) -> SimulationResult:
     """Integrate from ``t_start`` to ``t_end`` (s); results every ``step`` s. ``initial`` may set
-    ``q`` and ``qdot`` (free coordinates, rad), ``activation`` and ``fiber_length`` (per muscle,
-    m); missing values: default coordinates, zero speeds, the excitation at ``t_start`` (floored
-    at the minimum activation) and isometric equilibrium. ``excitation_floor=False`` integrates
-    activation as OpenSim 4.6 does (excitation not clamped at the minimum activation, so the
-    activation state may fall below it; see ``activation_rate_thelen``). ``jit=True`` compiles
-    the right-hand side to machine code (about a minute for arm26, once; cached on disk) and lets
-    the integrator difference it for its Jacobian (compiling the exact Jacobian takes minutes).
+    ``q`` and ``qdot`` (free coordinates, rad), ``activation`` (per muscle) and ``fiber_length``
+    (per compliant-tendon muscle, m); missing values: default coordinates, zero speeds, the
+    excitation at ``t_start`` (floored at the minimum activation) and isometric equilibrium.
+
+    ``method``: ``"adams"`` (CVODES, variable-order Adams with fixed-point iteration: no
+    Jacobian, so it steps through the kinks that wrap onsets put in moment arms), ``"bdf"``
+    (CVODES BDF with the exact Jacobian, for stiff models; where it fails the run is repeated
+    with ``"adams"``), or a SciPy ``solve_ivp`` method (``"BDF"``, ``"LSODA"``, ``"RK45"``...).
+    With CVODES, excitations are exactly piecewise linear between the output times and a
+    table's samples; a callable is sampled at the output times (SciPy methods call it at every
+    step). ``excitation_floor=False`` integrates activation as OpenSim 4.6 does (excitation not
+    clamped at the minimum activation; see ``activation_rate_thelen``). ``jit=True`` compiles
+    the right-hand side to machine code (about a minute for arm26, once; cached on disk).
     ``reserves``: coordinate actuators, ``{name: (coordinate, optimal force)}``, each adding
     control × optimal force (N·m or N, control unbounded) to a free coordinate; their controls
     come after the muscles' (a callable returns them last, a table names them)."""
     if t_end <= t_start:
         raise InputError(f"t_end ({t_end}) must be after t_start ({t_start})")
     actuators = _reserve_actuators(model, reserves or {})
-    excite = _excitation_function(model, excitations, [name for name, _, _ in actuators])
+    excite, knots = _excitation_function(model, excitations, [name for name, _, _ in actuators])
     first = excite(t_start)                     # checks the excitations before building
     _check_initial(model, initial or {})
     system = _system(model, excitation_floor, actuators)
     x0 = _initial_state(model, first[:len(model.muscles)], initial or {})
     times = np.arange(t_start, t_end + step / 2, step)
-    rhs = _native_rhs(model, excitation_floor, actuators) if jit else system.rhs
+    run = (model, excitation_floor, actuators, jit, rtol, atol)
+    if method in CVODES_METHODS:
+        y, success, message = _cvodes(run, method, excite, knots, x0, times)
+    else:
+        y, success, message = _scipy(run, method, excite, x0, times)
+    states = pd.DataFrame(y, index=pd.Index(times[:len(y)], name="time"), columns=system.names)
+    tendon = np.array(system.tendon.map(len(y))(y.T)).T
+    muscles = pd.DataFrame(tendon.reshape(len(y), -1), index=states.index,
+                           columns=[f"{m.name}.tendon_force" for m in model.muscles])
+    return SimulationResult(states, muscles, success, message)
+
+
+CVODES_METHODS = ("adams", "bdf")
+
+
+def _cvodes(run, method, excite, knots, x0, times):
+    """States at ``times`` by CVODES, excitations piecewise linear on the output times and
+    knots; BDF falls back to Adams where it fails; where Adams fails, the states up to the
+    last output time reached. (states (K, S), success, message)."""
+    grid = np.union1d(times, knots[(knots > times[0]) & (knots < times[-1])])
+    values = np.array([excite(t) for t in grid])
+    slope = np.diff(values, axis=0) / np.diff(grid)[:, None]
+    pieces = np.hstack([values[:-1] - slope * grid[:-1, None], slope]).T
+    rows = np.searchsorted(grid, times[1:])
+    try:
+        out = np.array(_integrator(run, method, tuple(grid))(x0=x0, u=pieces)["xf"]).T
+    except RuntimeError as error:
+        if method == "bdf":
+            y, success, message = _cvodes(run, "adams", excite, knots, x0, times)
+            return y, success, f"CVODES BDF failed ({_reason(error)}); Adams: {message}"
+        y, message = _cvodes_stepwise(run, grid, pieces, x0)
+        return np.vstack([x0, y[rows[rows <= len(y)] - 1]]), False, message
+    return np.vstack([x0, out[rows - 1]]), True, f"CVODES {method}: reached t = {times[-1]:g} s"
+
+
+def _cvodes_stepwise(run, grid, pieces, x0):
+    """Adams over one grid interval at a time, until one fails: (states at the grid times
+    reached after the first, message)."""
+    step = _integrator(run, "adams", None)
+    x, reached = x0, []
+    for k in range(len(grid) - 1):
+        try:
+            x = np.array(step(x0=x, p=[grid[k], grid[k + 1] - grid[k]], u=pieces[:, k])["xf"])
+        except RuntimeError as error:
+            return (np.array(reached).reshape(-1, len(x0)),
+                    f"CVODES Adams stopped between t = {grid[k]:g} and {grid[k + 1]:g} s "
+                    f"({_reason(error)}): the motion may be stuck at a kink of a muscle path "
+                    "(wrap onset); results up to there")
+        reached.append(x.ravel())
+    return np.array(reached), "CVODES Adams: reached the end one interval at a time"
+
+
+def _reason(error: RuntimeError) -> str:
+    return str(error).strip().splitlines()[-1].split(": ", 1)[-1]
+
+
+MAX_STEPS = 5000
+"""CVODES steps allowed per output interval."""
+
+
+@functools.lru_cache(maxsize=16)
+def _integrator(run, method: str, grid: tuple | None) -> ca.Function:
+    """CVODES over ``grid`` (s) with controls u = c0 + c1 t on each interval; ``grid`` None:
+    over one interval [p0, p0 + p1] (time scaled to [0, 1])."""
+    model, floor, actuators, jit, rtol, atol = run
+    system = _system(model, floor, actuators)
+    n_x, n_u = system.rhs.nnz_in(0), system.rhs.nnz_in(1)
+    symbol = ca.MX.sym if jit else ca.SX.sym
+    rhs = _native_rhs(model, floor, actuators) if jit else system.rhs
+    x, t, u, p = symbol("x", n_x), symbol("t"), symbol("u", 2 * n_u), symbol("p", 2)
+    options = {"reltol": rtol, "abstol": atol, "max_num_steps": MAX_STEPS,
+               "linear_multistep_method": method,
+               "nonlinear_solver_iteration": "functional" if method == "adams" else "newton"}
+    if grid is None:
+        time = p[0] + p[1] * t
+        dae = {"t": t, "x": x, "u": u, "p": p,
+               "ode": p[1] * rhs(x, u[:n_u] + u[n_u:] * time)}
+        return ca.integrator("forward_step", "cvodes", dae, 0.0, 1.0, options)
+    dae = {"t": t, "x": x, "u": u, "ode": rhs(x, u[:n_u] + u[n_u:] * t)}
+    return ca.integrator("forward", "cvodes", dae, grid[0], list(grid[1:]), options)
+
+
+def _scipy(run, method, excite, x0, times):
+    """States at ``times`` by SciPy's ``solve_ivp`` (partial where it stops early)."""
+    model, floor, actuators, jit, rtol, atol = run
+    system = _system(model, floor, actuators)
+    rhs = _native_rhs(model, floor, actuators) if jit else system.rhs
     jacobian = None if jit else (lambda t, x: np.array(system.jacobian(x, excite(t))))
     solution = solve_ivp(lambda t, x: np.array(rhs(x, excite(t))).ravel(),
-                         (t_start, times[-1]), x0, method=method, t_eval=times, rtol=rtol,
-                         atol=atol, jac=jacobian)
-    states = pd.DataFrame(solution.y.T, index=pd.Index(solution.t, name="time"),
-                          columns=system.names)
-    tendon = np.array(system.tendon.map(len(solution.t))(solution.y)).T
-    muscles = pd.DataFrame(tendon.reshape(len(solution.t), -1), index=states.index,
-                           columns=[f"{m.name}.tendon_force" for m in model.muscles])
-    return SimulationResult(states, muscles, bool(solution.success), solution.message)
+                         (times[0], times[-1]), x0, method=method, t_eval=times, rtol=rtol,
+                         atol=atol, jac=jacobian if method in ("BDF", "Radau", "LSODA") else None)
+    return solution.y.T, bool(solution.success), solution.message
 
 
 def _reserve_actuators(model: Model, reserves: dict) -> tuple[tuple[str, str, float], ...]:
@@ -109,47 +196,56 @@ def _reserve_actuators(model: Model, reserves: dict) -> tuple[tuple[str, str, fl
 
 @functools.lru_cache(maxsize=8)
 def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) -> _System:
-    """The ODE of ``model`` as CasADi functions (built once per model and activation setting)."""
+    """The ODE of ``model`` as CasADi functions (built once per model and activation setting):
+    x = (q, q̇, activations, fibre lengths of the compliant-tendon muscles)."""
     for muscle in model.muscles:
         if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in FIRST_ORDER_ACTIVATION:
             raise ModelError(f"muscle '{muscle.name}': forward simulation supports Thelen2003 and "
                              "Millard2012 muscles (first-order activation dynamics) only")
-        if muscle.ignore_tendon_compliance:
-            raise ModelError(f"muscle '{muscle.name}': rigid-tendon muscles are not supported by "
-                             "forward simulation yet")
     dynamics = compile_dynamics(model)
     names = free_coordinates(model)
-    n, m = len(names), len(model.muscles)
-    x, u = ca.SX.sym("x", 2 * n + 2 * m), ca.SX.sym("u", m + len(actuators))
+    compliant = _compliant(model)
+    n, m, c = len(names), len(model.muscles), len(compliant)
+    x, u = ca.SX.sym("x", 2 * n + m + c), ca.SX.sym("u", m + len(actuators))
     q, qdot, a, lm = x[:n], x[n:2 * n], x[2 * n:2 * n + m], x[2 * n + m:]
     full_q = full_coordinate_vector(model, names, q)
     lengths = compile_model(model).lengths(full_q) if m else ca.SX(0, 1)
-    muscles = list(enumerate(model.muscles))
-    tendon = _column([_tendon_force(mu, lengths[i], lm[i]) for i, mu in muscles])
-    tau = -ca.mtimes(ca.jacobian(lengths, q).T, tendon) + dynamics.limit_forces(q, qdot)
+    arms = ca.jacobian(lengths, q)
+    speeds = ca.mtimes(arms, qdot)
+    fibre = {i: lm[k] for k, i in enumerate(compliant)}
+    tendon = _column([_tendon_force(mu, lengths[i], fibre[i]) if i in fibre else
+                      rigid_tendon_force(mu, a[i], lengths[i], speeds[i])
+                      for i, mu in enumerate(model.muscles)])
+    tau = -ca.mtimes(arms.T, tendon) + dynamics.limit_forces(q, qdot)
     for k, (_, coordinate, force) in enumerate(actuators):
         tau[names.index(coordinate)] += force * u[m + k]
     qddot = dynamics.forward(q, qdot, tau)
     adot = _column([activation_rate_thelen(u[i], a[i], mu.activation_time_constant,
                                            mu.deactivation_time_constant, mu.minimum_activation,
                                            excitation_floor)
-                    for i, mu in muscles])
-    lmdot = _column([fiber_velocity(mu, a[i], lengths[i], lm[i]) for i, mu in muscles])
+                    for i, mu in enumerate(model.muscles)])
+    lmdot = _column([fiber_velocity(model.muscles[i], a[i], lengths[i], fibre[i])
+                     for i in compliant])
     rhs = ca.vertcat(qdot, qddot, adot, lmdot)
     opts = {"cse": True}
     labels = (names + [f"{c}_u" for c in names] + [f"{mu.name}.activation" for mu in model.muscles]
-              + [f"{mu.name}.fiber_length" for mu in model.muscles])
+              + [f"{model.muscles[i].name}.fiber_length" for i in compliant])
     return _System(ca.Function("rhs", [x, u], [rhs], opts),
                    ca.Function("rhs_jacobian", [x, u], [ca.jacobian(rhs, x)], opts),
                    ca.Function("tendon", [x], [tendon], opts),
                    labels)
 
 
+def _compliant(model: Model) -> list[int]:
+    """Indices of the muscles with a fibre-length state (compliant tendon)."""
+    return [i for i, mu in enumerate(model.muscles) if not mu.ignore_tendon_compliance]
+
+
 @functools.lru_cache(maxsize=8)
 def _native_rhs(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Function:
     from ..native import native
 
-    return native(_system(model, excitation_floor, actuators).rhs)
+    return native(_system(model, excitation_floor, actuators).rhs, {"enable_fd": True})
 
 
 def _column(entries) -> ca.SX:
@@ -165,7 +261,8 @@ def _tendon_force(muscle: Muscle, mt_length, fiber_length):
 
 
 def _excitation_function(model: Model, excitations: Excitations, reserves=()
-                         ) -> Callable[[float], np.ndarray]:
+                         ) -> tuple[Callable[[float], np.ndarray], np.ndarray]:
+    """The excitations as f(t) -> (muscles + reserves,), and a table's sample times (s)."""
     names = model.muscle_names + list(reserves)
     if callable(excitations) and not isinstance(excitations, pd.DataFrame):
         def checked(t):
@@ -174,15 +271,15 @@ def _excitation_function(model: Model, excitations: Excitations, reserves=()
                 raise InputError(f"excitations({t}) gave {value.shape[0]} values for "
                                  f"{len(names)} muscles and reserves {names}")
             return value
-        return checked
+        return checked, np.zeros(0)
     table = excitations if isinstance(excitations, pd.DataFrame) else read_storage(excitations)
     missing = [n for n in names if n not in table.columns]
     if missing:
         raise InputError(f"excitations: no column for muscle(s) or reserve(s) {missing} (columns "
                          f"{list(table.columns)})")
-    values = table[names].to_numpy(float)
-    return interp1d(table.index.to_numpy(float), values, axis=0, bounds_error=False,
-                    fill_value=(values[0], values[-1]), assume_sorted=True)
+    values, knots = table[names].to_numpy(float), table.index.to_numpy(float)
+    return interp1d(knots, values, axis=0, bounds_error=False,
+                    fill_value=(values[0], values[-1]), assume_sorted=True), knots
 
 
 def _initial_state(model, excitation, initial) -> np.ndarray:
@@ -192,7 +289,8 @@ def _initial_state(model, excitation, initial) -> np.ndarray:
     qdot = np.asarray(initial.get("qdot", np.zeros(len(names))), float)
     floor = np.array([mu.minimum_activation for mu in muscles])
     a = np.asarray(initial.get("activation", np.maximum(excitation, floor)), float)
-    if "fiber_length" in initial or not muscles:
+    compliant = _compliant(model)
+    if "fiber_length" in initial or not compliant:
         lm = np.asarray(initial.get("fiber_length", []), float)
     else:
         full = compile_dynamics(model).full_coordinates(model, q)
@@ -200,13 +298,13 @@ def _initial_state(model, excitation, initial) -> np.ndarray:
         state = solve_isometric_equilibrium(list(muscles), lengths, a.reshape(1, -1))
         if not state.converged.all():
             raise InputError("initial state: " + "; ".join(state.failures(model.muscle_names)))
-        lm = state.fiber_length.ravel()
+        lm = state.fiber_length.ravel()[compliant]
     return np.concatenate([q, qdot, a, lm])
 
 
 def _check_initial(model: Model, initial: dict) -> None:
     sizes = {"q": len(free_coordinates(model)), "qdot": len(free_coordinates(model)),
-             "activation": len(model.muscles), "fiber_length": len(model.muscles)}
+             "activation": len(model.muscles), "fiber_length": len(_compliant(model))}
     unknown = set(initial) - set(sizes)
     if unknown:
         raise InputError(f"initial: unknown key(s) {sorted(unknown)}; expected {list(sizes)}")

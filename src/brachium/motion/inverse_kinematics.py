@@ -4,7 +4,9 @@ within the ranges of clamped coordinates (OpenSim's rule), coupled coordinates f
 couplers, warm-started from the previous frame.
 
 Each frame is solved by damped Gauss-Newton (Levenberg-Marquardt) steps on the CasADi residual
-and its exact Jacobian, projected onto the bounds, until the step is below ``tolerance``."""
+and its exact Jacobian, projected onto the bounds, until the step is below ``tolerance``; frames
+are solved BLOCK at a time (one batched evaluation per step), each block warm-started from the
+last solution of the block before."""
 
 from __future__ import annotations
 
@@ -26,7 +28,8 @@ from ..model import Model
 @dataclass(frozen=True)
 class InverseKinematicsResult:
     """``coordinates`` (rad, m) per frame (index time, s); ``errors`` per frame: RMS and
-    largest marker distance (m), markers used, and the solver's status."""
+    largest marker distance (m), markers used, the model markers missing from the frame, and
+    the solver's iterations."""
 
     coordinates: pd.DataFrame
     errors: pd.DataFrame
@@ -59,54 +62,85 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
     markers_and_jacobian = _marker_function(model, tuple(names), tuple(used))
     lower, upper = _bounds(model, names)
     measured = markers.loc[:, used].to_numpy(float)
+    seen = np.isfinite(measured)
+    blind = np.flatnonzero(seen.sum(axis=1) < 3)
+    if blind.size:
+        raise InputError(f"frame {blind[0]} (t = {markers.index[blind[0]]:g} s): fewer than 3 "
+                         "marker coordinates seen")
+    goal, scale = np.where(seen, measured, 0.0), w * seen
     q = np.clip([model.coordinate(n).default_value for n in names], lower, upper)
-    rows, errors = [], []
-    for frame, target in enumerate(measured):
-        seen = np.isfinite(target)
-        if seen.sum() < 3:
-            raise InputError(f"frame {frame} (t = {markers.index[frame]:g} s): no marker seen")
-        goal = np.where(seen, target, 0.0)
-        q, iterations = _solve_frame(markers_and_jacobian, q, goal, w * seen, lower, upper,
-                                     tolerance)
-        where = np.array(markers_and_jacobian(q)[0]).ravel()
-        distance = np.linalg.norm((where - goal).reshape(-1, 3), axis=1)
-        distance = distance[seen.reshape(-1, 3).all(axis=1)]
-        rows.append(q)
-        errors.append((np.sqrt(np.mean(distance**2)), distance.max(), len(distance), iterations))
-    index = markers.index
-    return InverseKinematicsResult(
-        pd.DataFrame(rows, index=index, columns=names),
-        pd.DataFrame(errors, index=index, columns=["rms", "max", "markers", "iterations"]))
+    solved, iterations = [], []
+    for first in range(0, len(goal), BLOCK):
+        block = slice(first, first + BLOCK)
+        q_block, its = _solve_block(markers_and_jacobian, q, goal[block], scale[block], lower,
+                                    upper, tolerance)
+        solved.append(q_block)
+        iterations.append(its)
+        q = q_block[-1]
+    q_all = np.vstack(solved)
+    where = _evaluate(markers_and_jacobian, q_all)[0]
+    distance = np.linalg.norm((where - goal).reshape(len(goal), -1, 3), axis=2)
+    distance = np.where(seen.reshape(len(goal), -1, 3).all(axis=2), distance, np.nan)
+    errors = pd.DataFrame({"rms": np.sqrt(np.nanmean(distance**2, axis=1)),
+                           "max": np.nanmax(distance, axis=1),
+                           "markers": np.isfinite(distance).sum(axis=1),
+                           "missing": [", ".join(np.array(used)[~np.isfinite(row)])
+                                       for row in distance],
+                           "iterations": np.concatenate(iterations)}, index=markers.index)
+    return InverseKinematicsResult(pd.DataFrame(q_all, index=markers.index, columns=names),
+                                   errors)
 
 
 MAX_ITERATIONS = 100
+BLOCK = 64
+"""Frames solved together; each block starts from the last solution of the one before."""
 
 
-def _solve_frame(markers_and_jacobian, q, goal, scale, lower, upper, tolerance):
-    """Levenberg-Marquardt from q, steps projected onto [lower, upper]; (q, iterations)."""
-    damping = 1e-6
+def _evaluate(markers_and_jacobian, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Model markers (F, 3M) and their Jacobians (F, 3M, N) at F postures q (F, N)."""
+    where, jac = _mapped(markers_and_jacobian, len(q))(q.T)
+    where = np.array(where).T
+    return where, np.array(jac).reshape(where.shape[1], len(q), q.shape[1]).transpose(1, 0, 2)
+
+
+@functools.lru_cache(maxsize=64)
+def _mapped(fn: ca.Function, frames: int) -> ca.Function:
+    return fn.map(frames)
+
+
+def _solve_block(markers_and_jacobian, start, goal, scale, lower, upper, tolerance):
+    """Levenberg-Marquardt for F frames at once, each from ``start``, steps projected onto
+    [lower, upper]; (q (F, N), iterations (F,))."""
+    frames = len(goal)
+    q = np.tile(start, (frames, 1))
+    damping = np.full(frames, 1e-6)
+    iterations = np.zeros(frames, int)
+    live = np.ones(frames, bool)
 
     def cost_at(x):
-        where, jac = markers_and_jacobian(x)
-        r = scale * (np.array(where).ravel() - goal)
-        return r, scale[:, None] * np.array(jac), r @ r
+        where, jac = _evaluate(markers_and_jacobian, x)
+        r = scale * (where - goal)
+        return r, scale[:, :, None] * jac, np.einsum("fi,fi->f", r, r)
 
     r, J, cost = cost_at(q)
-    for iteration in range(1, MAX_ITERATIONS + 1):
-        normal = J.T @ J
-        step = np.linalg.solve(normal + damping * np.diag(np.diag(normal) + 1e-12), -J.T @ r)
+    for _ in range(MAX_ITERATIONS):
+        iterations += live
+        normal = np.einsum("fij,fik->fjk", J, J)
+        diagonal = np.einsum("fjj->fj", normal) + 1e-12
+        damped = normal + damping[:, None, None] * np.einsum("fj,jk->fjk", diagonal,
+                                                              np.eye(q.shape[1]))
+        step = np.linalg.solve(damped, -np.einsum("fij,fi->fj", J, r)[:, :, None])[:, :, 0]
         trial = np.clip(q + step, lower, upper)
         r_new, J_new, cost_new = cost_at(trial)
-        if cost_new <= cost:
-            moved = np.abs(trial - q).max()
-            q, r, J, cost, damping = trial, r_new, J_new, cost_new, max(damping / 10, 1e-12)
-            if moved < tolerance:
-                return q, iteration
-        else:
-            damping *= 10
-            if damping > 1e12:
-                return q, iteration
-    return q, MAX_ITERATIONS
+        better = live & (cost_new <= cost)
+        moved = np.abs(trial - q).max(axis=1)
+        q[better], r[better], J[better], cost[better] = (trial[better], r_new[better],
+                                                          J_new[better], cost_new[better])
+        damping = np.where(better, np.maximum(damping / 10, 1e-12), damping * 10)
+        live &= (moved >= tolerance) & (damping <= 1e12)     # a step below tolerance: done
+        if not live.any():
+            break
+    return q, iterations
 
 
 @functools.lru_cache(maxsize=16)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
+from scipy.signal import lfilter, lfiltic
 
 from ..errors import InputError
 
@@ -43,13 +44,14 @@ def butterworth3(values: np.ndarray, dt: float, cutoff: float) -> np.ndarray:
                   (wa - 1) * (wa**2 - wa + 1) / denom])
 
     def one_pass(x):
-        y = np.array(x, float)
-        for i in range(3, len(x)):
-            y[i] = (a[0] * x[i] + a[1] * x[i - 1] + a[2] * x[i - 2] + a[3] * x[i - 3]
-                    - b[1] * y[i - 1] - b[2] * y[i - 2] - b[3] * y[i - 3])
-        return y
+        """y = x for the first 3 samples, then the recursion (numerator a, denominator b)."""
+        x = np.asarray(x, float).reshape(len(x), -1)
+        state = np.column_stack([lfiltic(a, b, column[2::-1], column[2::-1]) for column in x.T])
+        rest = lfilter(a, b, x[3:], axis=0, zi=state)[0]
+        return np.concatenate([x[:3], rest])
 
-    return one_pass(one_pass(values)[::-1])[::-1]
+    shape = np.shape(values)
+    return one_pass(one_pass(values)[::-1])[::-1].reshape(shape)
 
 
 def differentiate(times: np.ndarray, values: np.ndarray, *, lowpass_hz: float | None = 6.0

@@ -2,15 +2,17 @@
 
 Given activation, muscle-tendon length and fibre length (the state), the tendon force fixes the
 fibre force; the force-velocity relation then gives the fibre velocity. Works on floats, arrays
-and CasADi symbols (for forward simulation and optimal control).
+and CasADi symbols (for forward simulation and optimal control). A rigid tendon has no fibre
+state: :func:`rigid_tendon_force` gives its force from the path's length and speed.
 """
 
 from __future__ import annotations
 
 from .. import mathops as mo
+from ..errors import ModelError
 from ..model import Muscle
 from .families import clamp_activation, curve_family, minimum_fiber_length
-from .pennation import pennation_angle
+from .pennation import fiber_length_from_projection, pennation_angle
 
 
 def fiber_velocity(muscle: Muscle, activation, mt_length, fiber_length):
@@ -32,3 +34,31 @@ def fiber_velocity(muscle: Muscle, activation, mt_length, fiber_length):
     vN = family.fiber_velocity(a, fal, active, muscle.curves)
     vN = mo.where((fiber_length <= l_min) * (vN <= 0), 0.0 * vN, vN)
     return vN * family.velocity_unit(muscle)
+
+
+def rigid_tendon_force(muscle: Muscle, activation, mt_length, mt_speed):
+    """Tendon force (N) of a Millard muscle with a rigid tendon of slack length, as OpenSim's
+    ``ignore_tendon_compliance``: the fibre spans the rest of the path (m), lengthens at the
+    path's speed (m/s) times cos(pennation), and carries a f_L f_V + f_P + damping, never
+    compressive (OpenSim saturates the damping); a fibre held at its minimum length (slack
+    tendon) carries none."""
+    from . import millard2012
+
+    if curve_family(muscle) is not millard2012:
+        raise ModelError(f"muscle '{muscle.name}': a rigid tendon is simulated for "
+                         "Millard2012EquilibriumMuscle only (OpenSim's other muscles have no "
+                         "rigid-tendon mode); set ignore_tendon_compliance to false")
+    curves = millard2012.build(muscle.curves, True)
+    a = clamp_activation(millard2012, muscle.minimum_activation, activation)
+    l_min = minimum_fiber_length(muscle)
+    spanned = fiber_length_from_projection(mt_length - muscle.tendon_slack_length,
+                                           muscle.fiber_width)
+    lce = mo.fmax(spanned, l_min)
+    cos_alpha = mo.cos(pennation_angle(lce, muscle.fiber_width, muscle.maximum_pennation_angle))
+    lceN = lce / muscle.optimal_fiber_length
+    vN = mt_speed * cos_alpha / millard2012.velocity_unit(muscle)
+    fiber = (a * millard2012.active_force_length(lceN, curves)
+             * millard2012.force_velocity(vN, curves)
+             + millard2012.passive_force_length(lceN, curves) + float(curves.damping) * vN)
+    force = muscle.max_isometric_force * mo.fmax(fiber, 0.0) * cos_alpha
+    return mo.where(spanned > l_min, force, 0.0 * force)
