@@ -14,6 +14,8 @@ from .test_dynamics import pendulum
 def test_simulate_refuses_bad_times_and_excitations(arm26):
     with pytest.raises(InputError, match="t_end"):
         brachium.simulate(pendulum(), lambda t: np.zeros(0), t_end=0.0)
+    with pytest.raises(InputError, match="method 'rk4'"):
+        brachium.simulate(pendulum(), lambda t: np.zeros(0), t_end=0.1, method="rk4")
     table = pd.DataFrame({"BRA": [0.1, 0.1]}, index=[0.0, 1.0])
     with pytest.raises(InputError, match=r"no column for muscle\(s\) or reserve\(s\) \['TRIlong'"):
         brachium.simulate(arm26, table, t_end=0.1)
@@ -68,3 +70,28 @@ def test_inverse_kinematics_continues_over_missing_markers(arm26, reference):
     assert (result.errors["markers"].iloc[10:20] == full.errors["markers"].iloc[0] - 1).all()
     gap = np.abs(result.coordinates - full.coordinates).to_numpy()
     assert gap[:10].max() < 1e-9 and gap[10:20].max() < np.radians(2.0)
+
+
+def test_simulation_stuck_at_a_path_kink_keeps_the_states_reached(arm26):
+    """arm26 without its ellipsoid wraps, every muscle at 0.5 from the default pose: the elbow
+    sticks at BRA's wrap onset (-0.034 rad), where OpenSim 4.6's Manager also stalls."""
+    import dataclasses
+
+    from brachium.model import WrapEllipsoid
+
+    def keep(wrap):
+        return not isinstance(arm26.wrap_object(wrap.wrap_object), WrapEllipsoid)
+    plain = dataclasses.replace(arm26, muscles=tuple(dataclasses.replace(m, path=dataclasses.replace(
+        m.path, wraps=tuple(filter(keep, m.path.wraps)))) for m in arm26.muscles))
+    run = brachium.simulate(plain, lambda t: np.full(6, 0.5), t_end=0.3)
+    assert not run.success
+    assert "between t = 0.16 and 0.17 s" in run.message
+    assert run.states.index[-1] == pytest.approx(0.16)
+    assert run.states["r_elbow_flex"].iloc[-1] == pytest.approx(-0.0329, abs=1e-3)
+
+
+def test_bdf_falls_back_to_adams_at_a_path_kink(arm26):
+    run = brachium.simulate(arm26, lambda t: np.full(6, 0.5), t_end=0.1, method="bdf")
+    adams = brachium.simulate(arm26, lambda t: np.full(6, 0.5), t_end=0.1)
+    assert run.success and run.message.startswith("CVODES BDF failed")
+    np.testing.assert_allclose(run.states.to_numpy(), adams.states.to_numpy())

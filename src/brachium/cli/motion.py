@@ -81,6 +81,10 @@ def forward(
     t_end: float = typer.Option(..., help="End time (s)."),
     t_start: float = typer.Option(None, help="Start time (s); default: the first control time."),
     step: float = typer.Option(0.01, help="Output interval (s)."),
+    method: str = typer.Option("adams", help="adams or bdf (CVODES), or a SciPy solve_ivp "
+                               "method (BDF, LSODA, ...)."),
+    jit: bool = typer.Option(False, help="Compile the right-hand side to machine code (once; "
+                             "cached)."),
     output: Path = typer.Option(Path("forward"), help="Folder for states.sto and muscles.sto."),
 ):
     """Muscle-driven forward simulation from excitations; initial fibre lengths by equilibrium.
@@ -94,7 +98,8 @@ def forward(
     try:
         table = read_storage(controls)
         start = float(table.index[0]) if t_start is None else t_start
-        result = simulate(m, table, t_start=start, t_end=t_end, step=step)
+        result = simulate(m, table, t_start=start, t_end=t_end, step=step, method=method,
+                          jit=jit)
     except (InputError, ModelError) as err:
         _fail(err)
     typer.echo(f"wrote {result.to_sto(output / 'states.sto')}")

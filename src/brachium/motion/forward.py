@@ -84,6 +84,8 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     come after the muscles' (a callable returns them last, a table names them)."""
     if t_end <= t_start:
         raise InputError(f"t_end ({t_end}) must be after t_start ({t_start})")
+    if method not in CVODES_METHODS + SCIPY_METHODS:
+        raise InputError(f"method '{method}': expected one of {CVODES_METHODS + SCIPY_METHODS}")
     actuators = _reserve_actuators(model, reserves or {})
     excite, knots = _excitation_function(model, excitations, [name for name, _, _ in actuators])
     first = excite(t_start)                     # checks the excitations before building
@@ -104,6 +106,7 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
 
 
 CVODES_METHODS = ("adams", "bdf")
+SCIPY_METHODS = ("BDF", "Radau", "LSODA", "RK45", "RK23", "DOP853")
 
 
 def _cvodes(run, method, excite, knots, x0, times):
@@ -147,7 +150,7 @@ def _reason(error: RuntimeError) -> str:
     return str(error).strip().splitlines()[-1].split(": ", 1)[-1]
 
 
-MAX_STEPS = 5000
+MAX_STEPS = 2000
 """CVODES steps allowed per output interval."""
 
 
