@@ -5,7 +5,6 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
-import pytest
 
 from brachium.muscle.contraction import rigid_tendon_force
 
