@@ -290,4 +290,5 @@ def calibrate(
         raise typer.Exit(1)
 
 
+from . import emg as _emg  # noqa: E402,F401  (registers emg process)
 from . import motion as _motion  # noqa: E402,F401  (registers ik, id, forward)
