@@ -1,7 +1,8 @@
 """Compile a :class:`Model` into CasADi functions: muscle-tendon lengths and moment arms of q.
 
 The model data stays untouched; :func:`compile_model` builds (and caches) the symbolic
-expressions once. Moment arms are exact derivatives, r = -dl/dq, by automatic differentiation.
+expressions once. Moment arms are exact derivatives, r = -dl/dq, by automatic differentiation
+(through a torus's closest-point search by its implicit derivative, :mod:`.path.implicit`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from .model import (
     WrapSphere,
 )
 from .native import compiler, native
+from .path import implicit
 from .path.geometry_path import path_length, point_position
 from .simd import LARGE, BatchFunction, simd_available, simd_batch
 
@@ -61,9 +63,8 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
     reach = _segment_reach(model, q, body_transforms(model, q)) if prune else {}
     filters = ([lambda w, end, m=m: reach[m][w][end] for m in range(len(model.muscles))]
                if prune else None)
-    lengths = path_lengths(model, model.muscles, q, filters)
+    lengths, moment_arms = path_geometry(model, model.muscles, q, filters)
     total = ca.vertcat(*lengths) if lengths else ca.DM(0, 1)
-    moment_arms = moment_arm_matrix(model, lengths, q)
     lengths_fn = _function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"])
     geometry_fn = _function("geometry", [q], [total, moment_arms], ["q"],
                             ["lengths", "moment_arms"])
@@ -143,38 +144,40 @@ def path_bodies(model: Model, owner) -> set[str]:
             | {model.wrap_object(w.wrap_object).body for w in owner.path.wraps})
 
 
-FORWARD = {"allow_reverse": False}
-"""Forward-mode derivatives only: in reverse mode an unused if_else branch whose partial
-derivatives are infinite (a square root at 0, a point inside a surface) receives a zero adjoint
-and turns it into NaN (0 x inf); forward mode masks such a branch's derivative instead."""
-
-
 def path_lengths(model: Model, owners, q, filters=None) -> list:
     """Length expressions of the paths of ``owners`` (muscles or ligaments), each in the frame
     of its most distal common body; ``filters``: per owner, the segment filter of its wraps."""
     rooted: dict[str, dict] = {}
-    lengths = []
-    for k, owner in enumerate(owners):
-        root = common_root(model, path_bodies(model, owner))
-        if root not in rooted:
-            rooted[root] = body_transforms(model, q, root)
-        lengths.append(path_length(model, owner.path, rooted[root], q,
-                                   filters[k] if filters else None))
-    return lengths
+    return [_path_length(model, owner, q, rooted, filters[k] if filters else None)
+            for k, owner in enumerate(owners)]
 
 
-def moment_arm_matrix(model: Model, lengths: list, q):
-    """-dl/dq (M x C), one forward-mode Jacobian row per muscle (each length is a small part of
-    the graph); columns of coordinates that cannot change a length are exactly zero."""
+def _path_length(model: Model, owner, q, rooted: dict, may_wrap):
+    """One path's length, in body poses relative to its common root (``rooted``: per root)."""
+    root = common_root(model, path_bodies(model, owner))
+    if root not in rooted:
+        rooted[root] = body_transforms(model, q, root)
+    return path_length(model, owner.path, rooted[root], q, may_wrap)
+
+
+def path_geometry(model: Model, owners, q, filters=None) -> tuple[list, ca.SX]:
+    """The lengths of :func:`path_lengths` and the moment arms -dl/dq (M x C), one forward-mode
+    Jacobian row per path (each length is a small part of the graph), through torus searches by
+    their implicit derivative (:mod:`.path.implicit`); columns of coordinates that cannot change
+    a length are exactly zero."""
     columns = length_coordinates(model)
-    arms = ca.SX.zeros(len(lengths), q.shape[0])
-    if columns:
-        chosen = ca.vertcat(*[q[i] for i in columns])
-        for m, length in enumerate(lengths):
-            row = -ca.jacobian(length, chosen, FORWARD)
-            for k, i in enumerate(columns):
-                arms[m, i] = row[0, k]
-    return arms
+    chosen = ca.vertcat(*[q[i] for i in columns])
+    arms = ca.SX.zeros(len(owners), q.shape[0])
+    rooted: dict[str, dict] = {}
+    lengths = []
+    for m, owner in enumerate(owners):
+        with implicit.collecting() as searches:
+            length = _path_length(model, owner, q, rooted, filters[m] if filters else None)
+        length, row = implicit.differentiate(length, chosen, searches)
+        lengths.append(length)
+        for k, i in enumerate(columns):
+            arms[m, i] = -row[0, k]
+    return lengths, arms
 
 
 def sample_postures(model: Model, n: int, seed: int = 0) -> np.ndarray:

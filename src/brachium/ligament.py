@@ -12,16 +12,15 @@ import casadi as ca
 import numpy as np
 
 from .analysis.geometry import as_postures
-from .compile import moment_arm_matrix, path_lengths
+from .compile import path_geometry
 from .model import Model
 
 
 @functools.lru_cache(maxsize=8)
 def _ligament_geometry(model: Model) -> ca.Function:
     q = ca.SX.sym("q", len(model.coordinates))
-    lengths = path_lengths(model, model.ligaments, q)
-    return ca.Function("ligament_geometry", [q],
-                       [ca.vertcat(*lengths), moment_arm_matrix(model, lengths, q)],
+    lengths, moment_arms = path_geometry(model, model.ligaments, q)
+    return ca.Function("ligament_geometry", [q], [ca.vertcat(*lengths), moment_arms],
                        {"cse": True})
 
 

@@ -55,11 +55,12 @@ from ..model import (
     WrapSphere,
     WrapTorus,
 )
+from . import implicit
 from .segment_wrap import SegmentWrap
 from .wrap_cylinder import wrap_cylinder
 from .wrap_ellipsoid import ellipsoid_code, wrap_ellipsoid
 from .wrap_sphere import wrap_sphere
-from .wrap_torus import wrap_torus
+from .wrap_torus import search_conditions, searches, wrap_torus
 
 MANDATORY, WRAPPED = 3, 2
 PASSES = 4
@@ -376,9 +377,23 @@ def _wrap_frame(wrap: WrapObject, poses) -> Transform:
 
 def _segment_wrap(obj: WrapObject, assignment: PathWrap, p1, p2, single: bool) -> SegmentWrap:
     """The wrap of segment p1-p2 (wrap frame): the surface's expression is built once per shape
-    as a CasADi function and inlined at each call (much faster to build than in Python)."""
-    code, r1, r2, arc = _wrap_function(obj, assignment.method.lower(), single)(p1, p2)
+    as a CasADi function and inlined at each call (much faster to build than in Python). A
+    torus's closest-point searches may stand in as placeholders (:mod:`.implicit`)."""
+    wrap = _wrap_function(obj, assignment.method.lower(), single)
+    if not isinstance(obj, WrapTorus):
+        code, r1, r2, arc = wrap(p1, p2)
+        return SegmentWrap(code=code, r1=r1, r2=r2, arc_length=arc)
+    values = _torus_searches(obj)(p1, p2)
+    along = implicit.unknowns(values)
+    code, r1, r2, arc, conditions, slopes = wrap(p1, p2, along)
+    implicit.record(along, values, conditions, slopes)
     return SegmentWrap(code=code, r1=r1, r2=r2, arc_length=arc)
+
+
+@functools.lru_cache(maxsize=1024)
+def _torus_searches(obj: WrapTorus) -> ca.Function:
+    p1, p2 = ca.SX.sym("p1", 3), ca.SX.sym("p2", 3)
+    return ca.Function("searches", [p1, p2], [searches(p1, p2, outer_radius=obj.outer_radius)])
 
 
 @functools.lru_cache(maxsize=1024)
@@ -390,9 +405,13 @@ def _wrap_function(obj: WrapObject, method: str, single: bool) -> ca.Function:
     elif isinstance(obj, WrapSphere):
         result = wrap_sphere(p1, p2, radius=obj.radius, quadrant=obj.quadrant)
     elif isinstance(obj, WrapTorus):
+        along = ca.SX.sym("along", 2)
         result = wrap_torus(p1, p2, inner_radius=obj.inner_radius,
                             outer_radius=obj.outer_radius, quadrant=obj.quadrant,
-                            single_wrap=single)
+                            single_wrap=single, along=along)
+        return ca.Function("wrap", [p1, p2, along], [
+            result.code, result.r1, result.r2, result.arc_length,
+            *search_conditions(p1, p2, along, outer_radius=obj.outer_radius)])
     else:
         result = wrap_ellipsoid(p1, p2, dimensions=obj.dimensions, quadrant=obj.quadrant,
                                 method=method)

@@ -4,8 +4,9 @@ and one residual, as a branch-free CasADi expression.
 OpenSim's ``WrapTorus`` finds its closest point with ``lmdif``; where the residual has no root
 near the start, lmdif stops at a point that depends on its trust-region history, and only the
 same iteration lands there. This follows MINPACK's ``lmdif``/``lmpar`` step for step (scaling
-mode 1, ``gtol`` 0), with a fixed number of trial steps and of ``lmpar`` iterations; once a
-stopping test passes, the result is frozen. Checked against ``scipy.optimize.leastsq`` (which is
+mode 1, ``gtol`` 0), with a fixed number of trial steps and of ``lmpar`` iterations; the result
+is the point where a stopping test first passes (the iteration runs on unused after that; its
+values, NaN included, are masked out). Checked against ``scipy.optimize.leastsq`` (which is
 MINPACK) in tests/test_lmdif.py.
 """
 
@@ -40,7 +41,7 @@ def lmdif_1d(residual: Residual, x0: float, *, ftol: float, xtol: float, factor:
     diag = ca.if_else(jacobian == 0, 1.0, ca.fabs(jacobian))
     xnorm = ca.fabs(diag * x)
     delta = ca.if_else(xnorm == 0, factor, factor * xnorm)
-    par, first, done = ca.SX(0), ca.SX(1), fnorm == 0
+    par, first, done, result = ca.SX(0), ca.SX(1), fnorm == 0, x
     for _ in range(trials):
         jacobian = _jacobian(residual, x, fv)
         diag = ca.fmax(diag, ca.fabs(jacobian))
@@ -74,16 +75,13 @@ def lmdif_1d(residual: Residual, x0: float, *, ftol: float, xtol: float, factor:
                            ca.logic_or(ca.logic_and(tiny, 0.5 * ratio <= 1),
                                        delta_new <= EPSMCH * xnorm_new))
         stop = ca.logic_or(stop, ca.logic_and(success, ca.fabs(f_trial) == 0))
-        keep = ca.logic_not(done)
-        x = ca.if_else(keep, x_new, x)
-        fv = ca.if_else(ca.logic_and(keep, success), f_trial, fv)
-        fnorm = ca.if_else(ca.logic_and(keep, success), fnorm1, fnorm)
-        xnorm = ca.if_else(keep, xnorm_new, xnorm)
-        delta = ca.if_else(keep, delta_new, delta)
-        par = ca.if_else(keep, par_new, par)
-        first = ca.if_else(ca.logic_and(keep, success), 0.0, first)
+        result = ca.if_else(done, result, x_new)
+        x, xnorm, delta, par = x_new, xnorm_new, delta_new, par_new
+        fv = ca.if_else(success, f_trial, fv)
+        fnorm = ca.if_else(success, fnorm1, fnorm)
+        first = ca.if_else(success, 0.0, first)
         done = ca.logic_or(done, stop)
-    return x
+    return result
 
 
 def _jacobian(residual: Residual, x: ca.SX, fv: ca.SX) -> ca.SX:
@@ -125,12 +123,8 @@ def _lmpar(r: ca.SX, diag: ca.SX, qtb: ca.SX, delta: ca.SX, par: ca.SX, iteratio
         parl_new = ca.if_else(fp_new > 0, ca.fmax(parl, p), parl)
         paru_new = ca.if_else(fp_new < 0, ca.fmin(paru, p), paru)
         p_next = ca.fmax(parl_new, p + parc)
-        live = ca.logic_not(settled)
-        step = ca.if_else(live, x, step)
-        result_par = ca.if_else(live, p, result_par)
-        fp = ca.if_else(live, fp_new, fp)
-        parl = ca.if_else(live, parl_new, parl)
-        paru = ca.if_else(live, paru_new, paru)
-        p = ca.if_else(ca.logic_and(live, ca.logic_not(accept)), p_next, p)
+        step = ca.if_else(settled, step, x)
+        result_par = ca.if_else(settled, result_par, p)
+        fp, parl, paru, p = fp_new, parl_new, paru_new, p_next
         settled = ca.logic_or(settled, accept)
     return ca.if_else(short, 0.0, result_par), step

@@ -16,7 +16,9 @@ the inner rim wraps. Reproduced:
   (``lmdif.lmdif_1d``, step for step): where the residual has no root near the start, lmdif stops
   near a minimum of |residual| that depends on its trust-region history. Of the two passes it
   keeps the one nearer the true circle (radius ``outer_radius``), or the one on the constrained
-  side of the torus's quadrant; none on that side means no wrap;
+  side of the torus's quadrant; none on that side means no wrap. For moment arms the search
+  results are differentiated implicitly, from R dR/du = 0 where they stop (``search_conditions``,
+  :mod:`.implicit`), not through lmdif's iteration;
 * the cylinder frame at the chosen circle point and the cylinder wrap itself (``wrap_cylinder``
   with quadrant "+x", length ``CYLINDER_LENGTH``, and OpenSim's single/multi-wrap behaviour);
 * OpenSim's code: a torus reports "wrapped" (never "mandatory") whenever the search succeeds,
@@ -50,7 +52,7 @@ from .segment_wrap import (
 )
 from .wrap_cylinder import wrap_cylinder
 
-__all__ = ["SegmentWrap", "wrap_torus"]
+__all__ = ["SegmentWrap", "search_conditions", "searches", "wrap_torus"]
 
 CYLINDER_LENGTH = 10000.0
 """Length (m) of OpenSim's stand-in cylinder: effectively infinite."""
@@ -64,10 +66,9 @@ SEARCH_STEP_FACTOR = 0.2
 """lmdif's initial step bound in OpenSim's closest-point search."""
 
 
-def _search(start, end, radius):
-    """OpenSim's closest point on the line start->end: lmdif on its residual, from u = 0 at start
-    (where the residual has no root near the start, lmdif stops near a minimum of |residual|,
-    and only the same iteration stops at the same place)."""
+def _line(start, end, radius):
+    """The unit direction start->end and OpenSim's closest-point residual along that line, of
+    u (m from start): the derivative in u of (rho - 2 radius)^2 + z^2 (the factor-2 slip)."""
     n = (end - start) / norm(end - start)
     c2, c3 = 2 * ca.dot(start, n), start[0] * n[0] + start[1] * n[1]
     c4, c5 = n[0] ** 2 + n[1] ** 2, start[0] ** 2 + start[1] ** 2
@@ -76,12 +77,39 @@ def _search(start, end, radius):
     def residual(u):
         return c2 + 2 * u - k * (c4 * u + c3) / safe_sqrt(c4 * u**2 + 2 * c3 * u + c5)
 
-    u = lmdif_1d(residual, 0.0, ftol=SEARCH_TOLERANCE, xtol=SEARCH_TOLERANCE,
-                 factor=SEARCH_STEP_FACTOR)
-    a = start + u * n
+    return n, residual
+
+
+def searches(p1, p2, *, outer_radius: float) -> ca.SX:
+    """Where OpenSim's two closest-point searches stop (2x1, m along the line): lmdif on the
+    residual from u = 0 at p1 towards p2, and at p2 towards p1 (where the residual has no root
+    near the start, lmdif stops near a minimum of |residual|, and only the same iteration stops
+    at the same place)."""
+    ends = ((p1, p2), (p2, p1))
+    return ca.vertcat(*[lmdif_1d(_line(a, b, outer_radius)[1], 0.0, ftol=SEARCH_TOLERANCE,
+                                 xtol=SEARCH_TOLERANCE, factor=SEARCH_STEP_FACTOR)
+                        for a, b in ends])
+
+
+def search_conditions(p1, p2, along, *, outer_radius: float) -> tuple[ca.SX, ca.SX]:
+    """What holds where the two searches stop, evaluated at ``along`` (2x1, m): R dR/du = 0
+    (m; R the residual: zero at a root of R and at a minimum of |R|, where lmdif stops), and
+    the slopes d/du of those (dimensionless)."""
+    u = ca.SX.sym("u")
+    conditions, slopes = [], []
+    for k, (a, b) in enumerate(((p1, p2), (p2, p1))):
+        residual = _line(a, b, outer_radius)[1](u)
+        condition = residual * ca.jacobian(residual, u)
+        conditions.append(ca.substitute(condition, u, along[k]))
+        slopes.append(ca.substitute(ca.jacobian(condition, u), u, along[k]))
+    return ca.vertcat(*conditions), ca.vertcat(*slopes)
+
+
+def _closest(start, end, u, radius):
+    """The search's point u along start->end and its distance from the true centre circle."""
+    a = start + u * _line(start, end, radius)[0]
     rho = norm(a[:2])
-    distance = safe_sqrt(ca.sumsqr(a) + radius**2 - 2 * radius * rho)
-    return a, distance
+    return a, safe_sqrt(ca.sumsqr(a) + radius**2 - 2 * radius * rho)
 
 
 def _choose(a1, d1, a2, d2, axis, sign):
@@ -110,13 +138,17 @@ def wrap_torus(
     outer_radius: float,
     quadrant: str,
     single_wrap: bool = False,
+    along=None,
 ) -> SegmentWrap:
     """Wrap segment p1->p2 (3x1, torus frame, m) as OpenSim's WrapTorus does. ``single_wrap``:
-    the path has only this wrap object (OpenSim then skips the cylinder's tangency iteration)."""
+    the path has only this wrap object (OpenSim then skips the cylinder's tangency iteration).
+    ``along``: where the two closest-point searches stopped (2x1, m; default :func:`searches`)."""
     axis, sign = QUADRANT_AXIS_SIGN[quadrant.lower()]
     p1, p2 = ca.SX(p1), ca.SX(p2)
-    a1, d1 = _search(p1, p2, outer_radius)
-    a2, d2 = _search(p2, p1, outer_radius)
+    if along is None:
+        along = searches(p1, p2, outer_radius=outer_radius)
+    a1, d1 = _closest(p1, p2, along[0], outer_radius)
+    a2, d2 = _closest(p2, p1, along[1], outer_radius)
     a, found = _choose(a1, d1, a2, d2, axis, sign)
     rot = _cylinder_rotation(a)
     shift = ca.vertcat(outer_radius, 0, 0)
