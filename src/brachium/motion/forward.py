@@ -25,12 +25,11 @@ from ..compile import compile_model
 from ..dynamics import compile_dynamics, free_coordinates, full_coordinate_vector
 from ..errors import InputError, ModelError
 from ..io.storage import read_storage, write_storage
-from ..model import Model, Muscle
+from ..model import Model
 from ..muscle.activation import activation_rate_thelen
-from ..muscle.contraction import fiber_velocity, rigid_tendon_force
+from ..muscle.contraction import fiber_velocity, rigid_tendon_force, tendon_force
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family
-from ..muscle.pennation import fiber_length_along_tendon
 
 Excitations = Callable[[float], np.ndarray] | pd.DataFrame | str | Path
 FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012")
@@ -216,7 +215,7 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) 
     arms = ca.jacobian(lengths, q)
     speeds = ca.mtimes(arms, qdot)
     fibre = {i: lm[k] for k, i in enumerate(compliant)}
-    tendon = _column([_tendon_force(mu, lengths[i], fibre[i]) if i in fibre else
+    tendon = _column([tendon_force(mu, lengths[i], fibre[i]) if i in fibre else
                       rigid_tendon_force(mu, a[i], lengths[i], speeds[i])
                       for i, mu in enumerate(model.muscles)])
     tau = -ca.mtimes(arms.T, tendon) + dynamics.limit_forces(q, qdot)
@@ -253,14 +252,6 @@ def _native_rhs(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Fu
 
 def _column(entries) -> ca.SX:
     return ca.vertcat(ca.SX(0, 1), *entries)
-
-
-def _tendon_force(muscle: Muscle, mt_length, fiber_length):
-    family = curve_family(muscle)
-    width = muscle.optimal_fiber_length * np.sin(muscle.pennation_angle_at_optimal)
-    along = fiber_length_along_tendon(fiber_length, width)
-    strain = (mt_length - along) / muscle.tendon_slack_length - 1.0
-    return muscle.max_isometric_force * family.tendon_force_length(strain, muscle.curves)
 
 
 def _excitation_function(model: Model, excitations: Excitations, reserves=()

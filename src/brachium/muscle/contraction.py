@@ -12,7 +12,7 @@ from .. import mathops as mo
 from ..errors import ModelError
 from ..model import Muscle
 from .families import clamp_activation, curve_family, minimum_fiber_length
-from .pennation import fiber_length_from_projection, pennation_angle
+from .pennation import fiber_length_along_tendon, fiber_length_from_projection, pennation_angle
 
 
 def fiber_velocity(muscle: Muscle, activation, mt_length, fiber_length):
@@ -34,6 +34,14 @@ def fiber_velocity(muscle: Muscle, activation, mt_length, fiber_length):
     vN = family.fiber_velocity(a, fal, active, muscle.curves)
     vN = mo.where((fiber_length <= l_min) * (vN <= 0), 0.0 * vN, vN)
     return vN * family.velocity_unit(muscle)
+
+
+def tendon_force(muscle: Muscle, mt_length, fiber_length):
+    """Tendon force (N) of a compliant tendon at the given muscle-tendon and fibre lengths (m)."""
+    along = fiber_length_along_tendon(fiber_length, muscle.fiber_width)
+    strain = (mt_length - along) / muscle.tendon_slack_length - 1.0
+    return muscle.max_isometric_force * curve_family(muscle).tendon_force_length(strain,
+                                                                                 muscle.curves)
 
 
 def rigid_tendon_force(muscle: Muscle, activation, mt_length, mt_speed):

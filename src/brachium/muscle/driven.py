@@ -21,10 +21,9 @@ from ..errors import InputError, ModelError
 from ..io.storage import motion_coordinates
 from ..model import Model, Muscle
 from .activation import activation_rate_thelen
-from .contraction import fiber_velocity
+from .contraction import fiber_velocity, tendon_force
 from .equilibrium import solve_isometric_equilibrium
 from .families import curve_family
-from .pennation import fiber_length_along_tendon
 
 
 def emg_driven_forces(model: Model, motion: pd.DataFrame, excitations: pd.DataFrame, *,
@@ -84,12 +83,8 @@ def _functions(muscle: Muscle) -> tuple[ca.Function, ca.Function]:
     adot = activation_rate_thelen(e, x[0], muscle.activation_time_constant,
                                   muscle.deactivation_time_constant, muscle.minimum_activation)
     rhs = ca.vertcat(adot, fiber_velocity(muscle, x[0], lmt, x[1]))
-    family = curve_family(muscle)
-    strain = (lmt - fiber_length_along_tendon(x[1], muscle.fiber_width)) \
-        / muscle.tendon_slack_length - 1.0
-    tendon = muscle.max_isometric_force * family.tendon_force_length(strain, muscle.curves)
     return (ca.Function("driven_rhs", [x, e, lmt], [rhs]),
-            ca.Function("driven_force", [x, lmt], [tendon]))
+            ca.Function("driven_force", [x, lmt], [tendon_force(muscle, lmt, x[1])]))
 
 
 @functools.lru_cache(maxsize=64)
