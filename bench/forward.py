@@ -12,7 +12,6 @@ so the trajectories are also compared with the ellipsoid wraps removed from both
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import subprocess
 import sys
@@ -38,14 +37,6 @@ def timed(fn):
     start = time.perf_counter()
     result = fn()
     return time.perf_counter() - start, result
-
-
-def without_ellipsoids(model):
-    """The model with every ellipsoid wrap removed from the muscle paths."""
-    def keep(wrap):
-        return not isinstance(model.wrap_object(wrap.wrap_object), WrapEllipsoid)
-    return dataclasses.replace(model, muscles=tuple(dataclasses.replace(m, path=dataclasses.replace(
-        m.path, wraps=tuple(filter(keep, m.path.wraps)))) for m in model.muscles))
 
 
 def opensim_run(model_path, model, work: Path, *flags) -> tuple[float, np.ndarray] | None:
@@ -88,7 +79,7 @@ def main():
     t_jit_first, _ = timed(lambda: brachium.simulate(model, excite, t_end=1.0, jit=True))
     rows["brachium jit=True"], run_jit = timed(
         lambda: brachium.simulate(model, excite, t_end=1.0, jit=True))
-    plain = without_ellipsoids(model)
+    plain = model.without_wraps(WrapEllipsoid)
     run_plain = brachium.simulate(plain, excite, t_end=1.0)
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)

@@ -75,14 +75,9 @@ def test_inverse_kinematics_continues_over_missing_markers(arm26, reference):
 def test_simulation_stuck_at_a_path_kink_keeps_the_states_reached(arm26):
     """arm26 without its ellipsoid wraps, every muscle at 0.5 from the default pose: the elbow
     sticks at BRA's wrap onset (-0.034 rad), where OpenSim 4.6's Manager also stalls."""
-    import dataclasses
-
     from brachium.model import WrapEllipsoid
 
-    def keep(wrap):
-        return not isinstance(arm26.wrap_object(wrap.wrap_object), WrapEllipsoid)
-    plain = dataclasses.replace(arm26, muscles=tuple(dataclasses.replace(m, path=dataclasses.replace(
-        m.path, wraps=tuple(filter(keep, m.path.wraps)))) for m in arm26.muscles))
+    plain = arm26.without_wraps(WrapEllipsoid)
     run = brachium.simulate(plain, lambda t: np.full(6, 0.5), t_end=0.3)
     assert not run.success
     assert "between t = 0.16 and 0.17 s" in run.message

@@ -47,7 +47,8 @@ def envelope(raw: pd.DataFrame, pipeline: EmgPipeline | str = "seed001") -> pd.D
     """Filtered, rectified (and, with ``envelope_hz``, low-passed) EMG, same units and times."""
     pipeline = PIPELINES[pipeline] if isinstance(pipeline, str) else pipeline
     rate = sampling_rate(raw)
-    values = raw.to_numpy(float) - raw.to_numpy(float).mean(axis=0)
+    values = raw.to_numpy(float)
+    values = values - values.mean(axis=0)
     low, high = pipeline.band_hz
     for kind, cutoff in (("highpass", low), ("lowpass", high)):
         if cutoff is not None:

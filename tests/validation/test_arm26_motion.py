@@ -17,7 +17,6 @@ arm26 as it is (our default and OpenSim's activation semantics) and with its ell
 deactivated in both.
 """
 
-import dataclasses
 import json
 import subprocess
 from pathlib import Path
@@ -90,14 +89,6 @@ def _initial(states, muscles):
                 fiber_length={m: row[f"{m}.fiber_length"] for m in muscles})
 
 
-def _without_ellipsoids(model):
-    def keep(wrap):
-        return not isinstance(model.wrap_object(wrap.wrap_object), WrapEllipsoid)
-    muscles = tuple(dataclasses.replace(m, path=dataclasses.replace(
-        m.path, wraps=tuple(filter(keep, m.path.wraps)))) for m in model.muscles)
-    return dataclasses.replace(model, muscles=muscles)
-
-
 @pytest.mark.parametrize("ellipsoids, floor, tolerance", [
     (True, True, 0.6),      # measured 0.23-0.55 deg
     (True, False, 0.6),     # OpenSim's non-conservative ellipsoid path forces
@@ -106,7 +97,7 @@ def _without_ellipsoids(model):
 @pytest.mark.parametrize("variant", ["Physiological", "Nonphysiological", "ModifiedPhysiological"])
 def test_forward_simulation_matches_opensim(arm26, tutorial, opensim_python, tmp_path, variant,
                                             ellipsoids, floor, tolerance):
-    model = arm26 if ellipsoids else _without_ellipsoids(arm26)
+    model = arm26 if ellipsoids else arm26.without_wraps(WrapEllipsoid)
     folder = tutorial / "OutputReference" / "ForwardDynamics" / f"{variant}Results"
     old = read_storage(folder / "arm26_states.sto")
     controls = folder / "arm26_controls.sto"

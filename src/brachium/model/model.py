@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 from ..errors import ModelError
@@ -119,6 +120,15 @@ class Model:
 
     def wrap_object(self, name: str) -> WrapObject:
         return _lookup(self.wrap_objects, name, "wrap object", self.name)
+
+    def without_wraps(self, kind: type[WrapObject]) -> Model:
+        """The model with every wrap over a ``kind`` wrap object (e.g. ``WrapEllipsoid``)
+        taken out of the muscle paths, as OpenSim's ``set_active(False)`` on those objects."""
+        def keep(wrap):
+            return not isinstance(self.wrap_object(wrap.wrap_object), kind)
+        return dataclasses.replace(self, muscles=tuple(
+            dataclasses.replace(m, path=dataclasses.replace(
+                m.path, wraps=tuple(filter(keep, m.path.wraps)))) for m in self.muscles))
 
     def coordinate_index(self, name: str) -> int:
         names = self.coordinate_names

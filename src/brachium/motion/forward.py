@@ -54,7 +54,6 @@ class SimulationResult:
 @dataclass(frozen=True)
 class _System:
     rhs: ca.Function           # (x, u) -> dx/dt
-    jacobian: ca.Function      # (x, u) -> d rhs / dx
     tendon: ca.Function        # x -> tendon forces (M)
     names: list[str]
 
@@ -180,10 +179,13 @@ def _scipy(run, method, excite, x0, times):
     model, floor, actuators, jit, rtol, atol = run
     system = _system(model, floor, actuators)
     rhs = _native_rhs(model, floor, actuators) if jit else system.rhs
-    jacobian = None if jit else (lambda t, x: np.array(system.jacobian(x, excite(t))))
+    jacobian = None
+    if method in ("BDF", "Radau", "LSODA") and not jit:
+        exact = _jacobian(model, floor, actuators)
+        jacobian = lambda t, x: np.array(exact(x, excite(t)))  # noqa: E731
     solution = solve_ivp(lambda t, x: np.array(rhs(x, excite(t))).ravel(),
                          (times[0], times[-1]), x0, method=method, t_eval=times, rtol=rtol,
-                         atol=atol, jac=jacobian if method in ("BDF", "Radau", "LSODA") else None)
+                         atol=atol, jac=jacobian)
     return solution.y.T, bool(solution.success), solution.message
 
 
@@ -233,9 +235,16 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) 
     labels = (names + [f"{c}_u" for c in names] + [f"{mu.name}.activation" for mu in model.muscles]
               + [f"{model.muscles[i].name}.fiber_length" for i in compliant])
     return _System(ca.Function("rhs", [x, u], [rhs], opts),
-                   ca.Function("rhs_jacobian", [x, u], [ca.jacobian(rhs, x)], opts),
                    ca.Function("tendon", [x], [tendon], opts),
                    labels)
+
+
+@functools.lru_cache(maxsize=8)
+def _jacobian(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Function:
+    """d rhs / dx for SciPy's implicit methods (CVODES derives its own)."""
+    rhs = _system(model, excitation_floor, actuators).rhs
+    x, u = ca.SX.sym("x", rhs.nnz_in(0)), ca.SX.sym("u", rhs.nnz_in(1))
+    return ca.Function("rhs_jacobian", [x, u], [ca.jacobian(rhs(x, u), x)], {"cse": True})
 
 
 def _compliant(model: Model) -> list[int]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 from .. import mathops as mo
 from ..errors import ModelError
 from ..model import Muscle
+from . import millard2012
 from .families import clamp_activation, curve_family, minimum_fiber_length
 from .pennation import fiber_length_along_tendon, fiber_length_from_projection, pennation_angle
 
@@ -50,8 +51,6 @@ def rigid_tendon_force(muscle: Muscle, activation, mt_length, mt_speed):
     path's speed (m/s) times cos(pennation), and carries a f_L f_V + f_P + damping, never
     compressive (OpenSim saturates the damping); a fibre held at its minimum length (slack
     tendon) carries none."""
-    from . import millard2012
-
     if curve_family(muscle) is not millard2012:
         raise ModelError(f"muscle '{muscle.name}': a rigid tendon is simulated for "
                          "Millard2012EquilibriumMuscle only (OpenSim's other muscles have no "

@@ -1,11 +1,12 @@
 """EMG-driven muscle forces (seed 001's F^EMG): excitation → activation dynamics → contraction
 dynamics along the measured muscle–tendon lengths l^MT(t) of a motion.
 
-Each muscle is integrated on its own, with l^MT and the excitation linear between the motion's
-frames: states activation and fibre length (compliant tendon; initial fibre length by isometric
-equilibrium at the first frame, initial activation the first excitation floored at the minimum
-activation). Integrated by CVODES BDF with the exact Jacobian (the system is small and smooth in
-time once l^MT is given). Thelen 2003 and Millard 2012 muscles with elastic tendons.
+The muscles are independent and integrated together as one ODE, with l^MT and the excitation
+linear between the motion's frames. States: activation and fibre length per muscle (compliant
+tendon; initial fibre length by isometric equilibrium at the first frame, initial activation the
+first excitation floored at the minimum activation). Integrated by CVODES BDF with the exact
+Jacobian (small, and smooth in time once l^MT is given). Thelen 2003 and Millard 2012 muscles
+with elastic tendons.
 """
 
 from __future__ import annotations
@@ -41,57 +42,63 @@ def emg_driven_forces(model: Model, motion: pd.DataFrame, excitations: pd.DataFr
         raise InputError("excitations must be given on the motion's frames (resample them with "
                          "emg.resample(table, motion.index))")
     q = motion_coordinates(model, motion)
-    lengths = np.array(compile_model(model).lengths.map(len(times))(q.T)).T
-    forces = {}
-    for name in names:
-        j = model.muscle_names.index(name)
-        muscle = model.muscles[j]
-        forces[name] = _driven(muscle, times, lengths[:, j], excitations[name].to_numpy(float),
-                               rtol, atol)
-    return pd.DataFrame(forces, index=pd.Index(times, name="time"))
+    columns = [model.muscle_names.index(n) for n in names]
+    lengths = np.array(compile_model(model).lengths.map(len(times))(q.T)).T[:, columns]
+    muscles = tuple(model.muscles[j] for j in columns)
+    forces = _driven(muscles, times, lengths, excitations[names].to_numpy(float), rtol, atol)
+    return pd.DataFrame(forces, index=pd.Index(times, name="time"), columns=names)
 
 
-def _driven(muscle: Muscle, times, mt_length, excitation, rtol, atol) -> np.ndarray:
-    """Tendon force (N) at ``times`` of one muscle driven along ``mt_length`` (m)."""
-    a0 = max(float(excitation[0]), muscle.minimum_activation)
-    start = solve_isometric_equilibrium([muscle], [[mt_length[0]]], [[a0]])
+def _driven(muscles: tuple[Muscle, ...], times, mt_length, excitation, rtol, atol):
+    """Tendon forces (N, frames x muscles) of ``muscles`` driven along ``mt_length`` (m)."""
+    a0 = np.maximum(excitation[0], [m.minimum_activation for m in muscles])
+    start = solve_isometric_equilibrium(list(muscles), mt_length[:1], a0[None, :])
     if not start.converged.all():
-        raise InputError(f"muscle '{muscle.name}' at t = {times[0]:g} s: "
-                         + "; ".join(start.failures([muscle.name])))
-    rhs, force = _functions(muscle)
-    slope = lambda v: np.diff(v) / np.diff(times)  # noqa: E731
-    pieces = np.vstack([excitation[:-1] - slope(excitation) * times[:-1], slope(excitation),
-                        mt_length[:-1] - slope(mt_length) * times[:-1], slope(mt_length)])
-    x0 = [a0, float(start.fiber_length[0, 0])]
+        raise InputError(f"at t = {times[0]:g} s: "
+                         + "; ".join(start.failures([m.name for m in muscles])))
+    _, force = _functions(muscles)
+    slope = lambda v: np.diff(v, axis=0) / np.diff(times)[:, None]  # noqa: E731
+    pieces = np.hstack([excitation[:-1] - slope(excitation) * times[:-1, None], slope(excitation),
+                        mt_length[:-1] - slope(mt_length) * times[:-1, None], slope(mt_length)]).T
+    x0 = np.concatenate([a0, start.fiber_length[0]])
     try:
-        states = np.array(_integrator(muscle, tuple(times), rtol, atol)(x0=x0, u=pieces)["xf"])
+        states = np.array(_integrator(muscles, tuple(times), rtol, atol)(x0=x0, u=pieces)["xf"])
     except RuntimeError as error:
-        raise InputError(f"muscle '{muscle.name}': integration failed ({error})") from None
+        raise InputError(f"EMG-driven muscles {[m.name for m in muscles]}: integration failed "
+                         f"({error})") from None
     states = np.column_stack([x0, states])
-    return np.array(force.map(len(times))(states, mt_length[None, :])).ravel()
+    return np.array(force.map(len(times))(states, mt_length.T)).T
 
 
-@functools.lru_cache(maxsize=64)
-def _functions(muscle: Muscle) -> tuple[ca.Function, ca.Function]:
-    """rhs(x = (a, l^M), e, l^MT) and tendon force(x, l^MT) of one muscle (CasADi)."""
-    if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in ("thelen2003", "millard2012"):
-        raise ModelError(f"muscle '{muscle.name}': EMG-driven forces support Thelen2003 and "
-                         "Millard2012 muscles only")
-    if muscle.ignore_tendon_compliance:
-        raise ModelError(f"muscle '{muscle.name}': EMG-driven forces need a compliant tendon")
-    x, e, lmt = ca.SX.sym("x", 2), ca.SX.sym("e"), ca.SX.sym("lmt")
-    adot = activation_rate_thelen(e, x[0], muscle.activation_time_constant,
-                                  muscle.deactivation_time_constant, muscle.minimum_activation)
-    rhs = ca.vertcat(adot, fiber_velocity(muscle, x[0], lmt, x[1]))
-    return (ca.Function("driven_rhs", [x, e, lmt], [rhs]),
-            ca.Function("driven_force", [x, lmt], [tendon_force(muscle, lmt, x[1])]))
+@functools.lru_cache(maxsize=16)
+def _functions(muscles: tuple[Muscle, ...]) -> tuple[ca.Function, ca.Function]:
+    """rhs(x = (activations, fibre lengths), e, l^MT) and tendon forces(x, l^MT) (CasADi)."""
+    for muscle in muscles:
+        if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in ("thelen2003", "millard2012"):
+            raise ModelError(f"muscle '{muscle.name}': EMG-driven forces support Thelen2003 "
+                             "and Millard2012 muscles only")
+        if muscle.ignore_tendon_compliance:
+            raise ModelError(f"muscle '{muscle.name}': EMG-driven forces need a compliant tendon")
+    k = len(muscles)
+    x, e, lmt = ca.SX.sym("x", 2 * k), ca.SX.sym("e", k), ca.SX.sym("lmt", k)
+    a, lm = x[:k], x[k:]
+    adot = [activation_rate_thelen(e[i], a[i], m.activation_time_constant,
+                                   m.deactivation_time_constant, m.minimum_activation)
+            for i, m in enumerate(muscles)]
+    lmdot = [fiber_velocity(m, a[i], lmt[i], lm[i]) for i, m in enumerate(muscles)]
+    tendon = [tendon_force(m, lmt[i], lm[i]) for i, m in enumerate(muscles)]
+    return (ca.Function("driven_rhs", [x, e, lmt], [ca.vertcat(*adot, *lmdot)]),
+            ca.Function("driven_force", [x, lmt], [ca.vertcat(*tendon)]))
 
 
-@functools.lru_cache(maxsize=64)
-def _integrator(muscle: Muscle, times: tuple, rtol: float, atol: float) -> ca.Function:
+@functools.lru_cache(maxsize=16)
+def _integrator(muscles: tuple[Muscle, ...], times: tuple, rtol: float, atol: float
+                ) -> ca.Function:
     """CVODES BDF over ``times`` with e and l^MT linear in t on each interval."""
-    rhs, _ = _functions(muscle)
-    x, t, u = ca.SX.sym("x", 2), ca.SX.sym("t"), ca.SX.sym("u", 4)
-    dae = {"t": t, "x": x, "u": u, "ode": rhs(x, u[0] + u[1] * t, u[2] + u[3] * t)}
+    rhs, _ = _functions(muscles)
+    k = len(muscles)
+    x, t, u = ca.SX.sym("x", 2 * k), ca.SX.sym("t"), ca.SX.sym("u", 4 * k)
+    e, lmt = u[:k] + u[k:2 * k] * t, u[2 * k:3 * k] + u[3 * k:] * t
+    dae = {"t": t, "x": x, "u": u, "ode": rhs(x, e, lmt)}
     return ca.integrator("driven", "cvodes", dae, times[0], list(times[1:]),
                          {"reltol": rtol, "abstol": atol, "max_num_steps": 20000})
