@@ -9,6 +9,7 @@ by generalized cross-validation (``smoothing="spline"``)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +29,33 @@ def inverse_dynamics(model: Model, motion: pd.DataFrame | str | Path, *,
     """Generalized forces per frame (index time, s; columns ``<coordinate>_moment`` in N·m or
     ``<coordinate>_force`` in N) for ``motion``: a coordinates table (``io.read_storage``, degrees
     where it says so) or the path of a ``.mot``/``.sto``."""
+    states = motion_states(model, motion, lowpass_hz=lowpass_hz, smoothing=smoothing,
+                           dynamics=dynamics)
+    labels = [generalized_force_label(model, name) for name in states.coordinates]
+    result = pd.DataFrame(states.tau, index=pd.Index(states.times, name="time"), columns=labels)
+    result.attrs.update(name="Inverse Dynamics", in_degrees=False)
+    return result
+
+
+@dataclass(frozen=True)
+class MotionStates:
+    """A motion made ready for inverse dynamics and load sharing: ``q`` (N, C) all model
+    coordinates (free ones smoothed), ``qdot``, ``qddot`` and ``tau`` (N, n) of the free
+    ``coordinates``."""
+
+    times: np.ndarray
+    coordinates: tuple[str, ...]
+    q: np.ndarray
+    qdot: np.ndarray
+    qddot: np.ndarray
+    tau: np.ndarray
+
+
+def motion_states(model: Model, motion: pd.DataFrame | str | Path, *,
+                  lowpass_hz: float | None = 6.0, smoothing: str = "opensim",
+                  dynamics: Dynamics | None = None) -> MotionStates:
+    """Smoothed coordinates, their derivatives and the generalized forces τ = M q̈ + b + g −
+    τ_limit of the free coordinates, per frame of ``motion``."""
     if not isinstance(motion, pd.DataFrame):
         motion = read_storage(motion)
     dynamics = dynamics or compile_dynamics(model)
@@ -39,11 +67,14 @@ def inverse_dynamics(model: Model, motion: pd.DataFrame | str | Path, *,
     tau = np.array(dynamics.inverse.map(n)(q.T, qdot.T, qddot.T)).T.reshape(n, -1)
     if model.limit_forces:
         tau -= np.array(dynamics.limit_forces.map(n)(q.T, qdot.T)).T.reshape(n, -1)
-    labels = [f"{name}_{'moment' if model.coordinate(name).motion_type == 'rotational' else 'force'}"
-              for name in dynamics.coordinates]
-    result = pd.DataFrame(tau, index=pd.Index(times, name="time"), columns=labels)
-    result.attrs.update(name="Inverse Dynamics", in_degrees=False)
-    return result
+    q_full[:, columns] = q
+    return MotionStates(times, tuple(dynamics.coordinates), q_full, qdot, qddot, tau)
+
+
+def generalized_force_label(model: Model, coordinate: str) -> str:
+    """OpenSim's column name: ``<coordinate>_moment`` (rotational) or ``_force``."""
+    rotational = model.coordinate(coordinate).motion_type == "rotational"
+    return f"{coordinate}_{'moment' if rotational else 'force'}"
 
 
 def _derivatives(times, q, lowpass_hz, smoothing):

@@ -104,3 +104,20 @@ def fiber_velocity(activation, fal, force, p: Thelen2003Curves):
     inside = (force > 0.0) * (force < threshold)
     v_inside, _ = regular(mo.clip(force, 0.0, threshold))
     return mo.where(inside, v_inside, v0 + slope * (force - anchor))
+
+
+def force_velocity(vN, p: Thelen2003Curves):
+    """f_V(v) at full activation: the inverse of :func:`fiber_velocity` with a = 1, in closed
+    form (OpenSim's ``calcfvInv`` solves the same by Newton to 1e-6): hyperbolic for shortening,
+    Thelen's lengthening branch up to fv_linear_extrap_threshold·Flen, linear beyond as the
+    inverted curve is; 0 for shortening faster than the maximum (OpenSim clamps there too)."""
+    c = (2.0 + 2.0 / p.Af) / (p.Flen - 1.0)
+    threshold = p.fv_linear_extrap_threshold * p.Flen
+    v_threshold = (threshold - 1.0) / (c * (p.Flen - threshold))
+    slope_top = (c * (p.Flen - threshold)) ** 2 / (c * (p.Flen - 1.0))    # dφ/dv at threshold
+    short, longer = mo.fmin(vN, 0.0), mo.fmax(vN, 0.0)
+    shortening = (1.0 + short) / (1.0 - short / p.Af)
+    lengthening = (1.0 + c * p.Flen * longer) / (1.0 + c * longer)
+    above = threshold + slope_top * (vN - v_threshold)
+    return mo.where(vN < -1.0, 0.0 * vN, mo.where(vN <= 0.0, shortening,
+                                                  mo.where(vN < v_threshold, lengthening, above)))

@@ -1,0 +1,55 @@
+"""Muscle strength for static optimization: the force a muscle produces at full activation with a
+rigid tendon at the frame's muscle–tendon length and lengthening speed.
+
+This is what OpenSim's StaticOptimization calls each muscle's optimal force when
+``use_muscle_physiology`` is on (``calcInextensibleTendonActiveFiberForce(state, 1)``): the fibre
+spans the path less the tendon slack length, lengthens at the path's speed times cos(pennation),
+and its active force F_o f_L f_V cos(alpha) is the strength; a fibre at or below its minimum length
+has none. The passive fibre force along the tendon, F_o f_P cos(alpha), is returned beside it
+(OpenSim's static optimization leaves it out). One difference: OpenSim's Millard muscle
+evaluates the pennation angle at the normalised fibre length here (a slip in its code); we use the
+fibre length, which is the same for unpennated muscles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import ModelError
+from ..model import Muscle
+from ..muscle import millard2012, thelen2003
+from ..muscle.families import curve_family, minimum_fiber_length
+from ..muscle.pennation import fiber_length_from_projection, pennation_angle
+
+
+def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed
+                          ) -> tuple[np.ndarray, np.ndarray]:
+    """(active strength, passive force) in N, both (N, M), from muscle–tendon lengths (m) and
+    lengthening speeds (m/s), each (N, M)."""
+    active = np.zeros(np.shape(mt_length))
+    passive = np.zeros(np.shape(mt_length))
+    for j, muscle in enumerate(muscles):
+        active[:, j], passive[:, j] = _one(muscle, mt_length[:, j], mt_speed[:, j])
+    return active, passive
+
+
+def _one(muscle: Muscle, mt_length, mt_speed):
+    family = curve_family(muscle)
+    if family is thelen2003:
+        curves, force_velocity = muscle.curves, thelen2003.force_velocity
+    elif family is millard2012:
+        curves, force_velocity = millard2012.build(muscle.curves, True), millard2012.force_velocity
+    else:
+        raise ModelError(f"muscle '{muscle.name}': rigid-tendon strength is defined for "
+                         "Thelen2003 and Millard2012 muscles; use strength='max_isometric'")
+    fiber = fiber_length_from_projection(mt_length - muscle.tendon_slack_length,
+                                         muscle.fiber_width)
+    cos_alpha = np.cos(pennation_angle(fiber, muscle.fiber_width,
+                                       muscle.maximum_pennation_angle))
+    lceN = fiber / muscle.optimal_fiber_length
+    vN = mt_speed * cos_alpha / family.velocity_unit(muscle)
+    engaged = fiber > minimum_fiber_length(muscle)
+    active = (muscle.max_isometric_force * family.active_force_length(lceN, curves)
+              * force_velocity(vN, curves) * cos_alpha)
+    passive = muscle.max_isometric_force * family.passive_force_length(lceN, curves) * cos_alpha
+    return np.where(engaged, active, 0.0), np.where(engaged, passive, 0.0)
