@@ -19,6 +19,7 @@ from .problem import LoadSharingProblem
 
 EPSILON_LIMIT = 10.0
 SHORTFALL = 1e-6           # N·m (or N) below which an equation counts as met
+FEASIBLE_WITHOUT_OTHERS = "the equations and bounds alone can be met (other constraints bind)"
 
 
 def explain_infeasible(problem: LoadSharingProblem, frame: int, lower, upper) -> str:
@@ -44,7 +45,7 @@ def explain_infeasible(problem: LoadSharingProblem, frame: int, lower, upper) ->
         direction = "positive" if shortfall[c] > 0 else "negative"
         parts.append(f"{problem.labels[c]} falls {abs(shortfall[c]):.4g} {unit} short in the "
                      f"{direction} direction ({binding or 'no muscle acts there'})")
-    return "model too weak: " + "; ".join(parts) if parts else "solver failed on a feasible frame"
+    return "model too weak: " + "; ".join(parts) if parts else FEASIBLE_WITHOUT_OTHERS
 
 
 def minimal_epsilon(problem: LoadSharingProblem, emg_force: np.ndarray, emg_columns: list[int]

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import daqp
 import numpy as np
 
-EQUALITY, INEQUALITY, ACTIVE, LOWER = 5, 0, 1, 2   # DAQP's constraint flags
+EQUALITY, INEQUALITY, ACTIVE, LOWER, SOFT = 5, 0, 1, 2, 8   # DAQP's constraint flags
 SOLVED = (1, 2)                      # DAQP: optimal; optimal but a soft constraint is violated
 STATUS = {-1: "infeasible", -2: "cycling", -3: "unbounded", -4: "iteration limit",
           -5: "non-convex", -6: "initial active set infeasible"}
@@ -38,14 +38,16 @@ class FrameSolutions:
         return np.isin(self.status, SOLVED)
 
 
-def solve_frames(weights, A, b, lower, upper, G=None, h=None, *, tolerance: float = 1e-10
-                 ) -> FrameSolutions:
+def solve_frames(weights, A, b, lower, upper, G=None, h=None, *, soft: bool = False,
+                 tolerance: float = 1e-10) -> FrameSolutions:
     """Solve the problem of each frame: weights, lower, upper (N, n); A (N, C, n), b (N, C);
-    optional G (N, m, n), h (N, m). Bounds may be ±inf."""
+    optional G (N, m, n), h (N, m); ``soft``: G x <= h may be violated where it must be (DAQP's
+    soft constraints: the violation is penalised). Bounds may be ±inf."""
     N, C, n = A.shape
     m = 0 if G is None else G.shape[1]
     rows = np.ascontiguousarray(A if G is None else np.concatenate([A, G], axis=1))
-    sense = np.r_[np.zeros(n), np.full(C, EQUALITY), np.zeros(m)].astype(np.int32)
+    sense = np.r_[np.zeros(n), np.full(C, EQUALITY),
+                  np.full(m, SOFT if soft else INEQUALITY)].astype(np.int32)
     upper_all = np.hstack([upper, b] + ([] if G is None else [h]))
     lower_all = np.hstack([lower, b] + ([] if G is None else [np.full((N, m), -np.inf)]))
     x = np.full((N, n), np.nan)
@@ -68,7 +70,7 @@ def solve_frames(weights, A, b, lower, upper, G=None, h=None, *, tolerance: floa
             multipliers[k] = info["lam"]
             lam = info["lam"]
             active = np.where(lam > 0, ACTIVE, np.where(lam < 0, ACTIVE | LOWER, INEQUALITY))
-            start = np.where(sense == INEQUALITY, active, sense).astype(np.int32)
+            start = np.where(sense == EQUALITY, sense, active | (sense & SOFT)).astype(np.int32)
     # DAQP's λ: ∇(½xᵀHx) + Σ λ_i a_i = 0, so d(cost)/d(rhs_i) = −λ_i.
     return FrameSolutions(x, -multipliers[:, :n], -multipliers[:, n:n + C],
                           -multipliers[:, n + C:], status)

@@ -23,11 +23,12 @@ from ..io.storage import read_storage
 from ..model import Model
 from ..motion.inverse_dynamics import MotionStates, motion_states
 from ..muscle.driven import emg_driven_forces
-from .diagnosis import explain_infeasible, minimal_epsilon
-from .joint_reaction import joint_reactions
+from .diagnosis import FEASIBLE_WITHOUT_OTHERS, explain_infeasible, minimal_epsilon
+from .joint_reaction import joint_reactions, reaction_terms
 from .problem import LoadSharingProblem, build_problem
 from .qp import STATUS, solve_frames
 from .sensitivity import bound_sensitivity
+from .stability import Glenoid, cone_constraints
 
 EMG_MAX_GAP = 0.1     # s: longer runs of missing EMG release that muscle's EMG bounds there
 
@@ -67,6 +68,7 @@ class StaticOptimizationResult:
     warnings: list[FrameReport] = field(default_factory=list)
     states: MotionStates | None = None
     sensitivity: dict[str, pd.DataFrame] = field(default_factory=dict)
+    stability_ratio: pd.Series | None = None
 
     @property
     def solved(self) -> np.ndarray:
@@ -88,6 +90,7 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
                         cost: str = "stress", strength: str | None = None,
                         passive: bool = False, activation_floor: float | None = None,
                         reserves: float | dict[str, float] | None = None,
+                        stability: Glenoid | None = None, stability_mode: str = "hard",
                         lowpass_hz: float | None = 6.0, epsilon_tolerance: float = 1e-4,
                         emg_max_gap: float = EMG_MAX_GAP, jit: bool = False,
                         progress: Callable[[int, int], None] | None = None
@@ -98,7 +101,10 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
     ``reserves`` (optimal force of a coordinate actuator per free coordinate, or a dict).
     ``emg``: normalised EMG (0..1) per muscle, indexed by time (resampled onto the frames; gaps
     of NaN up to ``emg_max_gap`` s interpolated); ``emg_sd``: its standard deviation over
-    trials (same columns), for the sensitivity of the forces to ±1 SD. ``jit``: muscle
+    trials (same columns), for the sensitivity of the forces to ±1 SD. ``stability``: a
+    :class:`~.stability.Glenoid`, its cone imposed as a hard constraint
+    (``stability_mode="hard"``), a penalised soft one (``"soft"``), or only reported
+    (``"report"``); the stability ratio per frame is in ``stability_ratio``. ``jit``: muscle
     geometry as machine code (worth it for long motions and large models; cached on disk)."""
     if not isinstance(motion, pd.DataFrame):
         motion = read_storage(motion)
@@ -111,14 +117,21 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
         eals = _EalsBounds.build(model, problem, states, emg, epsilon, epsilon_tolerance,
                                  emg_max_gap)
         lower, upper = eals.bounds(problem, eals.force, lower, upper)
-    solutions = _solve(problem, lower, upper, progress)
+    cone = _cone(model, problem, states, stability, stability_mode, jit)
+    solutions = _solve(problem, lower, upper, progress, cone)
     failures = []
     for k in np.flatnonzero(~solutions.solved):
         reason = STATUS.get(int(solutions.status[k]), f"status {solutions.status[k]}")
         cause = explain_infeasible(problem, k, lower[k], upper[k])
+        if cone and cause == FEASIBLE_WITHOUT_OTHERS:
+            cause = (f"the stability cone of '{stability.joint}' cannot be met together with "
+                     "the equations of motion and the bounds")
         note = " (no ε <= 10 makes this frame feasible)" if eals and k in eals.hopeless else ""
         failures.append(FrameReport(int(k), problem.times[k], f"{reason}: {cause}{note}"))
     result = _result(problem, solutions, eals, failures, states)
+    if stability is not None:
+        result = replace(result, stability_ratio=_stability_ratio(
+            model, problem, states, stability, result.forces, jit))
     if eals is not None and emg_sd is not None:
         result = replace(result, sensitivity=_sensitivity(model, problem, states, eals, emg_sd,
                                                           solutions.x, lower, upper))
@@ -195,14 +208,37 @@ def _sensitivity(model, problem, states, eals, emg_sd, x, lower, upper):
     return changes
 
 
-def _solve(problem: LoadSharingProblem, lower, upper, progress, block: int = 256):
+def _cone(model, problem, states, glenoid, mode, jit):
+    """{"G", "h", "soft"} of the stability cone, or None (no glenoid, or mode "report")."""
+    if mode not in ("hard", "soft", "report"):
+        raise InputError(f"stability_mode '{mode}': expected 'hard', 'soft' or 'report'")
+    if glenoid is None or mode == "report":
+        return None
+    base, per_force, _ = reaction_terms(model, glenoid.joint, states, "parent", jit)
+    G, h = cone_constraints(glenoid, base, per_force, problem.scale, problem.passive)
+    return {"G": G, "h": h, "soft": mode == "soft"}
+
+
+def _stability_ratio(model, problem, states, glenoid, forces, jit) -> pd.Series:
+    base, per_force, _ = reaction_terms(model, glenoid.joint, states, "parent", jit)
+    f = np.nan_to_num(forces[model.muscle_names].to_numpy())
+    reaction = base[:, 3:] + np.einsum("nkm,nm->nk", per_force[:, 3:], f)
+    ratio = glenoid.stability_ratio(reaction)
+    ratio[forces.isna().any(axis=1).to_numpy()] = np.nan
+    return pd.Series(ratio, index=pd.Index(problem.times, name="time"), name="stability_ratio")
+
+
+def _solve(problem: LoadSharingProblem, lower, upper, progress, cone=None, block: int = 256):
     """solve_frames in blocks of frames (progress(done, total) after each)."""
     weights = np.ones_like(problem.scale)
     A, b = problem.A, problem.b
     parts = []
     for start in range(0, len(b), block):
         part = slice(start, start + block)
-        parts.append(solve_frames(weights[part], A[part], b[part], lower[part], upper[part]))
+        extra = {} if cone is None else {"G": cone["G"][part], "h": cone["h"][part],
+                                         "soft": cone["soft"]}
+        parts.append(solve_frames(weights[part], A[part], b[part], lower[part], upper[part],
+                                  **extra))
         if progress:
             progress(min(start + block, len(b)), len(b))
     return type(parts[0])(*(np.concatenate([getattr(p, f) for p in parts])

@@ -1,0 +1,64 @@
+"""The glenohumeral stability cone as a constraint, on arm26's shoulder with a synthetic
+glenoid (normal along the mean direction of the static-optimization shoulder reaction, radii
+small enough that unconstrained static optimization leaves the cone at some frames)."""
+
+import numpy as np
+import pytest
+
+from brachium.load_sharing.joint_reaction import reaction_terms
+from brachium.load_sharing.stability import Glenoid
+from brachium.load_sharing.static_optimization import static_optimization
+
+
+@pytest.fixture(scope="module")
+def setting(arm26, reference):
+    motion = (reference / "arm26" / "OutputReference" / "InverseKinematics" /
+              "arm26_InverseKinematics.mot")
+    free = static_optimization(arm26, motion)
+    base, per_force, _ = reaction_terms(arm26, "r_shoulder", free.states, "parent")
+    force = base[:, 3:] + np.einsum("nkm,nm->nk", per_force[:, 3:],
+                                    free.forces[arm26.muscle_names].to_numpy())
+    normal = (force / np.linalg.norm(force, axis=1)[:, None]).mean(axis=0)
+    glenoid = Glenoid("r_shoulder", tuple(normal), (0.0, 1.0, 0.0), a_is=0.010, a_pa=0.008,
+                      depth=0.025)
+    return motion, free, glenoid, force
+
+
+def test_unconstrained_static_optimization_leaves_the_cone(setting):
+    _, _, glenoid, force = setting
+    ratio = glenoid.stability_ratio(force)
+    assert (ratio < 0).sum() >= 1 and ratio.max() <= 1
+
+
+def test_hard_cone_keeps_every_frame_inside(arm26, setting):
+    motion, free, glenoid, _ = setting
+    hard = static_optimization(arm26, motion, stability=glenoid)
+    assert not hard.failures
+    assert np.abs(hard.residuals.to_numpy()).max() < 1e-8
+    ratio = hard.stability_ratio.to_numpy()
+    assert ratio.min() >= 0 and ratio.max() <= 1                    # measured min 0.0036
+    assert np.abs(hard.forces - free.forces).to_numpy().max() > 1.0  # the cone changed forces
+    reactions = hard.joint_reactions(arm26, ["r_shoulder"], expressed_in="parent")
+    force = reactions[[f"r_shoulder_on_r_humerus_in_parent_f{a}" for a in "xyz"]].to_numpy()
+    assert (force @ glenoid.cone_rows().T <= 1e-6).all()            # every linearised plane
+    np.testing.assert_allclose(glenoid.stability_ratio(force), ratio, atol=1e-9)
+
+
+def test_soft_cone_and_report_only(arm26, setting):
+    motion, free, glenoid, _ = setting
+    soft = static_optimization(arm26, motion, stability=glenoid, stability_mode="soft")
+    assert not soft.failures and soft.stability_ratio.min() >= -1e-6
+    report = static_optimization(arm26, motion, stability=glenoid, stability_mode="report")
+    np.testing.assert_allclose(report.forces.to_numpy(), free.forces.to_numpy(), atol=1e-9)
+    assert report.stability_ratio.min() < 0
+
+
+def test_stability_ratio_geometry():
+    """SR is 1 along the normal, 0 on the rim, negative beyond it or when pulling away."""
+    g = Glenoid("j", (0, 0, 1), (0, 1, 0), a_is=0.02, a_pa=0.01, depth=0.025)
+    rim_is = np.array([0.0, -0.02 / 0.025, 1.0])      # line through d_IS = a_IS
+    rim_pa = np.array([0.01 / 0.025, 0.0, 1.0])
+    beyond = rim_is * [1, 2, 1]                          # twice as far off the normal
+    ratio = g.stability_ratio(np.array([[0, 0, 1.0], rim_is, rim_pa, beyond, [0, 0, -1.0]]))
+    np.testing.assert_allclose(ratio[:3], [1, 0, 0], atol=1e-12)
+    assert ratio[3] < 0 and ratio[4] == -np.inf
