@@ -21,6 +21,7 @@ from .compile import compile_model
 from .dynamics import compile_dynamics
 from .errors import InputError, ModelError, OsimError
 from .limit_force import coordinate_limit_forces
+from .load_sharing import Glenoid, joint_reaction_forces, static_optimization
 from .loading import load_model
 from .model import Model
 from .motion import inverse_dynamics, inverse_kinematics, simulate
@@ -29,10 +30,11 @@ from .muscle.driven import emg_driven_forces
 __version__ = "0.1.0"
 
 __all__ = [
-    "PROTOCOLS", "CalibrationResult", "InputError", "IsometricStrength", "Model", "ModelError",
+    "PROTOCOLS", "CalibrationResult", "Glenoid", "InputError", "IsometricStrength", "Model", "ModelError",
     "OsimError", "Protocol", "TorqueCurve", "calibrate", "compile_dynamics", "compile_model",
     "coordinate_limit_forces", "emg_driven_forces", "geometric_moment_arms", "inverse_dynamics",
-    "inverse_kinematics",
+    "inverse_kinematics", "joint_reaction_forces",
     "lengthening_velocities", "lengths_and_moment_arms", "load_model", "max_isometric_moment",
     "moment_arms", "muscle_tendon_lengths", "read_torque_curves", "run_protocol", "simulate",
+    "static_optimization",
 ]

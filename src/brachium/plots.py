@@ -104,14 +104,15 @@ def plot_calibration(curves: dict, path: str | Path) -> Path:
 
 @dataclass
 class Panel:
-    """One axes: curves (label, x, y, matplotlib format such as "C0--"), reference values
-    (horizontal lines: label, value, colour, line style; vertical lines: label, value), and
-    labelled points (label, x, y, marker format)."""
+    """One axes: curves (label, x, y, matplotlib format such as "C0--"), shaded bands (label,
+    x, low, high, colour), reference values (horizontal lines: label, value, colour, line
+    style; vertical lines: label, value), and labelled points (label, x, y, marker format)."""
 
     title: str
     xlabel: str
     ylabel: str
     curves: list[tuple[str, np.ndarray, np.ndarray, str]] = field(default_factory=list)
+    bands: list[tuple[str, np.ndarray, np.ndarray, np.ndarray, str]] = field(default_factory=list)
     hlines: list[tuple[str, float, str, str]] = field(default_factory=list)
     vlines: list[tuple[str, float]] = field(default_factory=list)
     points: list[tuple[str, float, float, str]] = field(default_factory=list)
@@ -128,6 +129,8 @@ def plot_panels(panels: list[Panel], path: str | Path, *, columns: int = 3,
     fig, axes = plt.subplots(rows, columns, figsize=(4.6 * columns, 3.7 * rows),
                              constrained_layout=True, squeeze=False)
     for ax, panel in zip(axes.flat, panels, strict=False):
+        for label, x, low, high, colour in panel.bands:
+            ax.fill_between(x, low, high, color=colour, alpha=0.25, lw=0, label=label)
         for label, x, y, fmt in panel.curves:
             ax.plot(x, y, fmt, lw=2.0, label=label)
         for label, y, colour, style in panel.hlines:

@@ -291,4 +291,5 @@ def calibrate(
 
 
 from . import emg as _emg  # noqa: E402,F401  (registers emg process)
+from . import load_sharing as _load_sharing  # noqa: E402,F401  (registers so)
 from . import motion as _motion  # noqa: E402,F401  (registers ik, id, forward)

@@ -27,10 +27,27 @@ from ..functions import LinearFunction
 from ..kinematics.skeleton import body_transforms
 from ..kinematics.transforms import offset_transform
 from ..model import Body, Coordinate, Joint, Model, OffsetFrame, TransformAxis
-from ..motion.inverse_dynamics import MotionStates
+from ..motion.inverse_dynamics import MotionStates, motion_states
 
 VIRTUAL = ("rx", "ry", "rz", "tx", "ty", "tz")
 FRAMES = ("ground", "child", "parent")
+
+
+def joint_reaction_forces(model: Model, motion, forces: pd.DataFrame,
+                          joints: list[str] | None = None, *, expressed_in: str = "ground",
+                          lowpass_hz: float | None = 6.0) -> pd.DataFrame:
+    """Reaction loads per frame of ``motion`` (coordinates table or ``.mot``, smoothed as for
+    inverse dynamics) for muscle ``forces`` (N; a column per muscle on the motion's frames, as
+    ``StaticOptimizationResult.forces``). Accelerations are the motion's, so the loads are
+    those of forces that reproduce it (OpenSim's JointReaction integrates forward instead)."""
+    states = motion_states(model, motion, lowpass_hz=lowpass_hz)
+    missing = [m for m in model.muscle_names if m not in forces.columns]
+    if missing:
+        raise InputError(f"forces: no column for muscle(s) {missing}")
+    if len(forces) != len(states.times):
+        raise InputError(f"forces: {len(forces)} rows for {len(states.times)} motion frames")
+    return joint_reactions(model, states, forces[model.muscle_names].to_numpy(), joints,
+                           expressed_in=expressed_in)
 
 
 def joint_reactions(model: Model, states: MotionStates, muscle_forces: np.ndarray,
