@@ -108,7 +108,7 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
     geometry as machine code (worth it for long motions and large models; cached on disk)."""
     if not isinstance(motion, pd.DataFrame):
         motion = read_storage(motion)
-    states = motion_states(model, motion, lowpass_hz=lowpass_hz)
+    states = motion_states(model, motion, lowpass_hz=lowpass_hz, jit=jit)
     problem = build_problem(model, states, cost=cost, strength=strength, passive=passive,
                             activation_floor=activation_floor, reserves=reserves, jit=jit)
     lower, upper = problem.lower.copy(), problem.upper.copy()

@@ -9,9 +9,11 @@ by generalized cross-validation (``smoothing="spline"``)."""
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 import pandas as pd
 from scipy.interpolate import make_smoothing_spline
@@ -53,9 +55,10 @@ class MotionStates:
 
 def motion_states(model: Model, motion: pd.DataFrame | str | Path, *,
                   lowpass_hz: float | None = 6.0, smoothing: str = "opensim",
-                  dynamics: Dynamics | None = None) -> MotionStates:
+                  dynamics: Dynamics | None = None, jit: bool = False) -> MotionStates:
     """Smoothed coordinates, their derivatives and the generalized forces τ = M q̈ + b + g −
-    τ_limit of the free coordinates, per frame of ``motion``."""
+    τ_limit of the free coordinates, per frame of ``motion``; ``jit``: τ by machine code
+    (four frames per instruction where AVX2 is available)."""
     if not isinstance(motion, pd.DataFrame):
         motion = read_storage(motion)
     dynamics = dynamics or compile_dynamics(model)
@@ -63,12 +66,36 @@ def motion_states(model: Model, motion: pd.DataFrame | str | Path, *,
     columns = [model.coordinate_index(n) for n in dynamics.coordinates]
     times = motion.index.to_numpy(float)
     q, qdot, qddot = _derivatives(times, q_full[:, columns], lowpass_hz, smoothing)
-    n = len(times)
+    batch = _native_inverse(model) if jit else None
+    if batch is not None:
+        tau = batch(np.hstack([q, qdot, qddot]))[0][:, :, 0]
+    else:
+        tau = _inverse(dynamics, model, q, qdot, qddot)
+    q_full[:, columns] = q
+    return MotionStates(times, tuple(dynamics.coordinates), q_full, qdot, qddot, tau)
+
+
+def _inverse(dynamics: Dynamics, model: Model, q, qdot, qddot) -> np.ndarray:
+    n = len(q)
     tau = np.array(dynamics.inverse.map(n)(q.T, qdot.T, qddot.T)).T.reshape(n, -1)
     if model.limit_forces:
         tau -= np.array(dynamics.limit_forces.map(n)(q.T, qdot.T)).T.reshape(n, -1)
-    q_full[:, columns] = q
-    return MotionStates(times, tuple(dynamics.coordinates), q_full, qdot, qddot, tau)
+    return tau
+
+
+@functools.lru_cache(maxsize=16)
+def _native_inverse(model: Model):
+    """τ(q, q̇, q̈) less the limit forces as a four-lane batch function, or None without AVX2."""
+    from ..simd import simd_available, simd_batch
+
+    if not simd_available():
+        return None
+    dynamics = compile_dynamics(model)
+    n = len(dynamics.coordinates)
+    z = ca.SX.sym("z", 3 * n)
+    q, qdot, qddot = z[:n], z[n:2 * n], z[2 * n:]
+    tau = dynamics.inverse(q, qdot, qddot) - dynamics.limit_forces(q, qdot)
+    return simd_batch(ca.Function("inverse_dynamics_batch", [z], [tau]))
 
 
 def generalized_force_label(model: Model, coordinate: str) -> str:

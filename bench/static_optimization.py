@@ -1,0 +1,83 @@
+"""Benchmark: static optimization of the arm26 tutorial motion (121 frames, OpenSim's problem:
+Σ a², rigid-tendon strength at the filtered speeds, activation >= 0.01), brachium against
+OpenSim 4.6's StaticOptimization tool in the same run (OpenSim in bench/opensim_so_worker.py,
+best of 3 of ``tool.run()``), with the ratios and the optimality of both answers.
+
+Run:  python bench/static_optimization.py [--reference ../shared/reference]
+
+brachium's times cover the whole job from the motion table: smoothing, inverse dynamics, muscle
+geometry, strengths and the 121 QPs. "first call" includes building the CasADi functions;
+"built" is a second call (as in a batch of trials); "jit" uses machine-code geometry
+(``jit=True``, compiled once and cached on disk). Optimality: the mean of Σ a² per frame, and
+the largest violation of the joint moments (brachium's own inverse dynamics; OpenSim's
+activations are put into the same equations, with its strengths, so its violation includes the
+differences between the two tools' inputs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import brachium
+from brachium.io.storage import read_storage
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def timed(fn, repeat=1):
+    best, result = np.inf, None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = fn()
+        best = min(best, time.perf_counter() - start)
+    return best, result
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reference", type=Path, default=REPO.parent / "shared" / "reference")
+    args = parser.parse_args()
+    ref = args.reference
+    model_path = ref / "models" / "arm26.osim"
+    ik_path = ref / "arm26" / "OutputReference" / "InverseKinematics" / "arm26_InverseKinematics.mot"
+    setup = ref / "arm26" / "OutputReference" / "StaticOptimization" / "arm26_Setup_StaticOptimization.xml"
+    run = lambda model, **kw: brachium.static_optimization(model, read_storage(ik_path),  # noqa: E731
+                                                           cost="activation", **kw)
+    t_first, _ = timed(lambda: run(brachium.load_model(model_path)))
+    model = brachium.load_model(model_path)
+    t_built, ours = timed(lambda: run(model), repeat=5)
+    run(model, jit=True)                                  # compile (or load the cache)
+    t_jit, _ = timed(lambda: run(model, jit=True), repeat=5)
+    with tempfile.TemporaryDirectory() as work:
+        done = subprocess.run([sys.executable, str(REPO / "bench" / "opensim_so_worker.py"),
+                               "--setup", str(setup), "--files", str(model_path), str(ik_path),
+                               "--out", work], capture_output=True, text=True)
+        if done.returncode != 0:
+            sys.exit(f"OpenSim worker failed: {done.stderr.strip()[-500:]}")
+        t_osim = float(done.stdout.split()[-1])
+        theirs_a = read_storage(Path(work) / "so_activation.sto")[model.muscle_names].to_numpy()
+        theirs_f = read_storage(Path(work) / "so_force.sto")[model.muscle_names].to_numpy()
+    a = ours.activations[model.muscle_names].to_numpy()
+    problem = ours.problem
+    violation = lambda forces: np.abs(np.einsum("kcm,km->kc", problem.moment_arms,  # noqa: E731
+                                                forces) - problem.tau).max()
+    print(f"arm26 tutorial, {len(a)} frames, OpenSim's formulation")
+    print(f"{'':22s}{'time':>10s}{'per frame':>12s}{'vs OpenSim':>12s}")
+    for name, t in (("OpenSim 4.6", t_osim), ("brachium first call", t_first),
+                    ("brachium built", t_built), ("brachium jit", t_jit)):
+        print(f"{name:22s}{t:9.4f}s{1e6 * t / len(a):10.0f}µs{t_osim / t:11.1f}x")
+    print(f"mean Σa² per frame: brachium {np.mean((a ** 2).sum(1)):.6f}, "
+          f"OpenSim {np.mean((theirs_a ** 2).sum(1)):.6f}")
+    print(f"largest joint-moment violation (N·m): brachium {violation(ours.forces.to_numpy()):.2e}"
+          f", OpenSim {violation(theirs_f):.2e}")
+
+
+if __name__ == "__main__":
+    main()
