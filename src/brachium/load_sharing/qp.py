@@ -2,10 +2,11 @@
 
     minimise ½ Σ w_i x_i²  subject to  A x = b,  G x <= h,  lower <= x <= upper
 
-Chosen by ``bench/qp_solvers.py``: on arm26's 121 frames DAQP takes about 7 µs a frame, quadprog,
-ProxQP, Clarabel and OSQP (through ``qpsolvers``) 2x to 70x longer. Each frame starts from the
-previous frame's active set (warm start). Frames that DAQP cannot solve keep NaN and their
-status; ``diagnosis.py`` says why.
+Chosen by ``bench/qp_solvers.py``: on arm26's 121 frames this loop takes about 12 µs a frame
+(25 µs with the 40-plane stability cone); through ``qpsolvers``, DAQP takes 18, quadprog 37,
+ProxQP 93 (and fails with the cone), Clarabel 860 and OSQP 1,200 µs, the last two less exact.
+Each frame starts from the previous frame's active set (warm start). Frames that DAQP cannot
+solve keep NaN and their status; ``diagnosis.py`` says why.
 """
 
 from __future__ import annotations

@@ -1,0 +1,96 @@
+"""Benchmark: the per-frame QP solver of static optimization. The arm26 tutorial's 121 QPs
+(OpenSim's formulation: 6 activations, 2 joint-moment equations, bounds 0.01..1), and the same
+with the 40-plane stability cone of ``tests/validation/test_stability.py``, solved by brachium's
+DAQP loop (``load_sharing.qp.solve_frames``, warm-started across frames) and by each solver that
+``qpsolvers`` offers here, frame by frame. Prints time per frame, the largest difference from
+brachium's solution and the largest equation residual.
+
+Run:  python bench/qp_solvers.py [--reference ../shared/reference]   (needs the bench extra)
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import qpsolvers
+
+import brachium
+from brachium.load_sharing.joint_reaction import reaction_terms
+from brachium.load_sharing.qp import solve_frames
+from brachium.load_sharing.stability import Glenoid, cone_constraints
+
+REPO = Path(__file__).resolve().parents[1]
+SOLVERS = ("daqp", "quadprog", "proxqp", "osqp", "clarabel")
+
+
+def best_time(fn, repeat=5):
+    best = np.inf
+    for _ in range(repeat):
+        start = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - start)
+    return best, out
+
+
+def per_frame(solver, A, b, lower, upper, G=None, h=None):
+    n = A.shape[2]
+    x = np.full(A.shape[::2], np.nan)
+    for k in range(len(b)):
+        extra = {} if G is None else {"G": G[k], "h": h[k]}
+        solution = qpsolvers.solve_qp(np.eye(n), np.zeros(n), A=A[k], b=b[k], lb=lower[k],
+                                      ub=upper[k], solver=solver, **extra)
+        if solution is not None:
+            x[k] = solution
+    return x
+
+
+def report(title, A, b, lower, upper, G=None, h=None):
+    N = len(b)
+    t, ours = best_time(lambda: solve_frames(np.ones(lower.shape), A, b, lower, upper, G, h))
+    print(f"{title}: {N} frames")
+    print(f"{'solver':28s}{'µs/frame':>10s}{'max |Δx|':>12s}{'residual':>11s}")
+    print(f"{'brachium (DAQP, warm start)':28s}{1e6 * t / N:10.1f}{0:12.1e}"
+          f"{np.abs(np.einsum('kcn,kn->kc', A, ours.x) - b).max():11.1e}")
+    for solver in SOLVERS:
+        if solver not in qpsolvers.available_solvers:
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            t, x = best_time(lambda s=solver: per_frame(s, A, b, lower, upper, G, h), repeat=2)
+        solved = np.isfinite(x).all(axis=1)
+        if not solved.any():
+            print(f"{'qpsolvers ' + solver:28s}{1e6 * t / N:10.1f}   no frame solved")
+            continue
+        residual = np.abs(np.einsum("kcn,kn->kc", A[solved], x[solved]) - b[solved]).max()
+        print(f"{'qpsolvers ' + solver:28s}{1e6 * t / N:10.1f}"
+              f"{np.abs(x[solved] - ours.x[solved]).max():12.1e}{residual:11.1e}"
+              + ("" if solved.all() else f"  ({(~solved).sum()} frames unsolved)"))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reference", type=Path, default=REPO.parent / "shared" / "reference")
+    args = parser.parse_args()
+    model = brachium.load_model(args.reference / "models" / "arm26.osim")
+    motion = (args.reference / "arm26" / "OutputReference" / "InverseKinematics" /
+              "arm26_InverseKinematics.mot")
+    result = brachium.static_optimization(model, motion, cost="activation")
+    p = result.problem
+    report("box and equations", p.A, p.b, p.lower, p.upper)
+    free = brachium.static_optimization(model, motion)
+    base, per_force, _ = reaction_terms(model, "r_shoulder", free.states, "parent")
+    force = base[:, 3:] + np.einsum("nkm,nm->nk", per_force[:, 3:],
+                                    free.forces[model.muscle_names].to_numpy())
+    normal = (force / np.linalg.norm(force, axis=1)[:, None]).mean(axis=0)
+    glenoid = Glenoid("r_shoulder", tuple(normal), (0.0, 1.0, 0.0), 0.010, 0.008, 0.025)
+    q = free.problem
+    G, h = cone_constraints(glenoid, base, per_force, q.scale, q.passive)
+    report("with the 40-plane stability cone", q.A, q.b, q.lower, q.upper, G, h)
+
+
+if __name__ == "__main__":
+    main()
