@@ -62,3 +62,30 @@ def test_stability_ratio_geometry():
     ratio = g.stability_ratio(np.array([[0, 0, 1.0], rim_is, rim_pa, beyond, [0, 0, -1.0]]))
     np.testing.assert_allclose(ratio[:3], [1, 0, 0], atol=1e-12)
     assert ratio[3] < 0 and ratio[4] == -np.inf
+
+
+MOBL_LOCKED = ["r_x", "r_y", "r_z", "t_x", "t_y", "t_z"]     # the thorax (massless, gimbal-locked)
+
+
+def test_mobl_arm_elevation_stays_in_the_glenoid(mobl_model, reference):
+    """MoBL-ARMS, synthetic 1 s arm elevation (shoulder elevation 30→90°, elbow 10→60°) with
+    1 N·m reserves, the default glenoid: unconstrained SO aims the reaction off the glenoid,
+    the hard cone keeps every frame inside with the muscles alone."""
+    from brachium.io.storage import read_storage
+
+    model = mobl_model.with_locked(MOBL_LOCKED)
+    motion = read_storage(reference / "opensim" / "mobl_so" / "mobl_synthetic_motion.mot")
+    reserves = dict.fromkeys(["elv_angle", "shoulder_elv", "shoulder_rot", "elbow_flexion",
+                              "pro_sup", "deviation", "flexion"], 1.0)
+    glenoid = Glenoid.from_tubercles(model)
+    assert 0.02 < glenoid.depth < 0.05
+    free = static_optimization(model, motion, reserves=reserves, stability=glenoid,
+                               stability_mode="report")
+    hard = static_optimization(model, motion, reserves=reserves, stability=glenoid)
+    assert not free.failures and not hard.failures
+    assert free.stability_ratio.min() < 0
+    ratio = hard.stability_ratio.to_numpy()
+    assert ratio.min() >= -1e-9 and ratio.max() <= 1                # measured 0 .. 0.006
+    assert np.abs(hard.residuals.to_numpy()).max() < 1e-8
+    reserve_columns = [c for c in hard.forces.columns if c.endswith("_reserve")]
+    assert hard.forces[reserve_columns].abs().max().max() < 0.05    # N·m; measured 0.012

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from ..analysis.geometry import evaluate_geometry
-from ..compile import compile_model
+from ..compile import compile_model, path_bodies
 from ..dynamics import compile_dynamics
 from ..errors import InputError
 from ..functions import LinearFunction
@@ -99,9 +99,12 @@ def reaction_terms(model: Model, joint_name: str, states: MotionStates,
         speed[:, free.index(c)], accel[:, free.index(c)] = states.qdot[:, k], states.qddot[:, k]
     n = len(q)
     tau = np.array(dynamics.inverse.map(n)(q_free.T, speed.T, accel.T)).T.reshape(n, -1)
-    _, arms = evaluate_geometry(compile_model(split, jit=jit), q)
-    columns = [split.coordinate_index(v) for v in virtual]
-    base, per_force = tau[:, [free.index(v) for v in virtual]], -arms[:, :, columns]
+    crossing = [model.muscle_names.index(m) for m in split.muscle_names]
+    per_force = np.zeros((n, len(model.muscles), 6))
+    if crossing:
+        _, arms = evaluate_geometry(compile_model(split, jit=jit), q)
+        per_force[:, crossing] = -arms[:, :, [split.coordinate_index(v) for v in virtual]]
+    base = tau[:, [free.index(v) for v in virtual]]
     frames = [np.array(a).T for a in _frame_rotations(split, joint).map(n)(q.T)]
     R_GM, point = frames[0].reshape(n, 3, 3), frames[1]
     R = R_GM
@@ -139,7 +142,8 @@ def _frame_rotations(split: Model, joint: Joint) -> ca.Function:
 @functools.lru_cache(maxsize=32)
 def split_joint(model: Model, name: str) -> Model:
     """``model`` with joint ``name`` split: parent → (the joint) → massless frame → (three
-    rotations and three translations, all zero) → child."""
+    rotations and three translations, all zero) → child; only the muscles that cross the joint
+    (path bodies on both sides) are kept."""
     joints = list(model.joints)
     k = [j.name for j in joints].index(name)
     joint = joints[k]
@@ -152,5 +156,18 @@ def split_joint(model: Model, name: str) -> Model:
                                (c.name,), LinearFunction(1.0, 0.0))
                  for v, c in zip(VIRTUAL, coords, strict=True))
     second = Joint(f"{name}_reaction", OffsetFrame(frame), joint.child, coords, axes)
-    return replace(model, bodies=model.bodies + (Body(frame),),
+    distal = _subtree(model, joint.child.body)
+    crossing = tuple(m for m in model.muscles
+                     if 0 < len(path_bodies(model, m) & distal) < len(path_bodies(model, m)))
+    return replace(model, bodies=model.bodies + (Body(frame),), muscles=crossing,
                    joints=tuple(joints[:k] + [first, second] + joints[k + 1:]))
+
+
+def _subtree(model: Model, body: str) -> set[str]:
+    """``body`` and every body distal to it."""
+    found, grew = {body}, True
+    while grew:
+        more = {j.child.body for j in model.joints if j.parent.body in found} - found
+        found |= more
+        grew = bool(more)
+    return found

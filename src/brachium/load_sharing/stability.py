@@ -1,10 +1,11 @@
 """Glenohumeral stability (seed 001): the joint reaction on the humerus must point into the
 glenoid, an elliptic cone from the humeral head centre to the glenoid rim.
 
-A :class:`Glenoid` is given in the frame of its joint's parent (the scapula side): the outward
-normal n of the glenoid face (towards the humeral head), its inferior→superior axis, half-height
-a_IS and half-width a_PA of the rim ellipse, and the depth h of the glenoid plane below the
-joint centre. With F the reaction on the child (humerus) and F_g = −F the load on the glenoid,
+A :class:`Glenoid` is given in the body frame of its joint's parent (the scapula side): the
+outward normal n of the glenoid face (towards the humeral head), its inferior→superior axis,
+half-height a_IS and half-width a_PA of the rim ellipse, and the depth h of the glenoid plane
+below the joint centre. :meth:`Glenoid.from_tubercles` builds one from a model's scapula
+(MoBL-ARMS: see there). With F the reaction on the child (humerus) and F_g = −F the load on the glenoid,
 the line of action through the joint centre meets the glenoid plane at d_IS = h F_g·e_IS / (F·n),
 d_PA = h F_g·e_PA / (F·n); the stability ratio is SR = 1 − (d_IS/a_IS)² − (d_PA/a_PA)² (1: aimed
 at the centre, 0: at the rim, < 0 outside or pulling away). As a constraint the cone is replaced
@@ -19,11 +20,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..model import Model
 
 
 @dataclass(frozen=True)
 class Glenoid:
-    """The glenoid of ``joint`` (vectors in the joint's parent frame; lengths in m)."""
+    """The glenoid of ``joint`` (vectors in the joint's parent body frame; lengths in m)."""
 
     joint: str
     normal: tuple[float, float, float]
@@ -37,6 +39,34 @@ class Glenoid:
         if min(self.a_is, self.a_pa, self.depth) <= 0 or self.normals < 3:
             raise InputError(f"glenoid of '{self.joint}': radii and depth must be > 0 and at "
                              f"least 3 normals, got {self}")
+
+    @classmethod
+    def from_tubercles(cls, model: Model, joint: str = "unrothum",
+                       supraglenoid: str = "BIClong", infraglenoid: str = "TRIlong",
+                       a_is: float = 0.0195, a_pa: float = 0.0145, normals: int = 40
+                       ) -> Glenoid:
+        """A glenoid from the model's own scapula: the long heads of biceps and triceps arise
+        from the supra- and infraglenoid tubercles at the glenoid's superior and inferior
+        poles, so their origins give its superior axis and (midway) its centre; the normal
+        points from that centre to the joint centre, the depth is their distance along it.
+        Rim radii: half the glenoid height (39 mm) and lower width (29 mm) of Iannotti et al.
+        (J Bone Joint Surg Am 74:491-500, 1992). Defaults: MoBL-ARMS, whose ``unrothum`` joint
+        joins the scapula to the humerus chain at the glenohumeral centre."""
+        j = next((x for x in model.joints if x.name == joint), None)
+        if j is None:
+            raise InputError(f"model '{model.name}' has no joint '{joint}'")
+        poles = []
+        for name in (supraglenoid, infraglenoid):
+            origin = model.muscle(name).path.points[0]
+            if origin.body != j.parent.body:
+                raise InputError(f"muscle '{name}' does not arise from '{j.parent.body}', the "
+                                 f"parent of joint '{joint}'")
+            poles.append(np.asarray(origin.location, float))
+        centre = np.asarray(j.parent.translation, float)
+        middle = (poles[0] + poles[1]) / 2
+        normal = (centre - middle) / np.linalg.norm(centre - middle)
+        return cls(joint, tuple(normal), tuple(poles[0] - poles[1]), a_is, a_pa,
+                   float((centre - middle) @ normal), normals)
 
     def axes(self) -> np.ndarray:
         """Rows e_IS, e_PA, n (orthonormal)."""

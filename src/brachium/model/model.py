@@ -130,6 +130,18 @@ class Model:
             dataclasses.replace(m, path=dataclasses.replace(
                 m.path, wraps=tuple(filter(keep, m.path.wraps)))) for m in self.muscles))
 
+    def with_locked(self, names) -> Model:
+        """This model with the coordinates ``names`` locked at their default values."""
+        names = set(names)
+        unknown = names - set(self.coordinate_names)
+        if unknown:
+            raise ModelError(f"model '{self.name}': cannot lock unknown coordinate(s) "
+                             f"{sorted(unknown)}")
+        lock = lambda c: dataclasses.replace(c, locked=True) if c.name in names else c  # noqa: E731
+        joints = tuple(dataclasses.replace(j, coordinates=tuple(lock(c) for c in j.coordinates))
+                       for j in self.joints)
+        return dataclasses.replace(self, joints=joints)
+
     def coordinate_index(self, name: str) -> int:
         names = self.coordinate_names
         if name not in names:

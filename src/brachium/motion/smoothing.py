@@ -71,6 +71,6 @@ def differentiate(times: np.ndarray, values: np.ndarray, *, lowpass_hz: float | 
         pad = len(times) // 2
         t = pad_reflected(times, pad)
         x = butterworth3(pad_reflected(values, pad), steps.min(), lowpass_hz)
-    ends = [(3, 0.0), (4, 0.0)]
+    ends = [(3, np.zeros(x.shape[1])), (4, np.zeros(x.shape[1]))]
     spline = make_interp_spline(t, x, k=5, bc_type=(ends, ends), axis=0)
     return spline(times), spline(times, 1), spline(times, 2)
