@@ -6,10 +6,11 @@ copied side by side into a scratch folder and the tool is built from the copy (w
 and coordinates; not timed). ``--physiology 0`` switches use_muscle_physiology off in the copy.
 ``tool.run()`` is timed REPEAT times with a fresh tool; prints the best wall time (s) on stdout
 and copies the last run's activation and force tables into OUT (``so_activation.sto``,
-``so_force.sto``).
+``so_force.sto``). ``--lock NAME COORD...`` writes NAME into the scratch folder: the first of
+FILES (a model) with those coordinates locked (MoBL-ARMS' thorax, whose mass matrix is singular).
 
     python bench/opensim_so_worker.py --setup SETUP.xml --files MODEL.osim IK.mot --out DIR
-        [--physiology 1] [--repeat 3]
+        [--physiology 1] [--repeat 3] [--lock LOCKED.osim r_x r_y ...]
 """
 
 import argparse
@@ -35,6 +36,13 @@ def prepare(setup: Path, files, physiology: bool, work: Path) -> Path:
     return copy
 
 
+def lock(model_path: Path, names, target: Path) -> None:
+    model = osim.Model(str(model_path))
+    for name in names:
+        model.getCoordinateSet().get(name).set_locked(True)
+    model.printToXML(str(target))
+
+
 def run_once(setup: Path, results: Path) -> float:
     tool = osim.AnalyzeTool(str(setup))
     tool.setResultsDir(str(results))
@@ -51,6 +59,7 @@ def main(argv=None):
     parser.add_argument("--physiology", type=int, default=1)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--out", required=True, type=Path)
+    parser.add_argument("--lock", nargs="+", default=None)
     args = parser.parse_args(argv)
     osim.Logger.setLevelString("error")
     osim.Logger.removeFileSink()
@@ -59,6 +68,8 @@ def main(argv=None):
         work = Path(work)
         setup = prepare(args.setup.resolve(), [f.resolve() for f in args.files],
                         bool(args.physiology), work)
+        if args.lock:
+            lock(args.files[0].resolve(), args.lock[1:], work / args.lock[0])
         best = float("inf")
         for k in range(args.repeat):
             results = work / f"results{k}"

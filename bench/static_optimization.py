@@ -3,7 +3,12 @@
 OpenSim 4.6's StaticOptimization tool in the same run (OpenSim in bench/opensim_so_worker.py,
 best of 3 of ``tool.run()``), with the ratios and the optimality of both answers.
 
-Run:  python bench/static_optimization.py [--reference ../shared/reference]
+Run:  python bench/static_optimization.py [--reference ../shared/reference] [--mobl]
+
+With --mobl also MoBL-ARMS (50 muscles, thorax locked, 1 N·m reserves on the 7 free
+coordinates) along the reference's synthetic 1 s arm elevation (101 frames): brachium's SLS and
+EALS (two muscles' "EMG": SLS activations of DELT2 and BIClong) per frame against OpenSim's
+StaticOptimization on the same setup (one run: it takes about half a minute).
 
 brachium's times cover the whole job from the motion table: smoothing, inverse dynamics, muscle
 geometry, strengths and the 121 QPs. "first call" includes building the CasADi functions;
@@ -43,8 +48,59 @@ def timed(fn, repeat=1):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reference", type=Path, default=REPO.parent / "shared" / "reference")
+    parser.add_argument("--mobl", action="store_true")
     args = parser.parse_args()
-    ref = args.reference
+    arm26(args.reference)
+    if args.mobl:
+        mobl(args.reference)
+
+
+def opensim_so(setup, files, work, extra=()):
+    done = subprocess.run([sys.executable, str(REPO / "bench" / "opensim_so_worker.py"),
+                           "--setup", str(setup), "--files", *map(str, files), "--out",
+                           str(work), *extra], capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.exit(f"OpenSim worker failed: {done.stderr.strip()[-500:]}")
+    return float(done.stdout.split()[-1])
+
+
+def mobl(ref):
+    import warnings
+
+    folder = ref / "opensim" / "mobl_so"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model = brachium.load_model(ref / "models" / "MOBL_ARMS_41.osim")
+    thorax = ["r_x", "r_y", "r_z", "t_x", "t_y", "t_z"]
+    model = model.with_locked(thorax)
+    motion = read_storage(folder / "mobl_synthetic_motion.mot")
+    reserves = dict.fromkeys(["elv_angle", "shoulder_elv", "shoulder_rot", "elbow_flexion",
+                              "pro_sup", "deviation", "flexion"], 1.0)
+    run = lambda **kw: brachium.static_optimization(model, motion, cost="activation",  # noqa: E731
+                                                    reserves=reserves, **kw)
+    t_first, sls = timed(run)
+    t_vm, _ = timed(run)
+    run(jit=True)
+    t_jit, sls = timed(lambda: run(jit=True), repeat=3)
+    emg = sls.activations[["DELT2", "BIClong"]]
+    run(jit=True, emg=emg)
+    t_eals, eals = timed(lambda: run(jit=True, emg=emg), repeat=3)
+    with tempfile.TemporaryDirectory() as work:
+        t_osim = opensim_so(folder / "mobl_Setup_SO_locked_reserves7.xml",
+                            [ref / "models" / "MOBL_ARMS_41.osim",
+                             folder / "mobl_synthetic_motion.mot", folder / "mobl_reserves7.xml"],
+                            work, ["--repeat", "1", "--lock", "MOBL_ARMS_41_thorax_locked.osim",
+                                   *thorax])
+    n = len(motion)
+    print(f"\nMoBL-ARMS, {n} frames, 50 muscles + 7 reserves")
+    print(f"{'':26s}{'time':>10s}{'per frame':>12s}{'vs OpenSim':>12s}")
+    for name, t in (("OpenSim 4.6", t_osim), ("brachium SLS first call", t_first),
+                    ("brachium SLS built", t_vm), ("brachium SLS jit", t_jit),
+                    (f"brachium EALS jit (ε={eals.epsilon:.3g})", t_eals)):
+        print(f"{name:26s}{t:9.3f}s{1e3 * t / n:9.2f} ms{t_osim / t:11.1f}x")
+
+
+def arm26(ref):
     model_path = ref / "models" / "arm26.osim"
     ik_path = ref / "arm26" / "OutputReference" / "InverseKinematics" / "arm26_InverseKinematics.mot"
     setup = ref / "arm26" / "OutputReference" / "StaticOptimization" / "arm26_Setup_StaticOptimization.xml"
@@ -56,12 +112,7 @@ def main():
     run(model, jit=True)                                  # compile (or load the cache)
     t_jit, _ = timed(lambda: run(model, jit=True), repeat=5)
     with tempfile.TemporaryDirectory() as work:
-        done = subprocess.run([sys.executable, str(REPO / "bench" / "opensim_so_worker.py"),
-                               "--setup", str(setup), "--files", str(model_path), str(ik_path),
-                               "--out", work], capture_output=True, text=True)
-        if done.returncode != 0:
-            sys.exit(f"OpenSim worker failed: {done.stderr.strip()[-500:]}")
-        t_osim = float(done.stdout.split()[-1])
+        t_osim = opensim_so(setup, [model_path, ik_path], work)
         theirs_a = read_storage(Path(work) / "so_activation.sto")[model.muscle_names].to_numpy()
         theirs_f = read_storage(Path(work) / "so_force.sto")[model.muscle_names].to_numpy()
     a = ours.activations[model.muscle_names].to_numpy()
