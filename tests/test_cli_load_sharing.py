@@ -31,9 +31,13 @@ def test_so_then_eals(reference, tmp_path):
     emg = read_storage(cmc / "arm26_controls.sto")[["BIClong", "TRIlong"]]
     write_storage(emg, tmp_path / "emg.sto")
     write_storage(emg * 0 + 0.02, tmp_path / "sd.sto")
+    glenoid = {"joint": "r_shoulder", "normal": [0.2, 0.9, 0.1], "superior": [1, 0, 0],
+               "a_is": 0.01, "a_pa": 0.008, "depth": 0.025}
+    (tmp_path / "glenoid.json").write_text(json.dumps(glenoid))
     eals = runner.invoke(app, ["so", model, str(motion), "--emg", str(tmp_path / "emg.sto"),
-                               "--emg-sd", str(tmp_path / "sd.sto"), "--out",
-                               str(tmp_path / "eals")])
+                               "--emg-sd", str(tmp_path / "sd.sto"), "--glenoid",
+                               str(tmp_path / "glenoid.json"), "--stability", "report",
+                               "--joint", "r_shoulder", "--out", str(tmp_path / "eals")])
     assert eals.exit_code == 0, eals.output
     assert "epsilon: 0.379" in eals.output
     summary = json.loads((tmp_path / "eals" / "summary.json").read_text())
@@ -42,7 +46,10 @@ def test_so_then_eals(reference, tmp_path):
     both = read_storage(tmp_path / "eals" / "forces.sto")
     eps = summary["epsilon"]
     assert (np.abs(both["BIClong"] / driven["BIClong"] - 1) <= eps + 1e-6).all()
-    assert (tmp_path / "eals" / "forces.png").is_file()
+    for figure in ("forces.png", "joint_reactions.png", "stability_ratio.png"):
+        assert (tmp_path / "eals" / figure).is_file()
+    ratio = read_storage(tmp_path / "eals" / "stability_ratio.sto")["stability_ratio"]
+    assert np.isfinite(ratio).all() and (ratio <= 1).all()
 
 
 def test_so_reports_infeasible_frames(reference, tmp_path):

@@ -91,3 +91,18 @@ def test_sensitivity_agrees_with_re_solved_problems(arm26, cmc):
     actual = (raised.forces - base.forces).to_numpy()[same]
     assert np.abs(actual).max() > 1.0                           # the EMG change matters (N)
     np.testing.assert_allclose(predicted, actual, atol=1e-6 * np.abs(actual).max())
+
+
+def test_reaction_sensitivity_agrees_with_re_solved_problems(arm26, cmc):
+    """The joint reactions are affine in the forces, so their first-order change is exact for
+    the first-order force change: against the reactions of the re-solved problem."""
+    motion, emg = cmc
+    sd = pd.DataFrame(0.01, index=emg.index, columns=emg.columns)
+    base = static_optimization(arm26, motion, emg=emg, epsilon=0.4, emg_sd=sd)
+    raised = static_optimization(arm26, motion, emg=(emg + sd).clip(0, 1), epsilon=0.4)
+    same = (_active_set(base) == _active_set(raised)).all(axis=1)
+    change = base.reaction_sensitivity(arm26, ["r_elbow"])["plus"].to_numpy()[same]
+    actual = (raised.joint_reactions(arm26, ["r_elbow"]) -
+              base.joint_reactions(arm26, ["r_elbow"])).to_numpy()[same]
+    assert np.abs(actual).max() > 1.0
+    np.testing.assert_allclose(change, actual, atol=1e-6 * np.abs(actual).max())

@@ -129,3 +129,18 @@ def test_exact_speed_is_the_derivative_of_length(arm26):
     numeric = (np.array(lengths(q0 + h * qdot)) - np.array(lengths(q0 - h * qdot))).ravel() / (2 * h)
     _, arms = compile_model(arm26).geometry(q0)
     np.testing.assert_allclose(-np.array(arms) @ qdot, numeric, atol=1e-8)
+
+
+def test_compliant_tendon_strength_matches_opensim_equilibrium(arm26, ik, reference):
+    """strength="compliant_tendon" with passive force: at each probed frame strength + passive
+    is OpenSim's tendon force after equilibrateMuscles at activation 1 with zero speeds."""
+    result = static_optimization(arm26, ik, cost="activation", strength="compliant_tendon",
+                                 passive=True, activation_floor=0.0)
+    assert not result.failures
+    probe = pd.read_csv(reference / "opensim" / "arm26_so_strength_probe.csv")
+    times = result.problem.times
+    frames = [int(np.argmin(np.abs(times - max(t, 0.0)))) for t in probe.time]
+    columns = [arm26.muscle_names.index(m) for m in probe.muscle]
+    p = result.problem
+    total = (p.scale + p.passive)[frames, columns]
+    np.testing.assert_allclose(total, probe.A_compliant_isometric.to_numpy(), rtol=1e-4)

@@ -14,7 +14,8 @@ cost="activation" is OpenSim's StaticOptimization: x is activation, s the muscle
 and speed, OpenSim's ``use_muscle_physiology``; ``"max_isometric"``: F_o), bounds
 [minimum activation, 1]. cost="stress" is seed 001's sum of squared stresses with a uniform
 specific tension K (PCSA = F_o / K): x = f / F_o, bounds 0 <= f <= K·PCSA = F_o, or the
-rigid-tendon strength with ``strength="rigid_tendon"``.
+rigid-tendon strength with ``strength="rigid_tendon"``. ``strength="compliant_tendon"``: the
+isometric tendon force at full activation less that at none (``passive=True`` adds the latter).
 """
 
 from __future__ import annotations
@@ -28,10 +29,10 @@ from ..compile import compile_model
 from ..errors import InputError
 from ..model import Model
 from ..motion.inverse_dynamics import MotionStates, generalized_force_label
-from .strength import rigid_tendon_strength
+from .strength import compliant_tendon_strength, rigid_tendon_strength
 
 COSTS = ("stress", "activation")
-STRENGTHS = ("max_isometric", "rigid_tendon")
+STRENGTHS = ("max_isometric", "rigid_tendon", "compliant_tendon")
 
 
 @dataclass(frozen=True)
@@ -88,10 +89,12 @@ def build_problem(model: Model, states: MotionStates, *, cost: str = "stress",
     R = arms[:, :, columns].transpose(0, 2, 1)                      # (N, C, M)
     f_max = np.array([m.max_isometric_force for m in muscles])
     N = len(states.times)
-    if strength == "rigid_tendon" or passive:
+    if strength == "compliant_tendon":
+        active, passive_force = compliant_tendon_strength(muscles, lengths)
+    elif strength == "rigid_tendon" or passive:
         speeds = -np.einsum("kcm,kc->km", R, states.qdot)
         active, passive_force = rigid_tendon_strength(muscles, lengths, speeds)
-    strong = active if strength == "rigid_tendon" else np.broadcast_to(f_max, (N, len(muscles)))
+    strong = np.broadcast_to(f_max, (N, len(muscles))) if strength == "max_isometric" else active
     if cost == "activation":
         scale, upper = strong, np.ones((N, len(muscles)))
         floors = [m.minimum_activation for m in muscles] if activation_floor is None \

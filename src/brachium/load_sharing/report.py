@@ -91,6 +91,10 @@ def _figures(result, model, out, baseline, joints) -> list[Path]:
     if result.stability_ratio is not None:
         panel = Panel("stability ratio", "time (s)", "SR")
         panel.curves.append(("SR", t, result.stability_ratio.to_numpy(), "C3-"))
+        if result.sensitivity:
+            sr = result.stability_ratio.to_numpy()
+            ends = [sr + d.to_numpy() for d in result.stability_sensitivity(model).values()]
+            panel.bands.append(("±1 SD EMG", t, np.minimum(*ends), np.maximum(*ends), "C3"))
         panel.hlines.append(("rim", 0.0, "0.3", ":"))
         paths.append(plot_panels([panel], out / "stability_ratio.png", columns=1))
     return paths
@@ -103,6 +107,14 @@ def _reaction_panel(result, baseline, model, joint) -> Panel:
         if run is None:
             continue
         loads = run.joint_reactions(model, [joint])
-        force = loads[[c for c in loads.columns if c[-2:] in ("fx", "fy", "fz")]].to_numpy()
-        panel.curves.append((label, loads.index.to_numpy(), np.linalg.norm(force, axis=1), fmt))
+        t, size = loads.index.to_numpy(), _magnitude(loads)
+        panel.curves.append((label, t, size, fmt))
+        if run is result and result.sensitivity:
+            ends = [_magnitude(loads + d) for d in result.reaction_sensitivity(model, [joint]).values()]
+            panel.bands.append(("±1 SD EMG", t, np.minimum(*ends), np.maximum(*ends), "C3"))
     return panel
+
+
+def _magnitude(loads: pd.DataFrame) -> np.ndarray:
+    return np.linalg.norm(loads[[c for c in loads.columns if c[-2:] in ("fx", "fy", "fz")]]
+                          .to_numpy(), axis=1)

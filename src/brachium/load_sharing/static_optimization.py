@@ -69,6 +69,7 @@ class StaticOptimizationResult:
     states: MotionStates | None = None
     sensitivity: dict[str, pd.DataFrame] = field(default_factory=dict)
     stability_ratio: pd.Series | None = None
+    glenoid: Glenoid | None = None
 
     @property
     def solved(self) -> np.ndarray:
@@ -82,6 +83,27 @@ class StaticOptimizationResult:
         forces = self.forces if forces is None else forces
         return joint_reactions(model, self.states, forces[model.muscle_names].to_numpy(),
                                joints, expressed_in=expressed_in)
+
+    def reaction_sensitivity(self, model: Model, joints: list[str] | None = None, *,
+                             expressed_in: str = "ground") -> dict[str, pd.DataFrame]:
+        """Changes of the joint reactions for the EMG one SD higher ("plus") and lower
+        ("minus"): exact for the first-order force changes, the reactions being affine in the
+        forces (needs ``emg_sd``)."""
+        if not self.sensitivity:
+            raise InputError("no sensitivity: run static_optimization with emg and emg_sd")
+        now = self.joint_reactions(model, joints, expressed_in=expressed_in)
+        return {k: self.joint_reactions(model, joints, expressed_in=expressed_in,
+                                        forces=self.forces + change) - now
+                for k, change in self.sensitivity.items()}
+
+    def stability_sensitivity(self, model: Model) -> dict[str, pd.Series]:
+        """Changes of the stability ratio for the first-order force changes ("plus"/"minus";
+        needs ``stability`` and ``emg_sd``)."""
+        if self.glenoid is None or not self.sensitivity:
+            raise InputError("no stability sensitivity: run with stability, emg and emg_sd")
+        return {k: _stability_ratio(model, self.problem, self.states, self.glenoid,
+                                    self.forces + change, False) - self.stability_ratio
+                for k, change in self.sensitivity.items()}
 
 
 def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
@@ -130,7 +152,7 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
         failures.append(FrameReport(int(k), problem.times[k], f"{reason}: {cause}{note}"))
     result = _result(problem, solutions, eals, failures, states)
     if stability is not None:
-        result = replace(result, stability_ratio=_stability_ratio(
+        result = replace(result, glenoid=stability, stability_ratio=_stability_ratio(
             model, problem, states, stability, result.forces, jit))
     if eals is not None and emg_sd is not None:
         result = replace(result, sensitivity=_sensitivity(model, problem, states, eals, emg_sd,

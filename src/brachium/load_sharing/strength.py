@@ -8,18 +8,35 @@ and its active force F_o f_L f_V cos(alpha) is the strength; a fibre at or below
 has none. The passive fibre force along the tendon, F_o f_P cos(alpha), is returned beside it
 (OpenSim's static optimization leaves it out). One difference: OpenSim's Millard muscle
 evaluates the pennation angle at the normalised fibre length here (a slip in its code); we use the
-fibre length, which is the same for unpennated muscles.
+fibre length, which is the same for unpennated muscles. :func:`compliant_tendon_strength` is
+the compliant-tendon alternative (isometric equilibrium at full and at no activation).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..errors import ModelError
+from ..errors import InputError, ModelError
 from ..model import Muscle
 from ..muscle import millard2012, thelen2003
+from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family, minimum_fiber_length
 from ..muscle.pennation import fiber_length_from_projection, pennation_angle
+
+
+def compliant_tendon_strength(muscles: list[Muscle], mt_length) -> tuple[np.ndarray, np.ndarray]:
+    """(active strength, passive force) in N, (N, M), of compliant-tendon muscles in isometric
+    equilibrium: the tendon force at full activation less that at activation 0 (the muscle's
+    floor where it has one), and the latter."""
+    ones = np.ones(np.shape(mt_length))
+    full = solve_isometric_equilibrium(muscles, mt_length, ones)
+    rest = solve_isometric_equilibrium(muscles, mt_length, 0 * ones)
+    for state, level in ((full, "1"), (rest, "0")):
+        if not state.converged.all():
+            frame = int(np.argmax(~state.converged.all(axis=1)))
+            raise InputError(f"frame {frame}: isometric equilibrium at activation {level} "
+                             f"failed: " + "; ".join(state.failures([m.name for m in muscles])))
+    return full.tendon_force - rest.tendon_force, rest.tendon_force
 
 
 def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed
