@@ -32,10 +32,15 @@ class Thelen2003Curves:
 @dataclass(frozen=True)
 class DeGrooteFregly2016Curves:
     """Curve parameters of De Groote et al. (2016): tendon strain at max isometric force (used to
-    set the tendon stiffness), passive fibre strain at max isometric force."""
+    set the tendon stiffness), passive fibre strain at max isometric force, the steepness b of
+    the tanh that blends activation and deactivation (OpenSim's
+    ``activation_dynamics_smoothing``: default 0.1, 10 recommended), and fibre damping
+    (normalised force per normalised velocity)."""
 
     tendon_strain_at_one_norm_force: float = 0.049
     passive_fiber_strain_at_one_norm_force: float = 0.6
+    activation_smoothing: float = 0.1
+    fiber_damping: float = 0.0
 
 
 def _check(curve: str, condition: bool, message: str) -> None:

@@ -26,13 +26,14 @@ from ..dynamics import compile_dynamics, free_coordinates, full_coordinate_vecto
 from ..errors import InputError, ModelError
 from ..io.storage import read_storage, write_storage
 from ..model import Model
-from ..muscle.activation import activation_rate_thelen
+from ..muscle import degroote2016
+from ..muscle.activation import activation_rate_degroote, activation_rate_thelen
 from ..muscle.contraction import fiber_velocity, rigid_tendon_force, tendon_force
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family
 
 Excitations = Callable[[float], np.ndarray] | pd.DataFrame | str | Path
-FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012")
+FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012", "degroote2016")
 
 
 @dataclass(frozen=True)
@@ -204,8 +205,8 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) 
     x = (q, q̇, activations, fibre lengths of the compliant-tendon muscles)."""
     for muscle in model.muscles:
         if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in FIRST_ORDER_ACTIVATION:
-            raise ModelError(f"muscle '{muscle.name}': forward simulation supports Thelen2003 and "
-                             "Millard2012 muscles (first-order activation dynamics) only")
+            raise ModelError(f"muscle '{muscle.name}': forward simulation supports Thelen2003, "
+                             "Millard2012 and DeGrooteFregly2016 muscles only")
     dynamics = compile_dynamics(model)
     names = free_coordinates(model)
     compliant = _compliant(model)
@@ -224,9 +225,7 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) 
     for k, (_, coordinate, force) in enumerate(actuators):
         tau[names.index(coordinate)] += force * u[m + k]
     qddot = dynamics.forward(q, qdot, tau)
-    adot = _column([activation_rate_thelen(u[i], a[i], mu.activation_time_constant,
-                                           mu.deactivation_time_constant, mu.minimum_activation,
-                                           excitation_floor)
+    adot = _column([activation_rate(mu, u[i], a[i], excitation_floor)
                     for i, mu in enumerate(model.muscles)])
     lmdot = _column([fiber_velocity(model.muscles[i], a[i], lengths[i], fibre[i])
                      for i in compliant])
@@ -237,6 +236,18 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) 
     return _System(ca.Function("rhs", [x, u], [rhs], opts),
                    ca.Function("tendon", [x], [tendon], opts),
                    labels)
+
+
+def activation_rate(muscle, excitation, activation, excitation_floor: bool = True):
+    """da/dt of ``muscle``: De Groote's smooth form for DeGrooteFregly2016 muscles, else the
+    Thelen form (OpenSim's for Thelen and Millard muscles)."""
+    if curve_family(muscle) is degroote2016:
+        return activation_rate_degroote(excitation, activation, muscle.activation_time_constant,
+                                        muscle.deactivation_time_constant,
+                                        muscle.curves.activation_smoothing)
+    return activation_rate_thelen(excitation, activation, muscle.activation_time_constant,
+                                  muscle.deactivation_time_constant, muscle.minimum_activation,
+                                  excitation_floor)
 
 
 @functools.lru_cache(maxsize=8)

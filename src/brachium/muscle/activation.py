@@ -33,3 +33,14 @@ def activation_rate_thelen(excitation, activation, tau_activation, tau_deactivat
     scale = 0.5 + 1.5 * a
     tau = mo.where(excitation > a, tau_activation * scale, tau_deactivation / scale)
     return (excitation - a) / tau
+
+
+def activation_rate_degroote(excitation, activation, tau_activation, tau_deactivation,
+                             smoothing=10.0):
+    """De Groote et al. (2016), OpenSim's ``DeGrooteFregly2016Muscle``: with f = ½ tanh(b (u − a))
+    and z = 0.5 + 1.5 a, da/dt = [(f + ½)/(τ_act z) + (½ − f) z/τ_deact] (u − a). Smooth
+    everywhere (for optimal control); b = ``smoothing``. τ in s."""
+    u, a = excitation, activation
+    f = 0.5 * mo.tanh(smoothing * (u - a))
+    z = 0.5 + 1.5 * a
+    return ((f + 0.5) / (tau_activation * z) + (0.5 - f) * z / tau_deactivation) * (u - a)

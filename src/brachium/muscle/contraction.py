@@ -11,7 +11,7 @@ from __future__ import annotations
 from .. import mathops as mo
 from ..errors import ModelError
 from ..model import Muscle
-from . import millard2012
+from . import degroote2016, millard2012
 from .families import clamp_activation, curve_family, minimum_fiber_length
 from .pennation import fiber_length_along_tendon, fiber_length_from_projection, pennation_angle
 
@@ -46,24 +46,34 @@ def tendon_force(muscle: Muscle, mt_length, fiber_length):
 
 
 def rigid_tendon_force(muscle: Muscle, activation, mt_length, mt_speed):
-    """Tendon force (N) of a Millard muscle with a rigid tendon of slack length, as OpenSim's
-    ``ignore_tendon_compliance``: the fibre spans the rest of the path (m), lengthens at the
-    path's speed (m/s) times cos(pennation), and carries a f_L f_V + f_P + damping, never
-    compressive (OpenSim saturates the damping); a fibre held at its minimum length (slack
-    tendon) carries none."""
-    if curve_family(muscle) is not millard2012:
+    """Tendon force (N) of a muscle with a rigid tendon of slack length: the fibre spans the rest
+    of the path (m) and lengthens at the path's speed (m/s) times cos(pennation).
+
+    Millard muscles as OpenSim's ``ignore_tendon_compliance``: a f_L f_V + f_P + damping, never
+    compressive (OpenSim saturates the damping), none when the fibre is held at its minimum
+    length (slack tendon). De Groote-Fregly muscles (OpenSim Moco's): a f_L f_V + f_P + damping.
+    OpenSim has no rigid-tendon mode for its other muscles, so neither do we."""
+    family = curve_family(muscle)
+    if family not in (millard2012, degroote2016):
         raise ModelError(f"muscle '{muscle.name}': a rigid tendon is simulated for "
-                         "Millard2012EquilibriumMuscle only (OpenSim's other muscles have no "
-                         "rigid-tendon mode); set ignore_tendon_compliance to false")
-    curves = millard2012.build(muscle.curves, True)
-    a = clamp_activation(millard2012, muscle.minimum_activation, activation)
+                         "Millard2012EquilibriumMuscle and DeGrooteFregly2016Muscle only "
+                         "(OpenSim's other muscles have no rigid-tendon mode); set "
+                         "ignore_tendon_compliance to false")
     l_min = minimum_fiber_length(muscle)
     spanned = fiber_length_from_projection(mt_length - muscle.tendon_slack_length,
                                            muscle.fiber_width)
     lce = mo.fmax(spanned, l_min)
     cos_alpha = mo.cos(pennation_angle(lce, muscle.fiber_width, muscle.maximum_pennation_angle))
     lceN = lce / muscle.optimal_fiber_length
-    vN = mt_speed * cos_alpha / millard2012.velocity_unit(muscle)
+    vN = mt_speed * cos_alpha / family.velocity_unit(muscle)
+    if family is degroote2016:
+        p = muscle.curves
+        fiber = (activation * degroote2016.active_force_length(lceN, p)
+                 * degroote2016.force_velocity(vN) + degroote2016.passive_force_length(lceN, p)
+                 + p.fiber_damping * vN)
+        return muscle.max_isometric_force * fiber * cos_alpha
+    curves = millard2012.build(muscle.curves, True)
+    a = clamp_activation(millard2012, muscle.minimum_activation, activation)
     fiber = (a * millard2012.active_force_length(lceN, curves)
              * millard2012.force_velocity(vN, curves)
              + millard2012.passive_force_length(lceN, curves) + float(curves.damping) * vN)

@@ -1,0 +1,41 @@
+"""``brachium ballistic``: seed 000's problem on a model, written as tables and figures.
+
+Defaults for the built-in ejc model (SPEC §5): from rest at 10° elbow flexion and 50°
+supination to rest at 80° flexion and 40° pronation, inside the joint ranges.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..io.tables import write_csv_atomic
+from ..model import Model
+from .minimum_time import minimum_time
+from .solution import Solution
+
+EJC_START = {"elbow_flexion": float(np.radians(10.0)), "pro_sup": float(np.radians(-50.0))}
+EJC_END = {"elbow_flexion": float(np.radians(80.0)), "pro_sup": float(np.radians(40.0))}
+EJC_GROUPS = {"flexors": ["BIC", "BRA", "BRD"], "extensors": ["TRI", "ANC"],
+              "forearm": ["SUP", "PRT", "PRQ"]}
+
+
+def ballistic(model: Model, out: str | Path, *, start: dict | None = None,
+              end: dict | None = None, nodes: int = 50, groups: dict | None = None
+              ) -> tuple[Solution, list[Path]]:
+    """Solve and write states, controls, forces (.sto), a summary CSV and the paper-style
+    figure (joint angles; flexor, extensor and forearm forces; excitations and activations)."""
+    solution = minimum_time(model, start or EJC_START, end or EJC_END, nodes=nodes)
+    out = Path(out)
+    written = solution.to_sto(out)
+    summary = {"status": solution.status, "iterations": solution.iterations,
+               "final_time_s": solution.final_time, "objective": solution.objective,
+               "solve_seconds": solution.solve_seconds}
+    import pandas as pd
+
+    written.append(write_csv_atomic(pd.DataFrame([summary]), out / "summary.csv"))
+    present = {k: [m for m in v if m in model.muscle_names]
+               for k, v in (groups or EJC_GROUPS).items()}
+    written.append(solution.plot(out / "ballistic.png", {k: v for k, v in present.items() if v}))
+    return solution, written

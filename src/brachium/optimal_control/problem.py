@@ -1,0 +1,116 @@
+"""A muscle-driven optimal control problem: what to find, independent of how it is transcribed.
+
+States x = (q, q̇, activations[, fibre lengths]) with OpenSim's names (``r_elbow_flex``,
+``r_elbow_flex_u``, ``BIC.activation``), controls u = excitations in [0, 1]; the dynamics are
+those of ``brachium.simulate`` for the same model (``motion.forward._system``), so a solution
+replays by forward simulation. Objectives: final time, control effort ∫ Σ u² dt, tracking of
+coordinates; constraints: bounds, initial and final values, zero accelerations at either end.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..dynamics import free_coordinates
+from ..errors import InputError
+from ..model import Model
+from ..motion.forward import _compliant, _system
+
+SPEED_LIMIT = 50.0          # rad/s (or m/s): default bound on every speed
+SCHEMES = ("trapezoidal", "hermite-simpson")
+
+
+@dataclass(frozen=True)
+class OptimalControlProblem:
+    """``final_time``: a value (s) or (lower, upper) bounds (free final time). ``initial`` and
+    ``final``: state values by name (unnamed states are free within their bounds).
+    ``bounds``: state bounds by name, over the defaults (coordinate ranges, speeds within
+    ±50, activations in [0, 1]). ``rest_acceleration``: q̈ = 0 at the start and the end.
+    Objective: ``time_weight``·t_f + ``effort_weight``·∫ Σ u² dt + Σ ``tracking`` weight ·
+    ∫ (q − q_ref(t))² dt (tracking: coordinate → (times, values, weight))."""
+
+    model: Model
+    final_time: float | tuple[float, float] = (0.01, 2.0)
+    initial: dict[str, float] = field(default_factory=dict)
+    final: dict[str, float] = field(default_factory=dict)
+    bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
+    rest_acceleration: bool = False
+    time_weight: float = 1.0
+    effort_weight: float = 0.0
+    tracking: dict[str, tuple] = field(default_factory=dict)
+    nodes: int = 50
+    scheme: str = "hermite-simpson"
+
+    @property
+    def state_names(self) -> list[str]:
+        return _system(self.model).names
+
+    @property
+    def control_names(self) -> list[str]:
+        return list(self.model.muscle_names)
+
+    def state_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) per state."""
+        names = self.state_names
+        lower, upper = np.full(len(names), -np.inf), np.full(len(names), np.inf)
+        for i, name in enumerate(names):
+            if name in self.model.coordinate_names:
+                lower[i], upper[i] = self.model.coordinate(name).range
+            elif name.endswith("_u"):
+                lower[i], upper[i] = -SPEED_LIMIT, SPEED_LIMIT
+            elif name.endswith(".activation"):
+                lower[i], upper[i] = 0.0, 1.0
+            else:                                      # fibre length: positive
+                lower[i] = 0.0
+        for name, (lo, hi) in self.bounds.items():
+            i = names.index(name)
+            lower[i], upper[i] = lo, hi
+        return lower, upper
+
+    def check(self) -> None:
+        """Clear errors before solving: unknown names, values outside bounds, impossible bounds,
+        coordinates with no muscle to move them."""
+        if self.scheme not in SCHEMES:
+            raise InputError(f"scheme '{self.scheme}': expected one of {SCHEMES}")
+        if self.nodes < 2:
+            raise InputError(f"nodes must be >= 2, got {self.nodes}")
+        names = self.state_names
+        for what, values in (("initial", self.initial), ("final", self.final),
+                             ("bounds", self.bounds), ("tracking", self.tracking)):
+            unknown = [n for n in values if n not in names]
+            if unknown:
+                raise InputError(f"{what}: {unknown} are not states of model "
+                                 f"'{self.model.name}' ({names})")
+        lower, upper = self.state_bounds()
+        bad = [n for n, lo, hi in zip(names, lower, upper, strict=True) if not lo <= hi]
+        if bad:
+            raise InputError(f"bounds of {bad}: lower above upper")
+        for what, values in (("initial", self.initial), ("final", self.final)):
+            for name, value in values.items():
+                i = names.index(name)
+                if not lower[i] <= value <= upper[i]:
+                    raise InputError(f"{what} {name} = {value:g} is outside its range "
+                                     f"[{lower[i]:g}, {upper[i]:g}]")
+        t = self.final_time
+        if isinstance(t, tuple) and not 0 < t[0] <= t[1]:
+            raise InputError(f"final_time bounds {t}: need 0 < lower <= upper")
+        if not isinstance(t, tuple) and not t > 0:
+            raise InputError(f"final_time must be > 0, got {t}")
+        _check_actuated(self.model, {**self.initial, **self.final})
+        if _compliant(self.model):
+            raise InputError("compliant tendons are not transcribed yet: use "
+                             "muscle.replace.degroote_muscles(model) (rigid tendons)")
+
+
+def _check_actuated(model: Model, values: dict) -> None:
+    """Every free coordinate that must move has a muscle with a moment arm about it somewhere
+    (20 sampled postures)."""
+    from ..analysis.geometry import evaluate_geometry
+    from ..compile import compile_model, sample_postures
+
+    arms = evaluate_geometry(compile_model(model), sample_postures(model, 20))[1]   # (N, M, C)
+    for name in free_coordinates(model):
+        if name in values and not np.any(np.abs(arms[:, :, model.coordinate_index(name)]) > 1e-9):
+            raise InputError(f"no muscle of model '{model.name}' crosses coordinate '{name}'")

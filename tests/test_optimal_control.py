@@ -1,0 +1,90 @@
+"""Seed 000's minimum-time ballistic movement on the built-in ejc model (direct collocation,
+IPOPT): converged, boundary conditions met, the tri-phasic agonist–antagonist–agonist pattern,
+synergists not lumped, and an independent replay by forward simulation."""
+
+import numpy as np
+import pytest
+
+import brachium
+from brachium.errors import InputError
+from brachium.optimal_control import OptimalControlProblem, minimum_time, solve
+from brachium.optimal_control.ballistic import EJC_END, EJC_START
+
+FLEXORS, EXTENSORS = ["BRA", "BRD"], ["TRI", "ANC"]
+
+
+@pytest.fixture(scope="module")
+def ejc():
+    return brachium.load_model("ejc")
+
+
+@pytest.fixture(scope="module")
+def solution(ejc):
+    return minimum_time(ejc, EJC_START, EJC_END, nodes=30)
+
+
+def test_solves_with_the_boundary_conditions(solution):
+    assert solution.success and solution.status == "Solve_Succeeded"
+    first, last = solution.states.iloc[0], solution.states.iloc[-1]
+    for name, value in EJC_START.items():
+        assert abs(first[name] - value) < 1e-6 and abs(first[f"{name}_u"]) < 1e-6
+    for name, value in EJC_END.items():
+        assert abs(last[name] - value) < 1e-6 and abs(last[f"{name}_u"]) < 1e-6
+    assert 0.05 < solution.final_time < 0.5
+
+
+def _bursts(signal, times, level=0.5):
+    """(start, end) times of the runs where ``signal`` exceeds ``level``."""
+    on = np.r_[False, signal > level, False]
+    edges = np.flatnonzero(np.diff(on.astype(int)))
+    return [(times[a], times[b - 1]) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+
+def test_tri_phasic_pattern(solution):
+    t = solution.controls.index.to_numpy()
+    flexor = solution.controls[FLEXORS].mean(axis=1).to_numpy()
+    extensor = solution.controls[EXTENSORS].mean(axis=1).to_numpy()
+    flexor_bursts, extensor_bursts = _bursts(flexor, t), _bursts(extensor, t)
+    assert flexor_bursts and extensor_bursts
+    agonist = flexor_bursts[0]
+    assert agonist[0] == t[0]                              # the agonist burst comes first
+    antagonist = next(b for b in extensor_bursts if b[0] > agonist[0])
+    assert antagonist[0] >= agonist[1]                      # after the flexor burst
+    assert any(b[0] > antagonist[0] for b in flexor_bursts)  # second agonist burst before the end
+
+
+def test_synergists_are_not_lumped(solution):
+    forces = solution.forces[["BIC", "BRA", "BRD"]].to_numpy()
+    normalised = forces / np.abs(forces).max(axis=0)
+    for i, j in ((0, 1), (0, 2), (1, 2)):
+        assert np.abs(normalised[:, i] - normalised[:, j]).max() > 0.2
+
+
+def test_replay_by_forward_simulation(ejc, solution):
+    from brachium.muscle.replace import degroote_muscles
+
+    model = degroote_muscles(ejc)
+    start = solution.states.iloc[0]
+    initial = {"q": [start[c] for c in EJC_START], "qdot": [0.0, 0.0],
+               "activation": [start[f"{m}.activation"] for m in model.muscle_names]}
+    run = brachium.simulate(model, solution.controls, t_end=solution.final_time,
+                            initial=initial, step=solution.final_time / 30, rtol=1e-8,
+                            atol=1e-10)
+    assert run.success
+    end = run.states.iloc[-1]
+    for name, value in EJC_END.items():
+        assert abs(np.degrees(end[name] - value)) < 1.0
+
+
+def test_bad_input(ejc):
+    with pytest.raises(InputError, match="outside its range"):
+        minimum_time(ejc, {"elbow_flexion": -0.5, "pro_sup": 0.0}, EJC_END)
+    with pytest.raises(InputError, match="not a free coordinate"):
+        minimum_time(ejc, {"wrist": 0.0}, EJC_END)
+    problem = OptimalControlProblem(ejc, bounds={"elbow_flexion": (1.0, 0.5)})
+    with pytest.raises(InputError, match="lower above upper"):
+        solve(problem)
+    lone = brachium.Model("lone", ejc.bodies, ejc.joints, muscles=(ejc.muscle("PRQ"),),
+                          wrap_objects=ejc.wrap_objects)
+    with pytest.raises(InputError, match="no muscle .* crosses coordinate 'elbow_flexion'"):
+        OptimalControlProblem(lone, initial={"elbow_flexion": 0.2}).check()
