@@ -10,7 +10,7 @@ from brachium.cli.main import app
 def test_demo_writes_figures_tables_and_summary(tmp_path):
     result = CliRunner().invoke(app, ["demo", "--output", str(tmp_path)])
     assert result.exit_code == 0, result.output
-    assert "[3/3]" in result.output
+    assert "[4/4]" in result.output
     for name in ("moment_arms_elbow_flexion", "moment_arms_pro_sup", "torque_angle_protocols",
                  "fiber_length_ranges"):
         assert (tmp_path / f"{name}.csv").stat().st_size > 0
@@ -25,3 +25,6 @@ def test_demo_writes_figures_tables_and_summary(tmp_path):
     assert ranges.max_normalized_fiber_length.max() <= 1.5
     summary = (tmp_path / "summary.txt").read_text()
     assert "flexion_supinated: peak" in summary and "files:" in summary
+    assert "Solve_Succeeded" in summary
+    for name in ("states.sto", "controls.sto", "forces.sto", "summary.csv", "ballistic.png"):
+        assert (tmp_path / "ballistic" / name).stat().st_size > 0

@@ -88,3 +88,13 @@ def test_bad_input(ejc):
                           wrap_objects=ejc.wrap_objects)
     with pytest.raises(InputError, match="no muscle .* crosses coordinate 'elbow_flexion'"):
         OptimalControlProblem(lone, initial={"elbow_flexion": 0.2}).check()
+
+
+def test_cli_rejects_a_start_outside_the_range(tmp_path):
+    from typer.testing import CliRunner
+
+    from brachium.cli.main import app
+
+    result = CliRunner().invoke(app, ["ballistic", "ejc", "--start", "elbow_flexion=-30",
+                                      "--out", str(tmp_path)])
+    assert result.exit_code == 2 and "outside its range" in result.output

@@ -1,7 +1,7 @@
 """``brachium demo``: the built-in elbow model end to end, offline, into one output folder.
 
-Each step is a function ``step(context) -> list of written paths``; later work (a minimum-time
-movement) adds steps to ``STEPS``. The context holds the model, the output folder and results
+Each step is a function ``step(context) -> list of written paths``; later work adds steps to
+``STEPS``. The context holds the model, the output folder and results
 earlier steps leave for the summary.
 """
 
@@ -90,10 +90,23 @@ def _fiber_lengths(ctx: DemoContext) -> list[Path]:
                         path=ctx.output / "fiber_length_ranges.png")]
 
 
+def _ballistic(ctx: DemoContext) -> list[Path]:
+    from .optimal_control.ballistic import ballistic
+
+    solution, written = ballistic(ctx.model, ctx.output / "ballistic", nodes=BALLISTIC_NODES)
+    ctx.summary.append(f"minimum-time ballistic movement (10° flexion, 50° supination -> 80° "
+                       f"flexion, 40° pronation, {BALLISTIC_NODES} intervals): t_f = "
+                       f"{solution.final_time:.3f} s, IPOPT {solution.status} in "
+                       f"{solution.iterations} iterations")
+    return written
+
+
+BALLISTIC_NODES = 20
 STEPS: list[tuple[str, Callable[[DemoContext], list[Path]]]] = [
     ("moment arms about both coordinates", _moment_arms),
     ("8 isometric torque-angle protocols", _protocols),
     ("normalised fibre-length ranges", _fiber_lengths),
+    ("minimum-time ballistic movement (seed 000)", _ballistic),
 ]
 
 

@@ -236,8 +236,9 @@ def report(
 
 @app.command()
 def demo(output: Path = typer.Option(Path("brachium-demo"), help="Folder for the results.")):
-    """The built-in elbow joint complex: moment arms, the 8 isometric torque-angle protocols and
-    fibre-length ranges, as CSV, figures and a summary (offline, well under a minute).
+    """The built-in elbow joint complex: moment arms, the 8 isometric torque-angle protocols,
+    fibre-length ranges and the minimum-time ballistic movement, as CSV, figures and a summary
+    (offline, about a minute).
 
     Example: brachium demo --output demo-results
     """
@@ -246,6 +247,39 @@ def demo(output: Path = typer.Option(Path("brachium-demo"), help="Folder for the
     summary = run_demo(output, progress=typer.echo)
     typer.echo(summary.read_text())
     typer.echo(f"wrote {summary}")
+
+
+@app.command()
+def ballistic(
+    model: str = typer.Argument("ejc", help=MODEL_HELP),
+    out: Path = typer.Option(Path("ballistic"), help="Folder for the results."),
+    start: list[str] = typer.Option([], help="Start coordinate in degrees, e.g. --start "
+                                    "elbow_flexion=10 (repeatable; default: ejc's 10°, -50°)."),
+    end: list[str] = typer.Option([], help="End coordinate in degrees (default: ejc's 80°, 40°)."),
+    nodes: int = typer.Option(50, help="Collocation intervals."),
+):
+    """Seed 000's minimum-time movement from rest to rest (direct collocation, IPOPT): states,
+    excitations, activations, forces and the paper-style figure.
+
+    Example: brachium ballistic ejc --start elbow_flexion=10 --start pro_sup=-50 --end
+    elbow_flexion=80 --end pro_sup=40 --out ballistic
+    """
+    from ..optimal_control.ballistic import ballistic as run
+
+    m = _load(model)
+    try:
+        parse = lambda items: {k: float(np.radians(float(v))) for k, v in  # noqa: E731
+                               (i.split("=", 1) for i in items)} or None
+        solution, written = run(m, out, start=parse(start), end=parse(end), nodes=nodes)
+    except (InputError, ModelError, ValueError) as err:
+        typer.echo(f"error: {err}", err=True)
+        raise typer.Exit(2) from None
+    typer.echo(f"IPOPT: {solution.status}, {solution.iterations} iterations; t_f = "
+               f"{solution.final_time:.4f} s")
+    typer.echo(f"wrote {len(written)} files to {out}")
+    if not solution.success:
+        typer.echo(f"failed: {solution.violations}", err=True)
+        raise typer.Exit(1)
 
 
 @app.command()
