@@ -20,7 +20,7 @@ def ejc():
 
 @pytest.fixture(scope="module")
 def solution(ejc):
-    return minimum_time(ejc, EJC_START, EJC_END, nodes=30)
+    return minimum_time(ejc, EJC_START, EJC_END, nodes=20)
 
 
 def test_solves_with_the_boundary_conditions(solution):
@@ -98,3 +98,19 @@ def test_cli_rejects_a_start_outside_the_range(tmp_path):
     result = CliRunner().invoke(app, ["ballistic", "ejc", "--start", "elbow_flexion=-30",
                                       "--out", str(tmp_path)])
     assert result.exit_code == 2 and "outside its range" in result.output
+
+
+def test_a_failed_solve_is_reported(ejc):
+    """Too little time to get there: IPOPT fails, the solution says so and where."""
+    from brachium.muscle.replace import degroote_muscles
+    from brachium.optimal_control import require_success
+
+    start = {**EJC_START, "elbow_flexion_u": 0.0, "pro_sup_u": 0.0}
+    end = {**EJC_END, "elbow_flexion_u": 0.0, "pro_sup_u": 0.0}
+    problem = OptimalControlProblem(degroote_muscles(ejc), final_time=0.01, initial=start,
+                                    final=end, nodes=5, scheme="trapezoidal")
+    failed = solve(problem, options={"ipopt.max_iter": 30})
+    assert not failed.success and failed.status != "Solve_Succeeded"
+    assert failed.violations
+    with pytest.raises(InputError, match="IPOPT: .* Try more nodes"):
+        require_success(failed)

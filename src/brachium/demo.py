@@ -101,7 +101,7 @@ def _ballistic(ctx: DemoContext) -> list[Path]:
     return written
 
 
-BALLISTIC_NODES = 20
+BALLISTIC_NODES = 15
 STEPS: list[tuple[str, Callable[[DemoContext], list[Path]]]] = [
     ("moment arms about both coordinates", _moment_arms),
     ("8 isometric torque-angle protocols", _protocols),
