@@ -89,8 +89,9 @@ class Solution:
 
 
 def linear_guess(problem) -> Guess:
-    """States linear from the initial to the final values (midway in their bounds where not
-    given), excitations 0.1, the final time mid-range."""
+    """States linear from the initial to the final values (a state given at one end only is
+    held there; one given at neither, midway in its bounds), excitations 0.1, the final time
+    mid-range."""
     lower, upper = problem.state_bounds()
     names = problem.state_names
     middle = np.where(np.isfinite(lower) & np.isfinite(upper), (lower + upper) / 2,
@@ -100,8 +101,9 @@ def linear_guess(problem) -> Guess:
             middle[i] = 0.1
         if name.endswith("_u"):
             middle[i] = 0.0
-    start = np.array([problem.initial.get(n, middle[i]) for i, n in enumerate(names)])
-    end = np.array([problem.final.get(n, middle[i]) for i, n in enumerate(names)])
+    start = np.array([problem.initial.get(n, problem.final.get(n, middle[i]))
+                      for i, n in enumerate(names)])
+    end = np.array([problem.final.get(n, start[i]) for i, n in enumerate(names)])
     tau = np.linspace(0, 1, problem.nodes + 1)
     x = start[:, None] + (end - start)[:, None] * tau
     t = problem.final_time
