@@ -24,15 +24,14 @@ solve_seconds: wall time of ``study.solve()``, intervals, smoothing).
 
 import argparse
 import contextlib
-import csv
 import json
 import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import opensim as osim
+from opensim_model import write_rows_atomic
 
 DEFAULT_MODEL = "/work/shared/reference/models/arm26.osim"
 SHOULDER_JOINT = "r_shoulder"
@@ -132,21 +131,6 @@ def columns(solution, muscles):
     return labels, [column.ravel() for column in data]
 
 
-def write_csv(labels, data, out_path):
-    out_path = Path(out_path)
-    handle, tmp = tempfile.mkstemp(dir=out_path.parent, prefix=out_path.name, suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", newline="") as f:
-            writer = csv.writer(f)
-            writer.writerow(labels)
-            for row in zip(*data, strict=True):
-                writer.writerow([repr(float(v)) for v in row])
-        os.replace(tmp, out_path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--model", default=DEFAULT_MODEL)
@@ -165,7 +149,7 @@ def main(argv=None):
     for name in solution.getObjectiveTermNames():
         print(f"objective term {name} {solution.getObjectiveTerm(name)!r}", file=sys.stderr)
     labels, data = columns(solution, muscles)
-    write_csv(labels, data, args.out)
+    write_rows_atomic(args.out, labels, zip(*data, strict=True))
     print(json.dumps({"final_time": solution.getFinalTime(), "objective": solution.getObjective(),
                       "iterations": solution.getNumIterations(), "status": solution.getStatus(),
                       "solve_seconds": elapsed, "intervals": args.intervals,

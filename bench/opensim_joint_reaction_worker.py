@@ -17,14 +17,13 @@ ReactionLoads table as a CSV: ``time`` then OpenSim's labels ``<joint>_on_<body>
 """
 
 import argparse
-import csv
-import os
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 import opensim as osim
+from opensim_model import write_rows_atomic
 
 
 def joint_reaction(forces, joints):
@@ -82,18 +81,8 @@ def write_csv(sto_path, out_path):
     labels = list(table.getColumnLabels())
     data = table.getMatrix().to_numpy()
     times = list(table.getIndependentColumn())
-    out_path = Path(out_path)
-    handle, tmp = tempfile.mkstemp(dir=out_path.parent, prefix=out_path.name, suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", newline="") as f:
-            writer = csv.writer(f)
-            writer.writerow(["time", *labels])
-            for t, row in zip(times, data, strict=True):
-                writer.writerow([repr(float(t)), *(repr(float(v)) for v in row)])
-        os.replace(tmp, out_path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    write_rows_atomic(out_path, ["time", *labels],
+                      ([t, *row] for t, row in zip(times, data, strict=True)))
 
 
 def main(argv=None):

@@ -1,5 +1,10 @@
 """Shared set-up of the OpenSim workers (run in their own processes, see their docstrings)."""
 
+import csv
+import os
+import tempfile
+from pathlib import Path
+
 import opensim as osim
 
 
@@ -40,3 +45,19 @@ def segment_lengths(wraps, starts, ends, method: str | None = None) -> list[floa
     state = model.initSystem()
     model.realizePosition(state)
     return [a.getGeometryPath().getLength(state) for a in actuators]
+
+
+def write_rows_atomic(path, header, rows) -> None:
+    """A CSV of ``header`` and ``rows`` (numbers written with repr), via a temporary file beside
+    ``path`` and a rename."""
+    path = Path(path)
+    handle, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(handle, "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(header)
+            writer.writerows([repr(float(v)) for v in row] for row in rows)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
