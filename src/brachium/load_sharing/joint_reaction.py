@@ -52,10 +52,12 @@ def joint_reaction_forces(model: Model, motion, forces: pd.DataFrame,
 
 def joint_reactions(model: Model, states: MotionStates, muscle_forces: np.ndarray,
                     joints: list[str] | None = None, *, expressed_in: str = "ground",
-                    jit: bool = False) -> pd.DataFrame:
+                    jit: bool = False, terms: dict | None = None) -> pd.DataFrame:
     """Reaction loads per frame of ``states`` for ``muscle_forces`` (N, M) in N. Columns
     ``<joint>_on_<child>_in_<frame>_{fx,fy,fz,mx,my,mz,px,py,pz}`` (N, N·m, m; p: the point,
-    in ground)."""
+    in ground). ``terms``: a cache joint → :func:`reaction_terms` (for these states and
+    ``expressed_in``), filled as joints are computed, so repeated calls with other forces
+    cost one product each."""
     if expressed_in not in FRAMES:
         raise InputError(f"expressed_in '{expressed_in}': expected one of {FRAMES}")
     names = [j.name for j in model.joints]
@@ -64,22 +66,20 @@ def joint_reactions(model: Model, states: MotionStates, muscle_forces: np.ndarra
     if unknown:
         raise InputError(f"joint(s) {unknown} are not in model '{model.name}' ({names})")
     forces = np.nan_to_num(np.asarray(muscle_forces, float))
+    terms = {} if terms is None else terms
     columns = {}
     for name in joints:
         joint = model.joints[names.index(name)]
-        load, point = _joint_load(model, joint, states, forces, expressed_in, jit)
+        if name not in terms:
+            terms[name] = reaction_terms(model, name, states, expressed_in, jit)
+        base, per_force, point = terms[name]
+        load = base + np.einsum("nkm,nm->nk", per_force, forces)
         prefix = f"{name}_on_{joint.child.body}_in_{expressed_in}"
         for k, label in enumerate(("fx", "fy", "fz", "mx", "my", "mz")):
             columns[f"{prefix}_{label}"] = load[:, (k + 3) % 6]
         for k, axis in enumerate("xyz"):
             columns[f"{prefix}_p{axis}"] = point[:, k]
     return pd.DataFrame(columns, index=pd.Index(states.times, name="time"))
-
-
-def _joint_load(model, joint, states, forces, expressed_in, jit):
-    """(N, 6) moment then force in ``expressed_in`` axes, and (N, 3) the point in ground."""
-    base, per_force, point = reaction_terms(model, joint.name, states, expressed_in, jit)
-    return base + np.einsum("nkm,nm->nk", per_force, forces), point
 
 
 def reaction_terms(model: Model, joint_name: str, states: MotionStates,

@@ -70,6 +70,9 @@ class StaticOptimizationResult:
     sensitivity: dict[str, pd.DataFrame] = field(default_factory=dict)
     stability_ratio: pd.Series | None = None
     glenoid: Glenoid | None = None
+    reaction_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    """expressed_in → joint → reaction terms for ``states`` (a copy made with ``replace``
+    starts empty, so changed states are never served stale terms)."""
 
     @property
     def solved(self) -> np.ndarray:
@@ -82,7 +85,8 @@ class StaticOptimizationResult:
         (or ``forces``, e.g. with a sensitivity added)."""
         forces = self.forces if forces is None else forces
         return joint_reactions(model, self.states, forces[model.muscle_names].to_numpy(),
-                               joints, expressed_in=expressed_in)
+                               joints, expressed_in=expressed_in,
+                               terms=self.reaction_cache.setdefault(expressed_in, {}))
 
     def reaction_sensitivity(self, model: Model, joints: list[str] | None = None, *,
                              expressed_in: str = "ground") -> dict[str, pd.DataFrame]:
@@ -101,9 +105,12 @@ class StaticOptimizationResult:
         needs ``stability`` and ``emg_sd``)."""
         if self.glenoid is None or not self.sensitivity:
             raise InputError("no stability sensitivity: run with stability, emg and emg_sd")
-        return {k: _stability_ratio(model, self.problem, self.states, self.glenoid,
-                                    self.forces + change, False) - self.stability_ratio
-                for k, change in self.sensitivity.items()}
+        terms = self.reaction_cache.setdefault("parent", {}).get(self.glenoid.joint)
+        if terms is None:
+            terms = reaction_terms(model, self.glenoid.joint, self.states, "parent")
+            self.reaction_cache["parent"][self.glenoid.joint] = terms
+        return {k: _stability_ratio(model, terms, self.glenoid, self.forces + change)
+                - self.stability_ratio for k, change in self.sensitivity.items()}
 
 
 def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
@@ -139,7 +146,15 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
         eals = _EalsBounds.build(model, problem, states, emg, epsilon, epsilon_tolerance,
                                  emg_max_gap)
         lower, upper = eals.bounds(problem, eals.force, lower, upper)
-    cone = _cone(model, problem, states, stability, stability_mode, jit)
+    if stability_mode not in ("hard", "soft", "report"):
+        raise InputError(f"stability_mode '{stability_mode}': expected 'hard', 'soft' or "
+                         "'report'")
+    terms = (reaction_terms(model, stability.joint, states, "parent", jit)
+             if stability is not None else None)
+    cone = None
+    if stability is not None and stability_mode != "report":
+        G, h = cone_constraints(stability, *terms[:2], problem.scale, problem.passive)
+        cone = {"G": G, "h": h, "soft": stability_mode == "soft"}
     solutions = _solve(problem, lower, upper, progress, cone)
     failures = []
     for k in np.flatnonzero(~solutions.solved):
@@ -152,11 +167,13 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
         failures.append(FrameReport(int(k), problem.times[k], f"{reason}: {cause}{note}"))
     result = _result(problem, solutions, eals, failures, states)
     if stability is not None:
-        result = replace(result, glenoid=stability, stability_ratio=_stability_ratio(
-            model, problem, states, stability, result.forces, jit))
+        result = replace(result, glenoid=stability,
+                         stability_ratio=_stability_ratio(model, terms, stability, result.forces))
     if eals is not None and emg_sd is not None:
         result = replace(result, sensitivity=_sensitivity(model, problem, states, eals, emg_sd,
                                                           solutions.x, lower, upper))
+    if stability is not None:
+        result.reaction_cache["parent"] = {stability.joint: terms}
     return result
 
 
@@ -230,24 +247,14 @@ def _sensitivity(model, problem, states, eals, emg_sd, x, lower, upper):
     return changes
 
 
-def _cone(model, problem, states, glenoid, mode, jit):
-    """{"G", "h", "soft"} of the stability cone, or None (no glenoid, or mode "report")."""
-    if mode not in ("hard", "soft", "report"):
-        raise InputError(f"stability_mode '{mode}': expected 'hard', 'soft' or 'report'")
-    if glenoid is None or mode == "report":
-        return None
-    base, per_force, _ = reaction_terms(model, glenoid.joint, states, "parent", jit)
-    G, h = cone_constraints(glenoid, base, per_force, problem.scale, problem.passive)
-    return {"G": G, "h": h, "soft": mode == "soft"}
-
-
-def _stability_ratio(model, problem, states, glenoid, forces, jit) -> pd.Series:
-    base, per_force, _ = reaction_terms(model, glenoid.joint, states, "parent", jit)
+def _stability_ratio(model, terms, glenoid, forces) -> pd.Series:
+    """SR per frame for ``forces`` from the glenoid joint's reaction terms (parent frame)."""
+    base, per_force, _ = terms
     f = np.nan_to_num(forces[model.muscle_names].to_numpy())
     reaction = base[:, 3:] + np.einsum("nkm,nm->nk", per_force[:, 3:], f)
     ratio = glenoid.stability_ratio(reaction)
     ratio[forces.isna().any(axis=1).to_numpy()] = np.nan
-    return pd.Series(ratio, index=pd.Index(problem.times, name="time"), name="stability_ratio")
+    return pd.Series(ratio, index=forces.index, name="stability_ratio")
 
 
 def _solve(problem: LoadSharingProblem, lower, upper, progress, cone=None, block: int = 256):
