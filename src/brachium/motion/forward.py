@@ -26,8 +26,7 @@ from ..dynamics import compile_dynamics, free_coordinates, full_coordinate_vecto
 from ..errors import InputError, ModelError
 from ..io.storage import read_storage, write_storage
 from ..model import Model
-from ..muscle import degroote2016
-from ..muscle.activation import activation_rate_degroote, activation_rate_thelen
+from ..muscle.activation import activation_rate
 from ..muscle.contraction import fiber_velocity, rigid_tendon_force, tendon_force
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family
@@ -236,18 +235,6 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) 
     return _System(ca.Function("rhs", [x, u], [rhs], opts),
                    ca.Function("tendon", [x], [tendon], opts),
                    labels)
-
-
-def activation_rate(muscle, excitation, activation, excitation_floor: bool = True):
-    """da/dt of ``muscle``: De Groote's smooth form for DeGrooteFregly2016 muscles, else the
-    Thelen form (OpenSim's for Thelen and Millard muscles)."""
-    if curve_family(muscle) is degroote2016:
-        return activation_rate_degroote(excitation, activation, muscle.activation_time_constant,
-                                        muscle.deactivation_time_constant,
-                                        muscle.curves.activation_smoothing)
-    return activation_rate_thelen(excitation, activation, muscle.activation_time_constant,
-                                  muscle.deactivation_time_constant, muscle.minimum_activation,
-                                  excitation_floor)
 
 
 @functools.lru_cache(maxsize=8)

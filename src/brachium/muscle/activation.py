@@ -1,4 +1,5 @@
-"""Activation dynamics: excitation u in [0, 1] -> activation a, in the two published forms.
+"""Activation dynamics: excitation u in [0, 1] -> activation a, in the two published forms and
+De Groote's smooth one; :func:`activation_rate` picks a muscle's.
 
 Both return da/dt (1/s) and work on floats, arrays and CasADi symbols.
 """
@@ -6,6 +7,8 @@ Both return da/dt (1/s) and work on floats, arrays and CasADi symbols.
 from __future__ import annotations
 
 from .. import mathops as mo
+from . import degroote2016
+from .families import curve_family
 
 
 def activation_rate_gonzalez(excitation, activation, tau_rise, tau_fall, minimum_activation=0.0):
@@ -44,3 +47,16 @@ def activation_rate_degroote(excitation, activation, tau_activation, tau_deactiv
     f = 0.5 * mo.tanh(smoothing * (u - a))
     z = 0.5 + 1.5 * a
     return ((f + 0.5) / (tau_activation * z) + (0.5 - f) * z / tau_deactivation) * (u - a)
+
+
+def activation_rate(muscle, excitation, activation, excitation_floor: bool = True):
+    """da/dt of ``muscle`` as OpenSim integrates it: De Groote's smooth form for
+    DeGrooteFregly2016 muscles, the Thelen form for Thelen and Millard muscles
+    (``excitation_floor``: see :func:`activation_rate_thelen`)."""
+    if curve_family(muscle) is degroote2016:
+        return activation_rate_degroote(excitation, activation, muscle.activation_time_constant,
+                                        muscle.deactivation_time_constant,
+                                        muscle.curves.activation_smoothing)
+    return activation_rate_thelen(excitation, activation, muscle.activation_time_constant,
+                                  muscle.deactivation_time_constant, muscle.minimum_activation,
+                                  excitation_floor)

@@ -21,7 +21,7 @@ from ..compile import compile_model
 from ..errors import InputError, ModelError
 from ..io.storage import motion_coordinates
 from ..model import Model, Muscle
-from .activation import activation_rate_thelen
+from .activation import activation_rate
 from .contraction import fiber_velocity, tendon_force
 from .equilibrium import solve_isometric_equilibrium
 from .families import curve_family
@@ -82,9 +82,7 @@ def _functions(muscles: tuple[Muscle, ...]) -> tuple[ca.Function, ca.Function]:
     k = len(muscles)
     x, e, lmt = ca.SX.sym("x", 2 * k), ca.SX.sym("e", k), ca.SX.sym("lmt", k)
     a, lm = x[:k], x[k:]
-    adot = [activation_rate_thelen(e[i], a[i], m.activation_time_constant,
-                                   m.deactivation_time_constant, m.minimum_activation)
-            for i, m in enumerate(muscles)]
+    adot = [activation_rate(m, e[i], a[i]) for i, m in enumerate(muscles)]
     lmdot = [fiber_velocity(m, a[i], lmt[i], lm[i]) for i, m in enumerate(muscles)]
     tendon = [tendon_force(m, lmt[i], lm[i]) for i, m in enumerate(muscles)]
     return (ca.Function("driven_rhs", [x, e, lmt], [ca.vertcat(*adot, *lmdot)]),
