@@ -18,7 +18,9 @@ import argparse
 import json
 import subprocess
 import sys
+import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import brachium
@@ -47,14 +49,14 @@ def main():
     model = brachium.load_model(args.reference / "models" / "arm26.osim")
     problem = arm26_problem(model, args.intervals)
     began = time.perf_counter()
-    coarse = solve(OptimalControlProblem(**{**problem.__dict__, "nodes": 10,
-                                            "scheme": "trapezoidal"}))
+    coarse = solve(replace(problem, nodes=10, scheme="trapezoidal"))
     ours = solve(problem, coarse if coarse.success else None)
     total = time.perf_counter() - began
-    done = subprocess.run([sys.executable, str(REPO / "bench" / "moco_min_time_worker.py"),
-                           "--model", str(args.reference / "models" / "arm26.osim"),
-                           "--intervals", str(args.intervals), "--out", "/dev/null"],
-                          capture_output=True, text=True)
+    with tempfile.TemporaryDirectory() as work:
+        done = subprocess.run([sys.executable, str(REPO / "bench" / "moco_min_time_worker.py"),
+                               "--model", str(args.reference / "models" / "arm26.osim"),
+                               "--intervals", str(args.intervals), "--out",
+                               str(Path(work) / "moco.csv")], capture_output=True, text=True)
     if done.returncode != 0:
         sys.exit(f"Moco worker failed: {done.stderr.strip()[-500:]}")
     moco = json.loads(done.stdout.strip().splitlines()[-1])

@@ -5,6 +5,7 @@ in bench/moco_min_time_worker.py, its own process): the final times agree within
 import json
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
@@ -12,7 +13,7 @@ sys.path.insert(0, str(REPO / "bench"))
 
 from ballistic import arm26_problem  # noqa: E402
 
-from brachium.optimal_control import OptimalControlProblem, solve  # noqa: E402
+from brachium.optimal_control import solve  # noqa: E402
 
 
 def test_final_time_matches_moco(arm26, reference, opensim_python, tmp_path):
@@ -23,8 +24,7 @@ def test_final_time_matches_moco(arm26, reference, opensim_python, tmp_path):
     moco = json.loads(done.stdout.strip().splitlines()[-1])
     assert moco["status"] == "Solve_Succeeded"
     problem = arm26_problem(arm26, 40)
-    coarse = solve(OptimalControlProblem(**{**problem.__dict__, "nodes": 10,
-                                            "scheme": "trapezoidal"}))
+    coarse = solve(replace(problem, nodes=10, scheme="trapezoidal"))
     ours = solve(problem, coarse)
     assert ours.success
     assert abs(ours.final_time / moco["final_time"] - 1) < 0.02        # measured 6e-4

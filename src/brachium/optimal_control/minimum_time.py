@@ -11,6 +11,8 @@ linear guess).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..dynamics import free_coordinates
@@ -62,13 +64,9 @@ def minimum_time(model: Model, start: dict[str, float], end: dict[str, float], *
     problem = OptimalControlProblem(ocp_model, final_time=final_time, initial=initial,
                                     final=final, rest_acceleration=rest, time_weight=1.0,
                                     effort_weight=effort_weight, nodes=nodes, scheme=scheme)
-    problem.check()
     guess = None
     if coarse:
-        rough = OptimalControlProblem(ocp_model, final_time=final_time, initial=initial,
-                                      final=final, rest_acceleration=rest,
-                                      effort_weight=effort_weight, nodes=max(nodes // 4, 5),
-                                      scheme="trapezoidal")
+        rough = replace(problem, nodes=max(nodes // 4, 5), scheme="trapezoidal")
         first = solve(rough, options=options)
         guess = first if first.success else None
     return solve(problem, guess, options)

@@ -27,10 +27,11 @@ def rest_activations(model: Model, q: np.ndarray, synergists: dict[str, list[str
                      ) -> np.ndarray:
     """Activations (M,) at the free coordinates ``q`` (rad) for rigid-tendon muscles."""
     names = free_coordinates(model)
-    full = compile_dynamics(model).full_coordinates(model, np.asarray(q, float))
+    dynamics = compile_dynamics(model)
+    full = dynamics.full_coordinates(model, np.asarray(q, float))
     lengths, arms = evaluate_geometry(compile_model(model), full)
     lengths, R = lengths[0], arms[0][:, [model.coordinate_index(c) for c in names]].T
-    tau = np.array(compile_dynamics(model).gravity(np.asarray(q, float))).ravel()
+    tau = np.array(dynamics.gravity(np.asarray(q, float))).ravel()
     muscles = model.muscles
     passive = np.array([float(rigid_tendon_force(m, 0.0, lengths[i], 0.0))
                         for i, m in enumerate(muscles)])
