@@ -7,7 +7,9 @@ muscles (activation smoothing 0.1, Moco's default), Hermite-Simpson on 40 interv
 midpoint controls the mean of the interval's end controls, objective t_f + 0.01 ∫ Σ e² dt,
 t_f in [0.01, 1] s, elbow in its range, speed within ±50 rad/s, activations and excitations in
 [0, 1] (activations free at both ends), IPOPT with a limited-memory Hessian. brachium starts
-from its coarse-solve guess, Moco from the midpoints of the bounds.
+from its linear guess, Moco from the midpoints of the bounds. brachium's time includes compiling
+the freshly loaded model (the first solve); a second solve on the compiled model is shown too.
+Moco's is ``study.solve()``.
 
 Run:  python bench/ballistic.py [--reference ../shared/reference] [--intervals 40]
 """
@@ -20,7 +22,6 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import brachium
@@ -46,12 +47,12 @@ def main():
     parser.add_argument("--reference", type=Path, default=REPO.parent / "shared" / "reference")
     parser.add_argument("--intervals", type=int, default=40)
     args = parser.parse_args()
+    began = time.perf_counter()
     model = brachium.load_model(args.reference / "models" / "arm26.osim")
     problem = arm26_problem(model, args.intervals)
-    began = time.perf_counter()
-    coarse = solve(replace(problem, nodes=10, scheme="trapezoidal"))
-    ours = solve(problem, coarse if coarse.success else None)
+    ours = solve(problem)
     total = time.perf_counter() - began
+    again = solve(problem)
     with tempfile.TemporaryDirectory() as work:
         done = subprocess.run([sys.executable, str(REPO / "bench" / "moco_min_time_worker.py"),
                                "--model", str(args.reference / "models" / "arm26.osim"),
@@ -67,8 +68,10 @@ def main():
     print(f"{'':24s}{'t_f (s)':>10s}{'iterations':>12s}{'solve (s)':>11s}  status")
     print(f"{'OpenSim Moco 4.6':24s}{moco['final_time']:10.5f}{moco['iterations']:12d}"
           f"{moco['solve_seconds']:11.2f}  {moco['status']}")
-    print(f"{'brachium':24s}{ours.final_time:10.5f}{ours.iterations:12d}{total:11.2f}  "
-          f"{ours.status} (coarse guess {coarse.solve_seconds:.1f} s included)")
+    print(f"{'brachium (first solve)':24s}{ours.final_time:10.5f}{ours.iterations:12d}"
+          f"{total:11.2f}  {ours.status} (model compile included)")
+    print(f"{'brachium (compiled)':24s}{again.final_time:10.5f}{again.iterations:12d}"
+          f"{again.solve_seconds:11.2f}  {again.status}")
     print(f"t_f brachium / Moco: {ours.final_time / moco['final_time']:.4f}; "
           f"time ratio Moco / brachium: {moco['solve_seconds'] / total:.2f}x")
     print(f"ejc ballistic: t_f {ejc.final_time:.4f} s, {ejc.iterations} iterations, "

@@ -114,3 +114,28 @@ def test_a_failed_solve_is_reported(ejc):
     assert failed.violations
     with pytest.raises(InputError, match="IPOPT: .* Try more nodes"):
         require_success(failed)
+
+
+def test_tracking_the_excitations_of_a_solution_recovers_its_motion(ejc, solution):
+    """EMG tracking: with the final time fixed at the solution's and its initial state, tracking
+    its excitations (no other objective) is solved exactly by its own trajectory."""
+    from brachium.muscle.replace import degroote_muscles
+
+    t = solution.controls.index.to_numpy()
+    tracking = {m: (t, solution.controls[m].to_numpy(), 1.0) for m in solution.controls}
+    problem = OptimalControlProblem(degroote_muscles(ejc), final_time=solution.final_time,
+                                    initial=solution.states.iloc[0].to_dict(), time_weight=0.0,
+                                    tracking=tracking, nodes=len(t) - 1)
+    tracked = solve(problem)
+    assert tracked.success
+    assert np.abs(tracked.controls.to_numpy() - solution.controls.to_numpy()).max() < 1e-3
+    coordinates = list(EJC_START)
+    assert np.abs(tracked.states[coordinates].to_numpy()
+                  - solution.states[coordinates].to_numpy()).max() < 1e-3
+
+
+def test_tracking_input_is_checked(ejc):
+    with pytest.raises(InputError, match="not a state or a control"):
+        OptimalControlProblem(ejc, tracking={"nope": ([0, 1], [0, 1], 1.0)}).check()
+    with pytest.raises(InputError, match="same length"):
+        OptimalControlProblem(ejc, tracking={"BIC": ([0, 1], [0, 1, 2], 1.0)}).check()

@@ -28,8 +28,10 @@ class OptimalControlProblem:
     ``final``: state values by name (unnamed states are free within their bounds).
     ``bounds``: state bounds by name, over the defaults (coordinate ranges, speeds within
     ±50, activations in [0, 1]). ``rest_acceleration``: q̈ = 0 at the start and the end.
-    Objective: ``time_weight``·t_f + ``effort_weight``·∫ Σ u² dt + Σ ``tracking`` weight ·
-    ∫ (q − q_ref(t))² dt (tracking: coordinate → (times, values, weight))."""
+    Objective: ``time_weight``·t_f + ``effort_weight``·∫ Σ e² dt + Σ ``tracking`` weight ·
+    ∫ (y − y_ref(t))² dt, where ``tracking`` maps a state (a coordinate, an activation) or an
+    excitation (by muscle name: EMG tracking) to (times, values, weight); the reference's time
+    span is stretched onto [0, t_f]."""
 
     model: Model
     final_time: float | tuple[float, float] = (0.01, 2.0)
@@ -78,11 +80,12 @@ class OptimalControlProblem:
             raise InputError(f"nodes must be >= 2, got {self.nodes}")
         names = self.state_names
         for what, values in (("initial", self.initial), ("final", self.final),
-                             ("bounds", self.bounds), ("tracking", self.tracking)):
+                             ("bounds", self.bounds)):
             unknown = [n for n in values if n not in names]
             if unknown:
                 raise InputError(f"{what}: {unknown} are not states of model "
                                  f"'{self.model.name}' ({names})")
+        _check_tracking(self.tracking, names + self.control_names, self.model.name)
         lower, upper = self.state_bounds()
         bad = [n for n, lo, hi in zip(names, lower, upper, strict=True) if not lo <= hi]
         if bad:
@@ -102,6 +105,22 @@ class OptimalControlProblem:
         if _compliant(self.model):
             raise InputError("compliant tendons are not transcribed yet: use "
                              "muscle.replace.degroote_muscles(model) (rigid tendons)")
+
+
+def _check_tracking(tracking: dict, names: list[str], model: str) -> None:
+    for name, entry in tracking.items():
+        if name not in names:
+            raise InputError(f"tracking: '{name}' is not a state or a control of model "
+                             f"'{model}' ({names})")
+        times, values, weight = entry
+        times, values = np.asarray(times, float), np.asarray(values, float)
+        if times.ndim != 1 or times.shape != values.shape or len(times) < 2:
+            raise InputError(f"tracking '{name}': times and values must be two 1-D arrays of "
+                             f"the same length (>= 2), got {times.shape} and {values.shape}")
+        if not np.all(np.diff(times) > 0) or not np.all(np.isfinite(values)):
+            raise InputError(f"tracking '{name}': times must increase and values be finite")
+        if not weight >= 0:
+            raise InputError(f"tracking '{name}': weight must be >= 0, got {weight}")
 
 
 def _check_actuated(model: Model, values: dict) -> None:

@@ -40,16 +40,14 @@ class Solution:
     violations: str = ""
 
     @classmethod
-    def from_raw(cls, problem, raw, X, U, T, objective, stats, ok, elapsed, violations
-                 ) -> Solution:
-        x, u = np.array(raw.value(X)), np.array(raw.value(U)).reshape(-1, problem.nodes + 1)
-        t_f = float(raw.value(T)) if not isinstance(T, (int, float)) else float(T)
+    def from_values(cls, problem, x, u, t_f, objective, stats, ok, elapsed, violations
+                    ) -> Solution:
+        """From states x (n_x, N + 1), excitations u (n_u, N + 1) and IPOPT's ``stats``."""
         times = pd.Index(np.linspace(0.0, t_f, problem.nodes + 1), name="time")
         system = _system(problem.model)
         forces = np.array(system.tendon.map(x.shape[1])(x)).reshape(-1, x.shape[1])
         return cls(status=str(stats.get("return_status", "unknown")), success=ok,
-                   iterations=int(stats.get("iter_count", -1)),
-                   objective=float(raw.value(objective)),
+                   iterations=int(stats.get("iter_count", -1)), objective=objective,
                    final_time=t_f,
                    states=pd.DataFrame(x.T, index=times, columns=problem.state_names),
                    controls=pd.DataFrame(u.T, index=times, columns=problem.control_names),
