@@ -13,13 +13,27 @@ ends; excitations in [0, 1]. Cost: tf + --effort * integral of the sum of square
 MocoCasADiSolver: --intervals mesh intervals, Hermite-Simpson, IPOPT, Moco's defaults otherwise
 (initial guess from the bounds). IPOPT's log goes to stderr.
 
+--compliant keeps the tendons compliant instead (everything else as above): each muscle gets
+ignore_tendon_compliance false and tendon_compliance_dynamics_mode "implicit", so Moco adds the
+state ``<muscle>/normalized_tendon_force`` and the variable
+``<muscle>/implicitderiv_normalized_tendon_force`` (its time derivative, enforced by an implicit
+residual equation). The normalized tendon forces are bounded by a state info pattern on
+``/forceset/.*/normalized_tendon_force`` with Moco's default range, [0, 5]
+(DeGrooteFregly2016Muscle.getMin/MaxNormalizedTendonForce, which its statebounds_ output gives
+Moco), free at both ends; the derivatives keep MocoCasADiSolver's
+implicit_auxiliary_derivative_bounds, [-1000, 1000] by default (the values in force go to stderr).
+
 Writes the solution as Moco returns it (mesh points and Hermite-Simpson midpoints) as a CSV:
-``time r_elbow_flex r_elbow_flex_u`` then ``<muscle>.activation <muscle>.excitation`` per muscle,
+``time r_elbow_flex r_elbow_flex_u`` then ``<muscle>.activation <muscle>.excitation`` per muscle
+(with --compliant also ``<muscle>.normalized_tendon_force <muscle>.fiber_length`` after each
+muscle's excitation; fiber_length in m, from muscle.getFiberLength after realizePosition of each
+state of ``osim.StatesTrajectory.createFromStatesTable`` over ``solution.exportToStatesTable()``),
 and prints a one-line JSON summary on stdout (final_time, objective, iterations, status,
-solve_seconds: wall time of ``study.solve()``, intervals, smoothing).
+solve_seconds: wall time of ``study.solve()``, intervals, smoothing; with --compliant also
+compliant: true).
 
     python bench/moco_min_time_worker.py [--model arm26.osim] [--smoothing 0.1]
-        [--effort 0.01] [--intervals 40] --out out.csv
+        [--effort 0.01] [--intervals 40] [--compliant] --out out.csv
 """
 
 import argparse
@@ -30,6 +44,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import opensim as osim
 from opensim_model import write_rows_atomic
 
@@ -40,6 +55,9 @@ ELBOW = "/jointset/r_elbow/r_elbow_flex"
 Q_START, Q_END = 0.1, 1.6
 SPEED_BOUNDS = (-50.0, 50.0)
 FINAL_TIME_BOUNDS = (0.01, 1.0)
+# Moco's default range of normalized_tendon_force (the muscle's statebounds_ output): [0, 5].
+TENDON_FORCE_BOUNDS = (osim.DeGrooteFregly2016Muscle.getMinNormalizedTendonForce(),
+                       osim.DeGrooteFregly2016Muscle.getMaxNormalizedTendonForce())
 
 
 def weld_shoulder(model):
@@ -51,8 +69,9 @@ def weld_shoulder(model):
     osim.ModelFactory.replaceJointWithWeldJoint(model, SHOULDER_JOINT)
 
 
-def build_model(path, smoothing):
-    """Returns (model, elbow range (min, max), muscle names)."""
+def build_model(path, smoothing, compliant=False):
+    """Returns (model, elbow range (min, max), muscle names); ``compliant``: implicit compliant
+    tendons instead of rigid ones."""
     model = osim.Model(str(path))
     model.finalizeConnections()
     weld_shoulder(model)
@@ -63,7 +82,11 @@ def build_model(path, smoothing):
         muscle = osim.DeGrooteFregly2016Muscle.safeDownCast(muscles.get(k))
         if muscle is None:
             sys.exit(f"muscle {muscles.get(k).getName()} is not a DeGrooteFregly2016Muscle")
-        muscle.set_ignore_tendon_compliance(True)
+        if compliant:
+            muscle.set_ignore_tendon_compliance(False)
+            muscle.set_tendon_compliance_dynamics_mode("implicit")
+        else:
+            muscle.set_ignore_tendon_compliance(True)
         muscle.set_ignore_passive_fiber_force(False)
         muscle.set_fiber_damping(0.0)
         muscle.set_activation_dynamics_smoothing(float(smoothing))
@@ -75,7 +98,7 @@ def build_model(path, smoothing):
     return model, (elbow.getRangeMin(), elbow.getRangeMax()), names
 
 
-def build_study(model, elbow_range, effort, intervals):
+def build_study(model, elbow_range, effort, intervals, compliant=False):
     study = osim.MocoStudy()
     study.setName("min_time_elbow")
     problem = study.updProblem()
@@ -84,6 +107,9 @@ def build_study(model, elbow_range, effort, intervals):
     problem.setStateInfo(f"{ELBOW}/value", list(elbow_range), Q_START, Q_END)
     problem.setStateInfo(f"{ELBOW}/speed", list(SPEED_BOUNDS), 0.0, 0.0)
     problem.setStateInfoPattern("/forceset/.*/activation", [0.0, 1.0], [], [])
+    if compliant:
+        problem.setStateInfoPattern("/forceset/.*/normalized_tendon_force",
+                                    list(TENDON_FORCE_BOUNDS), [], [])
     problem.setControlInfoPattern("/forceset/.*", [0.0, 1.0], [], [])
     problem.addGoal(osim.MocoFinalTimeGoal("time", 1.0))
     problem.addGoal(osim.MocoControlGoal("effort", float(effort)))
@@ -119,15 +145,38 @@ def solve(study):
     return solution, elapsed
 
 
-def columns(solution, muscles):
-    """Returns (labels, list of column arrays) of the CSV."""
+def fiber_lengths(model, solution, muscles):
+    """Fibre length (m) of each muscle at each time of ``solution``: its states put into
+    ``model``'s states (StatesTrajectory from exportToStatesTable), realizePosition, then
+    getFiberLength (computed from the muscle-tendon length and normalized_tendon_force)."""
+    table = solution.exportToStatesTable()
+    trajectory = osim.StatesTrajectory.createFromStatesTable(model, table, False, True)
+    forceset = model.getMuscles()
+    chosen = [forceset.get(name) for name in muscles]
+    lengths = {name: [] for name in muscles}
+    for k in range(trajectory.getSize()):
+        state = trajectory.get(k)
+        model.realizePosition(state)
+        for name, muscle in zip(muscles, chosen, strict=True):
+            lengths[name].append(muscle.getFiberLength(state))
+    return lengths
+
+
+def columns(solution, muscles, model=None):
+    """Returns (labels, list of column arrays) of the CSV; with ``model`` (--compliant) also each
+    muscle's normalized_tendon_force and fiber_length."""
     labels = ["time", "r_elbow_flex", "r_elbow_flex_u"]
     data = [solution.getTimeMat(), solution.getStateMat(f"{ELBOW}/value"),
             solution.getStateMat(f"{ELBOW}/speed")]
+    lengths = fiber_lengths(model, solution, muscles) if model is not None else None
     for name in muscles:
         labels += [f"{name}.activation", f"{name}.excitation"]
         data += [solution.getStateMat(f"/forceset/{name}/activation"),
                  solution.getControlMat(f"/forceset/{name}")]
+        if lengths is not None:
+            labels += [f"{name}.normalized_tendon_force", f"{name}.fiber_length"]
+            data += [solution.getStateMat(f"/forceset/{name}/normalized_tendon_force"),
+                     np.asarray(lengths[name])]
     return labels, [column.ravel() for column in data]
 
 
@@ -138,22 +187,34 @@ def main(argv=None):
                         help="DeGrooteFregly2016Muscle activation_dynamics_smoothing")
     parser.add_argument("--effort", type=float, default=0.01, help="MocoControlGoal weight")
     parser.add_argument("--intervals", type=int, default=40, help="num_mesh_intervals")
+    parser.add_argument("--compliant", action="store_true",
+                        help="compliant tendons, implicit tendon dynamics (default: rigid)")
     parser.add_argument("--out", required=True)
     args = parser.parse_args(argv)
     osim.Logger.setLevelString("error")
     osim.Logger.removeFileSink()        # Moco would write opensim.log into the cwd
-    model, elbow_range, muscles = build_model(Path(args.model).resolve(), args.smoothing)
+    model, elbow_range, muscles = build_model(Path(args.model).resolve(), args.smoothing,
+                                              args.compliant)
     print(f"elbow range {elbow_range[0]!r} {elbow_range[1]!r}", file=sys.stderr)
-    study = build_study(model, elbow_range, args.effort, args.intervals)
+    study = build_study(model, elbow_range, args.effort, args.intervals, args.compliant)
+    if args.compliant:
+        solver = osim.MocoCasADiSolver.safeDownCast(study.updSolver())
+        derivative = solver.get_implicit_auxiliary_derivative_bounds()
+        print(f"normalized_tendon_force bounds {list(TENDON_FORCE_BOUNDS)!r}; "
+              "implicitderiv_normalized_tendon_force bounds "
+              f"{[derivative.getLower(), derivative.getUpper()]!r}", file=sys.stderr)
     solution, elapsed = solve(study)
     for name in solution.getObjectiveTermNames():
         print(f"objective term {name} {solution.getObjectiveTerm(name)!r}", file=sys.stderr)
-    labels, data = columns(solution, muscles)
+    labels, data = columns(solution, muscles, model if args.compliant else None)
     write_rows_atomic(args.out, labels, zip(*data, strict=True))
-    print(json.dumps({"final_time": solution.getFinalTime(), "objective": solution.getObjective(),
-                      "iterations": solution.getNumIterations(), "status": solution.getStatus(),
-                      "solve_seconds": elapsed, "intervals": args.intervals,
-                      "smoothing": args.smoothing}))
+    summary = {"final_time": solution.getFinalTime(), "objective": solution.getObjective(),
+               "iterations": solution.getNumIterations(), "status": solution.getStatus(),
+               "solve_seconds": elapsed, "intervals": args.intervals,
+               "smoothing": args.smoothing}
+    if args.compliant:
+        summary["compliant"] = True
+    print(json.dumps(summary))
     if not solution.success():
         sys.exit(1)
 

@@ -4,6 +4,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
+import brachium
 from brachium.model import (
     DeGrooteFregly2016Curves,
     GeometryPath,
@@ -63,3 +64,41 @@ def test_symbolic_and_numeric_agree(muscle):
     args = (0.7, muscle.tendon_slack_length * 1.02 + muscle.optimal_fiber_length,
             muscle.optimal_fiber_length * 0.97)
     assert float(f(*args)) == pytest.approx(fiber_velocity(muscle, *args), rel=1e-10)
+
+
+def _compliant_degroote(name="BIC"):
+    from brachium.muscle.replace import degroote_muscles
+
+    return degroote_muscles(brachium.load_model("ejc"), rigid_tendon=False,
+                            fiber_damping=0.01).muscle(name)
+
+
+@pytest.mark.parametrize("name", ["BIC", "TRI", "PRQ"])
+def test_implicit_force_balance_against_isometric_equilibrium(name):
+    """fiber_force_residual is zero at the isometric equilibrium (zero velocity) found by the
+    independent bracketing solver, and isometric_state_at_force inverts that equilibrium."""
+    from brachium.muscle.contraction import fiber_force_residual, isometric_state_at_force
+    from brachium.muscle.equilibrium import solve_isometric_equilibrium
+
+    muscle = _compliant_degroote(name)
+    lmt = muscle.tendon_slack_length + muscle.optimal_fiber_length * np.linspace(0.7, 1.3, 7)
+    for a in (0.05, 0.4, 1.0):
+        state = solve_isometric_equilibrium([muscle], lmt[:, None], a)
+        lm, force = state.fiber_length[:, 0], state.tendon_force[:, 0]
+        assert np.abs(fiber_force_residual(muscle, a, lmt, lm, 0.0)).max() < 1e-6
+        activation, length = isometric_state_at_force(muscle, lmt, force)
+        assert np.allclose(activation, a, atol=1e-6) and np.allclose(length, lm, rtol=1e-8)
+
+
+def test_implicit_force_balance_holds_at_the_explicit_fiber_velocity():
+    """At any state, the explicit (damped, Newton) fibre velocity zeroes the implicit balance."""
+    from brachium.muscle.contraction import fiber_force_residual, fiber_velocity
+
+    muscle = _compliant_degroote("BRA")
+    rng = np.random.default_rng(5)
+    lm = muscle.optimal_fiber_length * rng.uniform(0.6, 1.4, 200)
+    lmt = muscle.tendon_slack_length * rng.uniform(1.0, 1.04, 200) + lm
+    a = rng.uniform(0.0, 1.0, 200)
+    v = fiber_velocity(muscle, a, lmt, lm) / (muscle.max_contraction_velocity
+                                              * muscle.optimal_fiber_length)
+    assert np.abs(fiber_force_residual(muscle, a, lmt, lm, v)).max() < 1e-9

@@ -36,3 +36,21 @@ def test_force_velocity_and_inverse():
     assert dg.force_velocity(1.0) == pytest.approx(1.7943, abs=1e-4)
     v = np.linspace(-1, 1, 21)
     np.testing.assert_allclose(dg.force_velocity_inverse(dg.force_velocity(v)), v, atol=1e-12)
+
+
+def test_tendon_strain_inverts_the_tendon_curve():
+    strain = np.linspace(-0.01, 0.08, 50)
+    assert np.allclose(dg.tendon_strain(dg.tendon_force_length(strain, P), P), strain,
+                       atol=1e-12)
+
+
+def test_damped_fiber_velocity_solves_the_force_balance():
+    """a·f_L·f_V(v) + β·v = F, including a = 0, where only the damping carries the force."""
+    damped = DeGrooteFregly2016Curves(fiber_damping=0.01)
+    rng = np.random.default_rng(3)
+    a, fal = rng.uniform(0, 1, 500), rng.uniform(0.05, 1, 500)
+    a[:50] = 0.0
+    force = rng.uniform(-0.02, 1.5, 500)
+    v = dg.fiber_velocity(a, fal, force, damped)
+    assert np.abs(a * fal * dg.force_velocity(v) + 0.01 * v - force).max() < 1e-12
+    assert np.allclose(v[:50], force[:50] / 0.01)

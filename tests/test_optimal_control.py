@@ -81,13 +81,17 @@ def test_bad_input(ejc):
         minimum_time(ejc, {"elbow_flexion": -0.5, "pro_sup": 0.0}, EJC_END)
     with pytest.raises(InputError, match="not a free coordinate"):
         minimum_time(ejc, {"wrist": 0.0}, EJC_END)
-    problem = OptimalControlProblem(ejc, bounds={"elbow_flexion": (1.0, 0.5)})
+    from brachium.muscle.replace import degroote_muscles
+
+    with pytest.raises(InputError, match="compliant tendons are transcribed for De Groote"):
+        OptimalControlProblem(ejc).check()                 # ejc's own Thelen muscles
+    problem = OptimalControlProblem(degroote_muscles(ejc), bounds={"elbow_flexion": (1.0, 0.5)})
     with pytest.raises(InputError, match="lower above upper"):
         solve(problem)
     lone = brachium.Model("lone", ejc.bodies, ejc.joints, muscles=(ejc.muscle("PRQ"),),
                           wrap_objects=ejc.wrap_objects)
     with pytest.raises(InputError, match="no muscle .* crosses coordinate 'elbow_flexion'"):
-        OptimalControlProblem(lone, initial={"elbow_flexion": 0.2}).check()
+        OptimalControlProblem(degroote_muscles(lone), initial={"elbow_flexion": 0.2}).check()
 
 
 def test_cli_rejects_a_start_outside_the_range(tmp_path):
@@ -135,7 +139,52 @@ def test_tracking_the_excitations_of_a_solution_recovers_its_motion(ejc, solutio
 
 
 def test_tracking_input_is_checked(ejc):
+    from brachium.muscle.replace import degroote_muscles
+
+    model = degroote_muscles(ejc)
     with pytest.raises(InputError, match="not a state or a control"):
-        OptimalControlProblem(ejc, tracking={"nope": ([0, 1], [0, 1], 1.0)}).check()
+        OptimalControlProblem(model, tracking={"nope": ([0, 1], [0, 1], 1.0)}).check()
     with pytest.raises(InputError, match="same length"):
-        OptimalControlProblem(ejc, tracking={"BIC": ([0, 1], [0, 1, 2], 1.0)}).check()
+        OptimalControlProblem(model, tracking={"BIC": ([0, 1], [0, 1, 2], 1.0)}).check()
+
+
+@pytest.fixture(scope="module")
+def compliant(ejc):
+    return minimum_time(ejc, EJC_START, EJC_END, nodes=30, muscle_dynamics="compliant")
+
+
+def test_compliant_tendons_start_in_isometric_equilibrium(compliant):
+    """Fibre lengths are states; the start is seed 000's rest state with each fibre in its
+    isometric equilibrium (checked by the independent equilibrium solver)."""
+    from brachium.analysis.geometry import evaluate_geometry
+    from brachium.compile import compile_model
+    from brachium.muscle.equilibrium import solve_isometric_equilibrium
+
+    assert compliant.status == "Solve_Succeeded"
+    model, first, last = compliant.model, compliant.states.iloc[0], compliant.states.iloc[-1]
+    for name, value in EJC_END.items():
+        assert abs(last[name] - value) < 1e-6 and abs(last[f"{name}_u"]) < 1e-6
+    q = np.array([[first[c] for c in EJC_START]])
+    lengths = evaluate_geometry(compile_model(model), q)[0]
+    a = np.array([[first[f"{m}.activation"] for m in model.muscle_names]])
+    state = solve_isometric_equilibrium(list(model.muscles), lengths, a)
+    fibres = np.array([first[f"{m}.fiber_length"] for m in model.muscle_names])
+    assert np.allclose(fibres, state.fiber_length[0], rtol=1e-6)
+    velocities = compliant.controls.iloc[0][[f"{m}.normalized_fiber_velocity"
+                                             for m in model.muscle_names]]
+    assert np.abs(velocities.to_numpy()).max() < 1e-6
+
+
+def test_compliant_replay_by_forward_simulation(compliant):
+    """The explicit fibre dynamics of brachium.simulate (CVODES BDF) under the optimal
+    excitations end within 1 degree of the target."""
+    model, start = compliant.model, compliant.states.iloc[0]
+    initial = {"q": [start[c] for c in EJC_START], "qdot": [0.0, 0.0],
+               "activation": [start[f"{m}.activation"] for m in model.muscle_names],
+               "fiber_length": [start[f"{m}.fiber_length"] for m in model.muscle_names]}
+    run = brachium.simulate(model, compliant.excitations, t_end=compliant.final_time,
+                            initial=initial, step=compliant.final_time / 30, rtol=1e-8,
+                            atol=1e-10, method="bdf")
+    assert run.success
+    for name, value in EJC_END.items():
+        assert abs(np.degrees(run.states.iloc[-1][name] - value)) < 1.0

@@ -28,6 +28,7 @@ def _pick(name):
 
 
 exp = _pick("exp")
+log = _pick("log")
 sqrt = _pick("sqrt")
 cos = _pick("cos")
 arcsin = _pick("arcsin")

@@ -257,6 +257,8 @@ def ballistic(
                                     "elbow_flexion=10 (repeatable; default: ejc's 10°, -50°)."),
     end: list[str] = typer.Option([], help="End coordinate in degrees (default: ejc's 80°, 40°)."),
     nodes: int = typer.Option(50, help="Collocation intervals."),
+    tendons: str = typer.Option("rigid", help="'rigid' or 'compliant' (fibre lengths as "
+                                "states, implicit force balance)."),
 ):
     """Seed 000's minimum-time movement from rest to rest (direct collocation, IPOPT): states,
     excitations, activations, forces and the paper-style figure.
@@ -266,11 +268,15 @@ def ballistic(
     """
     from ..optimal_control.ballistic import ballistic as run
 
+    if tendons not in ("rigid", "compliant"):
+        typer.echo(f"error: --tendons '{tendons}': expected 'rigid' or 'compliant'", err=True)
+        raise typer.Exit(2)
     m = _load(model)
     try:
         parse = lambda items: {k: float(np.radians(float(v))) for k, v in  # noqa: E731
                                (i.split("=", 1) for i in items)} or None
-        solution, written = run(m, out, start=parse(start), end=parse(end), nodes=nodes)
+        solution, written = run(m, out, start=parse(start), end=parse(end), nodes=nodes,
+                                muscle_dynamics=tendons)
     except (InputError, ModelError, ValueError) as err:
         typer.echo(f"error: {err}", err=True)
         raise typer.Exit(2) from None

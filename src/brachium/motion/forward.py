@@ -27,7 +27,7 @@ from ..errors import InputError, ModelError
 from ..io.storage import read_storage, write_storage
 from ..model import Model
 from ..muscle.activation import activation_rate
-from ..muscle.contraction import fiber_velocity, rigid_tendon_force, tendon_force
+from ..muscle.contraction import fiber_force_residual, fiber_velocity, rigid_tendon_force, tendon_force
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family
 
@@ -56,6 +56,7 @@ class _System:
     rhs: ca.Function           # (x, u) -> dx/dt
     tendon: ca.Function        # x -> tendon forces (M)
     names: list[str]
+    residual: ca.Function | None = None   # implicit: (x, u) -> fibre force balance (C)
 
 
 def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: float = 0.0,
@@ -199,9 +200,13 @@ def _reserve_actuators(model: Model, reserves: dict) -> tuple[tuple[str, str, fl
 
 
 @functools.lru_cache(maxsize=8)
-def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) -> _System:
+def _system(model: Model, excitation_floor: bool = True, actuators: tuple = (),
+            implicit: bool = False) -> _System:
     """The ODE of ``model`` as CasADi functions (built once per model and activation setting):
-    x = (q, q̇, activations, fibre lengths of the compliant-tendon muscles)."""
+    x = (q, q̇, activations, fibre lengths of the compliant-tendon muscles), u = (excitations,
+    actuator controls). ``implicit`` (optimal control): u also holds each compliant muscle's
+    normalised fibre velocity, the fibre lengths' derivative, and ``residual`` its force
+    balance (:func:`fiber_force_residual`), to be held at zero."""
     for muscle in model.muscles:
         if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in FIRST_ORDER_ACTIVATION:
             raise ModelError(f"muscle '{muscle.name}': forward simulation supports Thelen2003, "
@@ -209,32 +214,41 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = ()) 
     dynamics = compile_dynamics(model)
     names = free_coordinates(model)
     compliant = _compliant(model)
-    n, m, c = len(names), len(model.muscles), len(compliant)
-    x, u = ca.SX.sym("x", 2 * n + m + c), ca.SX.sym("u", m + len(actuators))
+    n, m, c, k = len(names), len(model.muscles), len(compliant), len(actuators)
+    x, u = ca.SX.sym("x", 2 * n + m + c), ca.SX.sym("u", m + k + (c if implicit else 0))
     q, qdot, a, lm = x[:n], x[n:2 * n], x[2 * n:2 * n + m], x[2 * n + m:]
     full_q = full_coordinate_vector(model, names, q)
     lengths = compile_model(model).lengths(full_q) if m else ca.SX(0, 1)
     arms = ca.jacobian(lengths, q)
     speeds = ca.mtimes(arms, qdot)
-    fibre = {i: lm[k] for k, i in enumerate(compliant)}
+    fibre = {i: lm[j] for j, i in enumerate(compliant)}
     tendon = _column([tendon_force(mu, lengths[i], fibre[i]) if i in fibre else
                       rigid_tendon_force(mu, a[i], lengths[i], speeds[i])
                       for i, mu in enumerate(model.muscles)])
     tau = -ca.mtimes(arms.T, tendon) + dynamics.limit_forces(q, qdot)
-    for k, (_, coordinate, force) in enumerate(actuators):
-        tau[names.index(coordinate)] += force * u[m + k]
+    for j, (_, coordinate, force) in enumerate(actuators):
+        tau[names.index(coordinate)] += force * u[m + j]
     qddot = dynamics.forward(q, qdot, tau)
     adot = _column([activation_rate(mu, u[i], a[i], excitation_floor)
                     for i, mu in enumerate(model.muscles)])
-    lmdot = _column([fiber_velocity(model.muscles[i], a[i], lengths[i], fibre[i])
-                     for i in compliant])
-    rhs = ca.vertcat(qdot, qddot, adot, lmdot)
+    muscles = [model.muscles[i] for i in compliant]
+    velocity = u[m + k:]
+    if implicit:
+        lmdot = _column([velocity[j] * curve_family(mu).velocity_unit(mu)
+                         for j, mu in enumerate(muscles)])
+    else:
+        lmdot = _column([fiber_velocity(mu, a[i], lengths[i], fibre[i])
+                         for i, mu in zip(compliant, muscles, strict=True)])
     opts = {"cse": True}
     labels = (names + [f"{c}_u" for c in names] + [f"{mu.name}.activation" for mu in model.muscles]
-              + [f"{model.muscles[i].name}.fiber_length" for i in compliant])
-    return _System(ca.Function("rhs", [x, u], [rhs], opts),
-                   ca.Function("tendon", [x], [tendon], opts),
-                   labels)
+              + [f"{mu.name}.fiber_length" for mu in muscles])
+    residual = None
+    if implicit:
+        residual = ca.Function("fiber_force_balance", [x, u], [_column([
+            fiber_force_residual(mu, a[i], lengths[i], fibre[i], velocity[j])
+            for j, (i, mu) in enumerate(zip(compliant, muscles, strict=True))])], opts)
+    return _System(ca.Function("rhs", [x, u], [ca.vertcat(qdot, qddot, adot, lmdot)], opts),
+                   ca.Function("tendon", [x], [tendon], opts), labels, residual)
 
 
 @functools.lru_cache(maxsize=8)

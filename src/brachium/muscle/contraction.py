@@ -37,6 +37,46 @@ def fiber_velocity(muscle: Muscle, activation, mt_length, fiber_length):
     return vN * family.velocity_unit(muscle)
 
 
+def fiber_force_residual(muscle: Muscle, activation, mt_length, fiber_length,
+                         normalized_velocity):
+    """(F^T − F^M cos α) / F_o of a De Groote-Fregly muscle with a compliant tendon, at fibre
+    velocity ``normalized_velocity`` (units of v_max·l_o): zero where the fibre is in
+    equilibrium. The implicit form of the contraction dynamics, for optimal control (no
+    inverse of the force-velocity curve, no division by activation)."""
+    _require_degroote(muscle)
+    p = muscle.curves
+    alpha = pennation_angle(fiber_length, muscle.fiber_width, muscle.maximum_pennation_angle)
+    lceN = fiber_length / muscle.optimal_fiber_length
+    fiber = (activation * degroote2016.active_force_length(lceN, p)
+             * degroote2016.force_velocity(normalized_velocity)
+             + degroote2016.passive_force_length(lceN, p) + p.fiber_damping * normalized_velocity)
+    return tendon_force(muscle, mt_length, fiber_length) / muscle.max_isometric_force \
+        - fiber * mo.cos(alpha)
+
+
+def isometric_state_at_force(muscle: Muscle, mt_length, force):
+    """(activation, fibre length in m) at which a De Groote-Fregly muscle with a compliant
+    tendon holds tendon force ``force`` (N) isometrically at muscle-tendon length ``mt_length``
+    (m): the tendon curve inverted, then the fibre's force balance at zero velocity."""
+    _require_degroote(muscle)
+    p = muscle.curves
+    strain = degroote2016.tendon_strain(force / muscle.max_isometric_force, p)
+    along = mt_length - muscle.tendon_slack_length * (1.0 + strain)
+    lce = fiber_length_from_projection(along, muscle.fiber_width)
+    alpha = pennation_angle(lce, muscle.fiber_width, muscle.maximum_pennation_angle)
+    lceN = lce / muscle.optimal_fiber_length
+    active = (force / muscle.max_isometric_force / mo.cos(alpha)
+              - degroote2016.passive_force_length(lceN, p))
+    return active / degroote2016.active_force_length(lceN, p), lce
+
+
+def _require_degroote(muscle: Muscle) -> None:
+    if curve_family(muscle) is not degroote2016:
+        raise ModelError(f"muscle '{muscle.name}': compliant tendons in optimal control need "
+                         "De Groote-Fregly muscles; use muscle.replace.degroote_muscles(model, "
+                         "rigid_tendon=False)")
+
+
 def tendon_force(muscle: Muscle, mt_length, fiber_length):
     """Tendon force (N) of a compliant tendon at the given muscle-tendon and fibre lengths (m)."""
     along = fiber_length_along_tendon(fiber_length, muscle.fiber_width)

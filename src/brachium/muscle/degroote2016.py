@@ -25,6 +25,7 @@ PASSIVE_SHAPE = 4.0                  # kPE
 PASSIVE_MIN_LENGTH = 0.2             # normalised fibre length where f_P = 0
 TENDON_C1, TENDON_C2, TENDON_C3 = 0.2, 1.0, 0.2
 FV_D1, FV_D2, FV_D3, FV_D4 = -0.3211346127989808, -8.149, -0.374, 0.8825327733249912
+FV_NEWTON_STEPS = 12                 # damped fibre velocity: Newton steps
 
 
 def minimum_normalized_fiber_length(p) -> float:
@@ -63,6 +64,11 @@ def tendon_force_length(strain, p: DeGrooteFregly2016Curves):
     return TENDON_C1 * mo.exp(tendon_stiffness(p) * (strain + 1.0 - TENDON_C2)) - TENDON_C3
 
 
+def tendon_strain(force, p: DeGrooteFregly2016Curves):
+    """The strain at which f_T equals the normalised tendon force ``force`` (> -c3)."""
+    return mo.log((force + TENDON_C3) / TENDON_C1) / tendon_stiffness(p) - 1.0 + TENDON_C2
+
+
 def tendon_force_length_derivative(strain, p: DeGrooteFregly2016Curves):
     k = tendon_stiffness(p)
     return TENDON_C1 * k * mo.exp(k * (strain + 1.0 - TENDON_C2))
@@ -79,5 +85,17 @@ def force_velocity_inverse(fv):
 
 
 def fiber_velocity(activation, fal, force, p: DeGrooteFregly2016Curves | None = None):
-    """Normalised fibre velocity at which a·f_L·f_V equals the active force multiplier F."""
-    return force_velocity_inverse(force / (activation * fal))
+    """Normalised fibre velocity v at which a·f_L·f_V(v) + damping·v equals the active force
+    multiplier ``force``. Undamped: the inverse curve. Damped: the left side increases in v;
+    FV_NEWTON_STEPS Newton steps from the undamped estimate (f_V within [0, 1.5]), which also
+    covers a = 0, where the equation is linear."""
+    beta = 0.0 if p is None else float(p.fiber_damping)
+    if beta == 0.0:
+        return force_velocity_inverse(force / (activation * fal))
+    afl = activation * fal
+    v = force_velocity_inverse(mo.clip(force / (mo.fmax(activation, 0.01) * mo.fmax(fal, 0.01)),
+                                       0.0, 1.5))
+    for _ in range(FV_NEWTON_STEPS):
+        slope = FV_D1 * FV_D2 / mo.sqrt((FV_D2 * v + FV_D3) ** 2 + 1.0)
+        v = v - (afl * force_velocity(v) + beta * v - force) / (afl * slope + beta)
+    return v

@@ -13,13 +13,19 @@ from ..model import DeGrooteFregly2016Curves, Millard2012Curves, Model, Thelen20
 
 
 def degroote_muscles(model: Model, *, rigid_tendon: bool = True,
-                     activation_smoothing: float = 10.0) -> Model:
+                     activation_smoothing: float = 10.0, fiber_damping: float | None = None
+                     ) -> Model:
     """``model`` with every muscle a DeGrooteFregly2016 muscle (``rigid_tendon``: tendon
     compliance ignored). ``activation_smoothing``: the tanh steepness of the activation
-    dynamics (Moco recommends 10; its default is 0.1)."""
+    dynamics (Moco recommends 10; its default is 0.1). ``fiber_damping``: the normalised
+    damping of every fibre (None: Millard's carries over, otherwise 0)."""
+    def curves(m):
+        c = _curves(m, activation_smoothing)
+        return c if fiber_damping is None else dataclasses.replace(c, fiber_damping=fiber_damping)
+
     return dataclasses.replace(model, muscles=tuple(
-        dataclasses.replace(m, curves=_curves(m, activation_smoothing),
-                            ignore_tendon_compliance=rigid_tendon) for m in model.muscles))
+        dataclasses.replace(m, curves=curves(m), ignore_tendon_compliance=rigid_tendon)
+        for m in model.muscles))
 
 
 def _curves(muscle, smoothing) -> DeGrooteFregly2016Curves:

@@ -22,16 +22,18 @@ EJC_GROUPS = {"flexors": ["BIC", "BRA", "BRD"], "extensors": ["TRI", "ANC"],
 
 
 def ballistic(model: Model, out: str | Path, *, start: dict | None = None,
-              end: dict | None = None, nodes: int = 50, groups: dict | None = None
-              ) -> tuple[Solution, list[Path]]:
+              end: dict | None = None, nodes: int = 50, groups: dict | None = None,
+              muscle_dynamics: str = "rigid") -> tuple[Solution, list[Path]]:
     """Solve and write states, controls, forces (.sto), a summary CSV and the paper-style
-    figure (joint angles; flexor, extensor and forearm forces; excitations and activations)."""
-    solution = minimum_time(model, start or EJC_START, end or EJC_END, nodes=nodes)
+    figure (joint angles; flexor, extensor and forearm forces; excitations and activations).
+    ``muscle_dynamics``: "rigid" or "compliant" tendons (:func:`minimum_time`)."""
+    solution = minimum_time(model, start or EJC_START, end or EJC_END, nodes=nodes,
+                            muscle_dynamics=muscle_dynamics)
     out = Path(out)
     written = solution.to_sto(out)
     summary = {"status": solution.status, "iterations": solution.iterations,
                "final_time_s": solution.final_time, "objective": solution.objective,
-               "solve_seconds": solution.solve_seconds}
+               "solve_seconds": solution.solve_seconds, "muscle_dynamics": muscle_dynamics}
     import pandas as pd
 
     written.append(write_csv_atomic(pd.DataFrame([summary]), out / "summary.csv"))

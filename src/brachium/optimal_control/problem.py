@@ -1,9 +1,12 @@
 """A muscle-driven optimal control problem: what to find, independent of how it is transcribed.
 
 States x = (q, q̇, activations[, fibre lengths]) with OpenSim's names (``r_elbow_flex``,
-``r_elbow_flex_u``, ``BIC.activation``), controls u = excitations in [0, 1]; the dynamics are
-those of ``brachium.simulate`` for the same model (``motion.forward._system``), so a solution
-replays by forward simulation. Objectives: final time, control effort ∫ Σ u² dt, tracking of
+``r_elbow_flex_u``, ``BIC.activation``, ``BIC.fiber_length``), controls u = excitations in
+[0, 1] and, for each compliant-tendon muscle, its normalised fibre velocity
+(``BIC.normalized_fiber_velocity``, in [−1, 1]) with the fibre's force balance held at every
+node (implicit contraction dynamics, De Groote-Fregly muscles). The dynamics are those of
+``brachium.simulate`` for the same model (``motion.forward._system``), so a solution replays by
+forward simulation. Objectives: final time, control effort ∫ Σ u² dt, tracking of
 coordinates; constraints: bounds, initial and final values, zero accelerations at either end.
 """
 
@@ -17,8 +20,11 @@ from ..dynamics import free_coordinates
 from ..errors import InputError
 from ..model import Model
 from ..motion.forward import _compliant, _system
+from ..muscle import degroote2016
+from ..muscle.families import curve_family, minimum_fiber_length
 
 SPEED_LIMIT = 50.0          # rad/s (or m/s): default bound on every speed
+FIBER_LENGTH_RANGE = (0.2, 1.8)   # x optimal fibre length: default fibre-length bounds
 SCHEMES = ("trapezoidal", "hermite-simpson")
 
 
@@ -46,12 +52,25 @@ class OptimalControlProblem:
     scheme: str = "hermite-simpson"
 
     @property
+    def system(self):
+        """The dynamics in implicit form (``motion.forward._system``)."""
+        return _system(self.model, implicit=True)
+
+    @property
     def state_names(self) -> list[str]:
-        return _system(self.model).names
+        return self.system.names
 
     @property
     def control_names(self) -> list[str]:
-        return list(self.model.muscle_names)
+        """Excitations (by muscle name), then the compliant muscles' fibre velocities."""
+        return list(self.model.muscle_names) + [
+            f"{self.model.muscles[i].name}.normalized_fiber_velocity"
+            for i in _compliant(self.model)]
+
+    def control_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lower, upper) per control: excitations in [0, 1], fibre velocities in [−1, 1]."""
+        m, c = len(self.model.muscles), len(_compliant(self.model))
+        return np.r_[np.zeros(m), -np.ones(c)], np.ones(m + c)
 
     def state_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) per state."""
@@ -64,8 +83,11 @@ class OptimalControlProblem:
                 lower[i], upper[i] = -SPEED_LIMIT, SPEED_LIMIT
             elif name.endswith(".activation"):
                 lower[i], upper[i] = 0.0, 1.0
-            else:                                      # fibre length: positive
-                lower[i] = 0.0
+            else:                                      # fibre length, as Moco bounds it
+                muscle = self.model.muscle(name.removesuffix(".fiber_length"))
+                lower[i] = max(minimum_fiber_length(muscle), FIBER_LENGTH_RANGE[0]
+                               * muscle.optimal_fiber_length)
+                upper[i] = FIBER_LENGTH_RANGE[1] * muscle.optimal_fiber_length
         for name, (lo, hi) in self.bounds.items():
             i = names.index(name)
             lower[i], upper[i] = lo, hi
@@ -78,6 +100,11 @@ class OptimalControlProblem:
             raise InputError(f"scheme '{self.scheme}': expected one of {SCHEMES}")
         if self.nodes < 2:
             raise InputError(f"nodes must be >= 2, got {self.nodes}")
+        for i in _compliant(self.model):
+            if curve_family(self.model.muscles[i]) is not degroote2016:
+                raise InputError(f"muscle '{self.model.muscles[i].name}': compliant tendons "
+                                 "are transcribed for De Groote-Fregly muscles; use "
+                                 "muscle.replace.degroote_muscles(model, rigid_tendon=False)")
         names = self.state_names
         for what, values in (("initial", self.initial), ("final", self.final),
                              ("bounds", self.bounds)):
@@ -102,9 +129,6 @@ class OptimalControlProblem:
         if not isinstance(t, tuple) and not t > 0:
             raise InputError(f"final_time must be > 0, got {t}")
         _check_actuated(self.model, {**self.initial, **self.final})
-        if _compliant(self.model):
-            raise InputError("compliant tendons are not transcribed yet: use "
-                             "muscle.replace.degroote_muscles(model) (rigid tendons)")
 
 
 def _check_tracking(tracking: dict, names: list[str], model: str) -> None:

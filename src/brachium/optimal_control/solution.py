@@ -9,7 +9,8 @@ import numpy as np
 import pandas as pd
 
 from ..io.storage import write_storage
-from ..motion.forward import _system
+from ..model import Model
+from ..muscle.families import curve_family
 
 
 @dataclass(frozen=True)
@@ -24,9 +25,11 @@ class Guess:
 @dataclass(frozen=True)
 class Solution:
     """IPOPT's ``status`` (e.g. "Solve_Succeeded"), ``success``, ``iterations``, ``objective``,
-    ``final_time`` (s), ``states`` and ``controls`` (excitations) per node (DataFrames indexed
-    by time), tendon ``forces`` (N), the solve's wall time (s), and where a failed iterate
-    breaks the constraints (``violations``)."""
+    ``final_time`` (s), ``states`` and ``controls`` (excitations, then compliant muscles'
+    normalised fibre velocities) per node (DataFrames indexed by time), tendon ``forces`` (N),
+    the wall time of transcription and solve (s), where a failed iterate breaks the
+    constraints (``violations``), and the problem's ``model`` (after any muscle replacement:
+    what ``brachium.simulate`` replays the excitations on)."""
 
     status: str
     success: bool
@@ -38,21 +41,28 @@ class Solution:
     forces: pd.DataFrame
     solve_seconds: float
     violations: str = ""
+    model: Model | None = None
 
     @classmethod
     def from_values(cls, problem, x, u, t_f, objective, stats, ok, elapsed, violations
                     ) -> Solution:
         """From states x (n_x, N + 1), excitations u (n_u, N + 1) and IPOPT's ``stats``."""
         times = pd.Index(np.linspace(0.0, t_f, problem.nodes + 1), name="time")
-        system = _system(problem.model)
+        system = problem.system
         forces = np.array(system.tendon.map(x.shape[1])(x)).reshape(-1, x.shape[1])
+        muscles = list(problem.model.muscle_names)
         return cls(status=str(stats.get("return_status", "unknown")), success=ok,
                    iterations=int(stats.get("iter_count", -1)), objective=objective,
                    final_time=t_f,
                    states=pd.DataFrame(x.T, index=times, columns=problem.state_names),
                    controls=pd.DataFrame(u.T, index=times, columns=problem.control_names),
-                   forces=pd.DataFrame(forces.T, index=times, columns=problem.control_names),
-                   solve_seconds=elapsed, violations=violations)
+                   forces=pd.DataFrame(forces.T, index=times, columns=muscles),
+                   solve_seconds=elapsed, violations=violations, model=problem.model)
+
+    @property
+    def excitations(self) -> pd.DataFrame:
+        """The excitations alone (a column per muscle)."""
+        return self.controls[list(self.forces.columns)]
 
     def to_sto(self, folder: str | Path) -> list[Path]:
         """states.sto (radians), controls.sto and forces.sto in ``folder``."""
@@ -70,7 +80,7 @@ class Solution:
         panels = [Panel("coordinates", "time (s)", "angle (deg)",
                         [(c, t, np.degrees(self.states[c].to_numpy()), f"C{k}-")
                          for k, c in enumerate(coordinates)])]
-        groups = groups or {"muscles": list(self.controls.columns)}
+        groups = groups or {"muscles": list(self.forces.columns)}
         for title, names in groups.items():
             panels.append(Panel(f"{title}: force", "time (s)", "tendon force (N)",
                                 [(n, t, self.forces[n].to_numpy(), f"C{k}-")
@@ -88,8 +98,9 @@ class Solution:
 
 def linear_guess(problem) -> Guess:
     """States linear from the initial to the final values (a state given at one end only is
-    held there; one given at neither, midway in its bounds), excitations 0.1, the final time
-    mid-range."""
+    held there; one given at neither, midway in its bounds; a fibre length not given at both
+    ends, the rigid-tendon fibre length along the guessed motion), excitations 0.1, fibre
+    velocities 0, the final time mid-range."""
     lower, upper = problem.state_bounds()
     names = problem.state_names
     middle = np.where(np.isfinite(lower) & np.isfinite(upper), (lower + upper) / 2,
@@ -110,7 +121,39 @@ def linear_guess(problem) -> Guess:
     for i in speeds:                       # the speeds of the linear path
         coordinate = names.index(names[i][:-2])
         x[i] = (end[coordinate] - start[coordinate]) / t_f
-    return Guess(x, np.full((len(problem.control_names), problem.nodes + 1), 0.1), t_f)
+    _rigid_fiber_lengths(problem, x, lower, upper)
+    u = np.zeros((len(problem.control_names), problem.nodes + 1))
+    m = len(problem.model.muscles)
+    u[:m] = 0.1
+    for k, name in enumerate(problem.control_names[m:]):       # the fibre lengths' rates
+        muscle = problem.model.muscle(name.split(".")[0])
+        rate = np.gradient(x[names.index(f"{muscle.name}.fiber_length")], tau * t_f)
+        u[m + k] = np.clip(rate / curve_family(muscle).velocity_unit(muscle), -1.0, 1.0)
+    return Guess(x, u, t_f)
+
+
+def _rigid_fiber_lengths(problem, x, lower, upper) -> None:
+    """Fill the fibre-length rows of ``x`` not given at both ends with the fibre length a rigid
+    tendon would leave at the guessed postures (within the bounds)."""
+    from ..analysis.geometry import evaluate_geometry
+    from ..compile import compile_model
+    from ..dynamics import compile_dynamics
+    from ..muscle.pennation import fiber_length_from_projection
+
+    model, names = problem.model, problem.state_names
+    rows = [i for i, n in enumerate(names) if n.endswith(".fiber_length")
+            and not (n in problem.initial and n in problem.final)]
+    if not rows:
+        return
+    n = len([c for c in names if c.endswith("_u")])
+    full = compile_dynamics(model).full_coordinates(model, x[:n].T)
+    lengths = evaluate_geometry(compile_model(model), full)[0]          # (N + 1, M)
+    for i in rows:
+        muscle = model.muscle(names[i].removesuffix(".fiber_length"))
+        j = model.muscle_names.index(muscle.name)
+        spanned = fiber_length_from_projection(lengths[:, j] - muscle.tendon_slack_length,
+                                               muscle.fiber_width)
+        x[i] = np.clip(spanned, lower[i], upper[i])
 
 
 def guess_from(problem, solution: Solution | Guess) -> Guess:

@@ -66,7 +66,7 @@ def solve(problem: OptimalControlProblem, guess: Solution | None = None,
     """Transcribe and solve ``problem`` from ``guess`` (default: states linear between the
     given initial and final values, excitations 0.1, t_f mid-range)."""
     problem.check()
-    system = _system(problem.model)
+    system = problem.system
     layout = _Layout(system.rhs.nnz_in(0), system.rhs.nnz_in(1), problem.nodes,
                      isinstance(problem.final_time, tuple))
     guess = guess_from(problem, guess) if guess is not None else linear_guess(problem)
@@ -96,12 +96,14 @@ def _transcribe(problem, layout, scale) -> dict:
     Xs, U, T = layout.split(z)
     T = T if layout.free_time else float(problem.final_time)
     X = ca.mtimes(ca.DM(np.diag(scale)), Xs)
-    rhs = _system(problem.model).rhs
+    rhs = problem.system.rhs
     defects = _defect_constraints(rhs, point, problem.scheme == "hermite-simpson", scale,
                                   layout, float(np.mean(problem.final_time)))
     constraints = [defects(z)]
     if problem.rest_acceleration:
         constraints.append(_rest_accelerations(problem, rhs, point, scale, layout)(z))
+    if problem.system.residual is not None and problem.system.residual.nnz_out(0):
+        constraints.append(_fiber_equilibrium(problem.system.residual, scale, layout)(z))
     return {"x": z, "f": _objective(problem, X, U, T), "g": ca.vertcat(*constraints)}
 
 
@@ -156,7 +158,7 @@ def _midpoints(X, U, f, h):
 @functools.lru_cache(maxsize=8)
 def _point_jacobian(model) -> ca.Function:
     """(x, u) → (f, A = ∂f/∂x, B = ∂f/∂u), sparse, for ``model``'s dynamics."""
-    rhs = _system(model).rhs
+    rhs = _system(model, implicit=True).rhs
     x, u = ca.SX.sym("x", rhs.nnz_in(0)), ca.SX.sym("u", rhs.nnz_in(1))
     f = rhs(x, u)
     return ca.Function("point_jacobian", [x, u], [f, ca.jacobian(f, x), ca.jacobian(f, u)])
@@ -209,8 +211,8 @@ def _scales(lower, upper, guess_x) -> np.ndarray:
 
 
 def _variable_bounds(problem, layout, lower, upper, scale):
-    """Bounds on z: state bounds (scaled) with the boundary values fixed, excitations in
-    [0, 1], the final time's range."""
+    """Bounds on z: state bounds (scaled) with the boundary values fixed, control bounds, the
+    final time's range."""
     names, N = problem.state_names, problem.nodes
     lx = np.repeat((lower / scale)[:, None], N + 1, axis=1)
     ux = np.repeat((upper / scale)[:, None], N + 1, axis=1)
@@ -218,7 +220,7 @@ def _variable_bounds(problem, layout, lower, upper, scale):
         for name, value in values.items():
             i = names.index(name)
             lx[i, column] = ux[i, column] = value / scale[i]
-    lu, uu = np.zeros((layout.n_u, N + 1)), np.ones((layout.n_u, N + 1))
+    lu, uu = (np.repeat(b[:, None], N + 1, axis=1) for b in problem.control_bounds())
     t = problem.final_time if layout.free_time else (None, None)
     return layout.join(lx, lu, t[0]), layout.join(ux, uu, t[1])
 
@@ -243,6 +245,23 @@ def _rest_accelerations(problem, rhs, point, scale, layout) -> ca.Function:
     return ca.Function("rest", [z], [g], {"custom_jacobian": jacobian, "jac_penalty": 0})
 
 
+def _fiber_equilibrium(residual: ca.Function, scale, layout) -> ca.Function:
+    """z → every compliant muscle's fibre force balance at every node (C·(N + 1),), with a
+    block-diagonal custom Jacobian."""
+    N = layout.nodes
+    x, u = ca.SX.sym("x", layout.n_x), ca.SX.sym("u", layout.n_u)
+    r = residual(ca.DM(scale) * x, u)
+    point = ca.Function("balance_jacobian", [x, u], [ca.jacobian(r, x), ca.jacobian(r, u)])
+    z = ca.MX.sym("z", layout.size)
+    Xs, U, _ = layout.split(z)
+    g = ca.vec(_parallel(ca.Function("balance", [x, u], [r]), N + 1)(Xs, U))
+    J_x, J_u = _parallel(point, N + 1)(Xs, U)
+    columns = [ca.diagcat(*ca.horzsplit(J_x, layout.n_x)), ca.diagcat(*ca.horzsplit(J_u, layout.n_u))]
+    columns += [ca.MX(g.numel(), 1)] if layout.free_time else []
+    jacobian = ca.Function("jac_balance", [z, ca.MX.sym("g", g.sparsity())], [ca.horzcat(*columns)])
+    return ca.Function("balance", [z], [g], {"custom_jacobian": jacobian, "jac_penalty": 0})
+
+
 def _place(block, node, count):
     """``block`` (rows, width) in the columns of ``node`` among ``count`` nodes."""
     rows, width = block.size1(), block.size2()
@@ -260,7 +279,8 @@ def _objective(problem, X, U, T):
 
     total = problem.time_weight * T
     if problem.effort_weight:
-        total += problem.effort_weight * integral(ca.sum1(U ** 2), ca.sum1(Um ** 2))
+        m = len(problem.model.muscles)            # excitations only
+        total += problem.effort_weight * integral(ca.sum1(U[:m, :] ** 2), ca.sum1(Um[:m, :] ** 2))
     tau = np.linspace(0, 1, N + 1)
     tau_m = (tau[:-1] + tau[1:]) / 2
     for name, (times, values, weight) in problem.tracking.items():
@@ -293,9 +313,16 @@ def _violations(problem, g, layout, t_f) -> str:
     k, i = np.unravel_index(np.argmax(np.abs(defects)), defects.shape)
     parts = [f"largest dynamics defect {abs(defects[k, i]):.3g} (scaled) in {names[i]} on "
              f"interval {k} (t = {k * t_f / N:.4g} to {(k + 1) * t_f / N:.4g} s)"]
-    rest = g[layout.n_x * N:]
+    n = len([c for c in names if c.endswith("_u")])
+    rest = g[layout.n_x * N:layout.n_x * N + (2 * n if problem.rest_acceleration else 0)]
     if rest.size and np.abs(rest).max() > 1e-6:
         parts.append(f"acceleration at rest off by {np.abs(rest).max():.3g} rad/s²")
+    balance = g[layout.n_x * N + rest.size:]
+    if balance.size and np.abs(balance).max() > 1e-6:
+        node, k = np.unravel_index(np.argmax(np.abs(balance)), (N + 1, balance.size // (N + 1)))
+        muscle = problem.control_names[len(problem.model.muscles) + k].split(".")[0]
+        parts.append(f"fibre force balance of {muscle} off by {np.abs(balance).max():.3g} F_o "
+                     f"at node {node}")
     return "; ".join(parts)
 
 
