@@ -11,7 +11,11 @@ from its linear guess, Moco from the midpoints of the bounds. brachium's time in
 the freshly loaded model (the first solve); a second solve on the compiled model is shown too.
 Moco's is ``study.solve()``.
 
-Run:  python bench/ballistic.py [--reference ../shared/reference] [--intervals 40]
+With --compliant, also the same problem with compliant tendons in both (fibre damping 0; Moco's
+implicit tendon dynamics, normalised tendon force in [0, 5]; Moco takes about 20 minutes on 2
+cores); without it, brachium's compliant solve alone.
+
+Run:  python bench/ballistic.py [--reference ../shared/reference] [--intervals 40] [--compliant]
 """
 
 from __future__ import annotations
@@ -33,49 +37,73 @@ from brachium.optimal_control.minimum_time import minimum_time
 REPO = Path(__file__).resolve().parents[1]
 
 
-def arm26_problem(model, intervals):
+def arm26_problem(model, intervals, compliant=False):
+    """The problem above; ``compliant``: compliant tendons (fibre damping 0, as the worker's
+    --compliant), activations and fibre lengths free at both ends."""
     elbow = "r_elbow_flex"
-    model = degroote_muscles(model.with_locked(["r_shoulder_elev"]), activation_smoothing=0.1)
+    model = degroote_muscles(model.with_locked(["r_shoulder_elev"]), activation_smoothing=0.1,
+                             rigid_tendon=not compliant, fiber_damping=0.0 if compliant else None)
     return OptimalControlProblem(model, final_time=(0.01, 1.0),
                                  initial={elbow: 0.1, f"{elbow}_u": 0.0},
                                  final={elbow: 1.6, f"{elbow}_u": 0.0},
                                  effort_weight=0.01, nodes=intervals, scheme="hermite-simpson")
 
 
+def moco(model_path: Path, intervals: int, compliant: bool) -> dict:
+    """Moco's summary (final_time, iterations, status, solve_seconds) from its worker."""
+    with tempfile.TemporaryDirectory() as work:
+        done = subprocess.run([sys.executable, str(REPO / "bench" / "moco_min_time_worker.py"),
+                               "--model", str(model_path.resolve()), "--intervals",
+                               str(intervals), "--out", str(Path(work) / "moco.csv"),
+                               *(["--compliant"] if compliant else [])],
+                              capture_output=True, text=True, cwd=work)
+    if done.returncode != 0:
+        sys.exit(f"Moco worker failed: {done.stderr.strip()[-500:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def row(name, t_f, iterations, seconds, status):
+    print(f"{name:30s}{t_f:10.5f}{iterations:12d}{seconds:11.2f}  {status}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reference", type=Path, default=REPO.parent / "shared" / "reference")
     parser.add_argument("--intervals", type=int, default=40)
+    parser.add_argument("--compliant", action="store_true",
+                        help="also compliant tendons in both (Moco takes about 20 minutes)")
     args = parser.parse_args()
+    path = args.reference / "models" / "arm26.osim"
     began = time.perf_counter()
-    model = brachium.load_model(args.reference / "models" / "arm26.osim")
+    model = brachium.load_model(path)
     problem = arm26_problem(model, args.intervals)
     ours = solve(problem)
     total = time.perf_counter() - began
     again = solve(problem)
-    with tempfile.TemporaryDirectory() as work:
-        done = subprocess.run([sys.executable, str(REPO / "bench" / "moco_min_time_worker.py"),
-                               "--model", str(args.reference / "models" / "arm26.osim"),
-                               "--intervals", str(args.intervals), "--out",
-                               str(Path(work) / "moco.csv")], capture_output=True, text=True)
-    if done.returncode != 0:
-        sys.exit(f"Moco worker failed: {done.stderr.strip()[-500:]}")
-    moco = json.loads(done.stdout.strip().splitlines()[-1])
+    theirs = moco(path, args.intervals, False)
+    print(f"arm26 elbow minimum time, {args.intervals} Hermite-Simpson intervals")
+    print(f"{'':30s}{'t_f (s)':>10s}{'iterations':>12s}{'solve (s)':>11s}  status")
+    row("OpenSim Moco 4.6", theirs["final_time"], theirs["iterations"],
+        theirs["solve_seconds"], theirs["status"])
+    row("brachium (first solve)", ours.final_time, ours.iterations, total,
+        f"{ours.status} (model compile included)")
+    row("brachium (compiled)", again.final_time, again.iterations, again.solve_seconds,
+        again.status)
+    print(f"t_f brachium / Moco: {ours.final_time / theirs['final_time']:.4f}; "
+          f"time ratio Moco / brachium: {theirs['solve_seconds'] / total:.2f}x")
+    compliant = solve(arm26_problem(model, args.intervals, compliant=True))
+    row("brachium, compliant tendons", compliant.final_time, compliant.iterations,
+        compliant.solve_seconds, compliant.status)
+    if args.compliant:
+        theirs = moco(path, args.intervals, True)
+        row("Moco 4.6, compliant tendons", theirs["final_time"], theirs["iterations"],
+            theirs["solve_seconds"], theirs["status"])
+        print(f"compliant: t_f brachium / Moco {compliant.final_time / theirs['final_time']:.4f}"
+              f"; time ratio {theirs['solve_seconds'] / compliant.solve_seconds:.1f}x")
     began = time.perf_counter()
     ejc = minimum_time(brachium.load_model("ejc"), EJC_START, EJC_END, nodes=args.intervals)
     t_ejc = time.perf_counter() - began
-    print(f"arm26 elbow minimum time, {args.intervals} Hermite-Simpson intervals")
-    print(f"{'':24s}{'t_f (s)':>10s}{'iterations':>12s}{'solve (s)':>11s}  status")
-    print(f"{'OpenSim Moco 4.6':24s}{moco['final_time']:10.5f}{moco['iterations']:12d}"
-          f"{moco['solve_seconds']:11.2f}  {moco['status']}")
-    print(f"{'brachium (first solve)':24s}{ours.final_time:10.5f}{ours.iterations:12d}"
-          f"{total:11.2f}  {ours.status} (model compile included)")
-    print(f"{'brachium (compiled)':24s}{again.final_time:10.5f}{again.iterations:12d}"
-          f"{again.solve_seconds:11.2f}  {again.status}")
-    print(f"t_f brachium / Moco: {ours.final_time / moco['final_time']:.4f}; "
-          f"time ratio Moco / brachium: {moco['solve_seconds'] / total:.2f}x")
-    print(f"ejc ballistic: t_f {ejc.final_time:.4f} s, {ejc.iterations} iterations, "
-          f"{t_ejc:.1f} s, {ejc.status}")
+    row("ejc ballistic (coarse guess in)", ejc.final_time, ejc.iterations, t_ejc, ejc.status)
 
 
 if __name__ == "__main__":

@@ -26,10 +26,11 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InputError
-from ..motion.forward import _system
+from ..motion.forward import _compliant, _system
 from .problem import OptimalControlProblem
 from .solution import Solution, guess_from, linear_guess
 
+TENDON_FORCE_RANGE = (0.0, 5.0)   # F^T / F_o of compliant tendons, as Moco bounds it
 IPOPT = {"ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": 3000,
          "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-8, "ipopt.print_level": 0,
          "print_time": False, "ipopt.sb": "yes"}
@@ -73,11 +74,11 @@ def solve(problem: OptimalControlProblem, guess: Solution | None = None,
     lower, upper = problem.state_bounds()
     scale = _scales(lower, upper, guess.x)
     began = time.perf_counter()
-    solver = ca.nlpsol("collocation", "ipopt", _transcribe(problem, layout, scale),
-                       {**IPOPT, **(options or {})})
+    nlp, lbg, ubg = _transcribe(problem, layout, scale)
+    solver = ca.nlpsol("collocation", "ipopt", nlp, {**IPOPT, **(options or {})})
     lbz, ubz = _variable_bounds(problem, layout, lower, upper, scale)
     z0 = np.clip(layout.join(guess.x / scale[:, None], guess.u, guess.final_time), lbz, ubz)
-    result = solver(x0=z0, lbx=lbz, ubx=ubz, lbg=0, ubg=0)
+    result = solver(x0=z0, lbx=lbz, ubx=ubz, lbg=lbg, ubg=ubg)
     elapsed = time.perf_counter() - began
     stats = solver.stats()
     Xs, U, T = layout.split(result["x"])
@@ -89,8 +90,9 @@ def solve(problem: OptimalControlProblem, guess: Solution | None = None,
                                 report)
 
 
-def _transcribe(problem, layout, scale) -> dict:
-    """IPOPT's problem: z, the objective, and the constraints (defects, rest accelerations)."""
+def _transcribe(problem, layout, scale) -> tuple[dict, np.ndarray, np.ndarray]:
+    """IPOPT's problem (z, the objective, the constraints: defects, rest accelerations, fibre
+    force balances, tendon-force bounds) and the constraints' lower and upper bounds."""
     point = _point_jacobian(problem.model)
     z = ca.MX.sym("z", layout.size)
     Xs, U, T = layout.split(z)
@@ -99,12 +101,29 @@ def _transcribe(problem, layout, scale) -> dict:
     rhs = problem.system.rhs
     defects = _defect_constraints(rhs, point, problem.scheme == "hermite-simpson", scale,
                                   layout, float(np.mean(problem.final_time)))
-    constraints = [defects(z)]
+    constraints, bounds = [defects(z)], [(0.0, 0.0, layout.n_x * layout.nodes)]
     if problem.rest_acceleration:
-        constraints.append(_rest_accelerations(problem, rhs, point, scale, layout)(z))
-    if problem.system.residual is not None and problem.system.residual.nnz_out(0):
-        constraints.append(_fiber_equilibrium(problem.system.residual, scale, layout)(z))
-    return {"x": z, "f": _objective(problem, X, U, T), "g": ca.vertcat(*constraints)}
+        rest = _rest_accelerations(problem, rhs, point, scale, layout)
+        constraints.append(rest(z))
+        bounds.append((0.0, 0.0, rest.nnz_out(0)))
+    compliant = _compliant(problem.model)
+    if compliant:
+        balance = _pointwise(problem.system.residual, scale, layout, "balance")
+        tendon = _pointwise(_normalized_tendon_forces(problem, compliant), scale, layout,
+                            "tendon")
+        constraints += [balance(z), tendon(z)]
+        bounds += [(0.0, 0.0, balance.nnz_out(0)), (*TENDON_FORCE_RANGE, tendon.nnz_out(0))]
+    lbg = np.concatenate([np.full(n, lo) for lo, _, n in bounds])
+    ubg = np.concatenate([np.full(n, hi) for _, hi, n in bounds])
+    return {"x": z, "f": _objective(problem, X, U, T), "g": ca.vertcat(*constraints)}, lbg, ubg
+
+
+def _normalized_tendon_forces(problem, compliant) -> ca.Function:
+    """(x, u) → F^T / F_o of the compliant-tendon muscles."""
+    x, u = ca.SX.sym("x", len(problem.state_names)), ca.SX.sym("u", len(problem.control_names))
+    forces = problem.system.tendon(x)
+    return ca.Function("tendon", [x, u], [ca.vertcat(*[
+        forces[i] / problem.model.muscles[i].max_isometric_force for i in compliant])])
 
 
 def _defect_constraints(rhs, point, hermite_simpson, scale, layout, final_time) -> ca.Function:
@@ -245,21 +264,23 @@ def _rest_accelerations(problem, rhs, point, scale, layout) -> ca.Function:
     return ca.Function("rest", [z], [g], {"custom_jacobian": jacobian, "jac_penalty": 0})
 
 
-def _fiber_equilibrium(residual: ca.Function, scale, layout) -> ca.Function:
-    """z → every compliant muscle's fibre force balance at every node (C·(N + 1),), with a
+def _pointwise(function: ca.Function, scale, layout, name: str) -> ca.Function:
+    """z → ``function`` (x, u) at every node ((rows·(N + 1),), node by node), with a
     block-diagonal custom Jacobian."""
     N = layout.nodes
     x, u = ca.SX.sym("x", layout.n_x), ca.SX.sym("u", layout.n_u)
-    r = residual(ca.DM(scale) * x, u)
-    point = ca.Function("balance_jacobian", [x, u], [ca.jacobian(r, x), ca.jacobian(r, u)])
+    r = function(ca.DM(scale) * x, u)
+    point = ca.Function(f"{name}_jacobian", [x, u], [ca.jacobian(r, x), ca.jacobian(r, u)])
     z = ca.MX.sym("z", layout.size)
     Xs, U, _ = layout.split(z)
-    g = ca.vec(_parallel(ca.Function("balance", [x, u], [r]), N + 1)(Xs, U))
+    g = ca.vec(_parallel(ca.Function(name, [x, u], [r]), N + 1)(Xs, U))
     J_x, J_u = _parallel(point, N + 1)(Xs, U)
-    columns = [ca.diagcat(*ca.horzsplit(J_x, layout.n_x)), ca.diagcat(*ca.horzsplit(J_u, layout.n_u))]
+    columns = [ca.diagcat(*ca.horzsplit(J_x, layout.n_x)),
+               ca.diagcat(*ca.horzsplit(J_u, layout.n_u))]
     columns += [ca.MX(g.numel(), 1)] if layout.free_time else []
-    jacobian = ca.Function("jac_balance", [z, ca.MX.sym("g", g.sparsity())], [ca.horzcat(*columns)])
-    return ca.Function("balance", [z], [g], {"custom_jacobian": jacobian, "jac_penalty": 0})
+    jacobian = ca.Function(f"jac_{name}", [z, ca.MX.sym("g", g.sparsity())],
+                           [ca.horzcat(*columns)])
+    return ca.Function(name, [z], [g], {"custom_jacobian": jacobian, "jac_penalty": 0})
 
 
 def _place(block, node, count):
@@ -317,12 +338,17 @@ def _violations(problem, g, layout, t_f) -> str:
     rest = g[layout.n_x * N:layout.n_x * N + (2 * n if problem.rest_acceleration else 0)]
     if rest.size and np.abs(rest).max() > 1e-6:
         parts.append(f"acceleration at rest off by {np.abs(rest).max():.3g} rad/s²")
-    balance = g[layout.n_x * N + rest.size:]
+    c = len(_compliant(problem.model)) * (N + 1)
+    balance = g[layout.n_x * N + rest.size:][:c]
     if balance.size and np.abs(balance).max() > 1e-6:
         node, k = np.unravel_index(np.argmax(np.abs(balance)), (N + 1, balance.size // (N + 1)))
         muscle = problem.control_names[len(problem.model.muscles) + k].split(".")[0]
         parts.append(f"fibre force balance of {muscle} off by {np.abs(balance).max():.3g} F_o "
                      f"at node {node}")
+    tendon = g[layout.n_x * N + rest.size + c:]
+    outside = np.maximum(TENDON_FORCE_RANGE[0] - tendon, tendon - TENDON_FORCE_RANGE[1])
+    if tendon.size and outside.max() > 1e-6:
+        parts.append(f"a tendon force outside {TENDON_FORCE_RANGE} F_o by {outside.max():.3g}")
     return "; ".join(parts)
 
 
