@@ -8,9 +8,10 @@ model's own. The
 start is at rest (zero speed and acceleration) with the activations (and isometric fibre
 lengths) of seed 000's rule (:func:`rest_state.rest_state`); the end is at rest too (zero speed
 and acceleration). A
-small control-effort term (``effort_weight``) regularises the bang-bang solution. A coarse
-trapezoidal solve on a quarter of the nodes gives the initial guess (``coarse=False``: the
-linear guess).
+small control-effort term (``effort_weight``) regularises the bang-bang solution. A cheaper
+problem solved first gives the initial guess (``coarse=False``: the linear guess): with rigid
+tendons a trapezoidal solve on a quarter of the nodes, with compliant ones the rigid-tendon
+movement (:func:`solution.compliant_guess`).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ from ..model import Model
 from ..muscle.replace import degroote_muscles
 from .problem import OptimalControlProblem
 from .rest_state import rest_state
-from .solution import Solution
+from .solution import Solution, compliant_guess
 from .transcription import solve
 
 MUSCLE_DYNAMICS = ("rigid", "compliant", "model")
@@ -78,7 +79,13 @@ def minimum_time(model: Model, start: dict[str, float], end: dict[str, float], *
                                     final=final, rest_acceleration=rest, time_weight=1.0,
                                     effort_weight=effort_weight, nodes=nodes, scheme=scheme)
     guess = None
-    if coarse:
+    if coarse and muscle_dynamics == "compliant":          # the rigid-tendon movement first
+        rigid = minimum_time(model, start, end, nodes=nodes, rest=rest, scheme=scheme,
+                             effort_weight=effort_weight, final_time=final_time,
+                             synergists=synergists, initial_activation=initial_activation,
+                             coarse=False, options=options)
+        guess = compliant_guess(problem, rigid) if rigid.success else None
+    elif coarse:
         rough = replace(problem, nodes=max(nodes // 4, 5), scheme="trapezoidal")
         first = solve(rough, options=options)
         guess = first if first.success else None

@@ -99,8 +99,8 @@ class Solution:
 def linear_guess(problem) -> Guess:
     """States linear from the initial to the final values (a state given at one end only is
     held there; one given at neither, midway in its bounds; a fibre length not given at both
-    ends, the rigid-tendon fibre length along the guessed motion), excitations 0.1, fibre
-    velocities 0, the final time mid-range."""
+    ends, the isometric equilibrium along the guessed motion and activations), excitations 0.1,
+    fibre velocities from the fibre lengths' rates, the final time mid-range."""
     lower, upper = problem.state_bounds()
     names = problem.state_names
     middle = np.where(np.isfinite(lower) & np.isfinite(upper), (lower + upper) / 2,
@@ -121,39 +121,87 @@ def linear_guess(problem) -> Guess:
     for i in speeds:                       # the speeds of the linear path
         coordinate = names.index(names[i][:-2])
         x[i] = (end[coordinate] - start[coordinate]) / t_f
-    _rigid_fiber_lengths(problem, x, lower, upper)
+    _equilibrium_fiber_lengths(problem, x, lower, upper)
     u = np.zeros((len(problem.control_names), problem.nodes + 1))
     m = len(problem.model.muscles)
     u[:m] = 0.1
-    for k, name in enumerate(problem.control_names[m:]):       # the fibre lengths' rates
-        muscle = problem.model.muscle(name.split(".")[0])
-        rate = np.gradient(x[names.index(f"{muscle.name}.fiber_length")], tau * t_f)
-        u[m + k] = np.clip(rate / curve_family(muscle).velocity_unit(muscle), -1.0, 1.0)
+    u[m:] = _velocity_guess(problem, x, t_f)
     return Guess(x, u, t_f)
 
 
-def _rigid_fiber_lengths(problem, x, lower, upper) -> None:
-    """Fill the fibre-length rows of ``x`` not given at both ends with the fibre length a rigid
-    tendon would leave at the guessed postures (within the bounds)."""
-    from ..analysis.geometry import evaluate_geometry
-    from ..compile import compile_model
-    from ..dynamics import compile_dynamics
-    from ..muscle.pennation import fiber_length_from_projection
+def _equilibrium_fiber_lengths(problem, x, lower, upper) -> None:
+    """Fill the fibre-length rows of ``x`` not given at both ends with the isometric
+    equilibrium fibre lengths at the guessed postures and activations (within the bounds)."""
+    from ..muscle.equilibrium import solve_isometric_equilibrium
 
-    model, names = problem.model, problem.state_names
+    names = problem.state_names
     rows = [i for i, n in enumerate(names) if n.endswith(".fiber_length")
             and not (n in problem.initial and n in problem.final)]
     if not rows:
         return
-    n = len([c for c in names if c.endswith("_u")])
+    muscles = [problem.model.muscle(names[i].removesuffix(".fiber_length")) for i in rows]
+    lengths = _mt_lengths(problem, x, muscles)
+    activation = np.array([x[names.index(f"{m.name}.activation")] for m in muscles]).T
+    state = solve_isometric_equilibrium(muscles, lengths, activation)
+    for k, i in enumerate(rows):
+        x[i] = np.clip(state.fiber_length[:, k], lower[i], upper[i])
+
+
+def _mt_lengths(problem, x, muscles) -> np.ndarray:
+    """Muscle-tendon lengths (N + 1, len(muscles)) at the postures of states ``x``."""
+    from ..analysis.geometry import evaluate_geometry
+    from ..compile import compile_model
+    from ..dynamics import compile_dynamics
+
+    model = problem.model
+    n = len([c for c in problem.state_names if c.endswith("_u")])
     full = compile_dynamics(model).full_coordinates(model, x[:n].T)
-    lengths = evaluate_geometry(compile_model(model), full)[0]          # (N + 1, M)
-    for i in rows:
-        muscle = model.muscle(names[i].removesuffix(".fiber_length"))
-        j = model.muscle_names.index(muscle.name)
-        spanned = fiber_length_from_projection(lengths[:, j] - muscle.tendon_slack_length,
-                                               muscle.fiber_width)
-        x[i] = np.clip(spanned, lower[i], upper[i])
+    lengths = evaluate_geometry(compile_model(model), full)[0]
+    return lengths[:, [model.muscle_names.index(m.name) for m in muscles]]
+
+
+def _velocity_guess(problem, x, t_f) -> np.ndarray:
+    """Normalised fibre velocities (C, N + 1): the rates of the fibre-length rows of ``x``."""
+    names, m = problem.state_names, len(problem.model.muscles)
+    times = np.linspace(0.0, t_f, problem.nodes + 1)
+    rows = []
+    for name in problem.control_names[m:]:
+        muscle = problem.model.muscle(name.split(".")[0])
+        rate = np.gradient(x[names.index(f"{muscle.name}.fiber_length")], times)
+        rows.append(np.clip(rate / curve_family(muscle).velocity_unit(muscle), -1.0, 1.0))
+    return np.array(rows).reshape(-1, problem.nodes + 1)
+
+
+def compliant_guess(problem, rigid: Solution) -> Guess:
+    """A guess for a compliant-tendon ``problem`` from a rigid-tendon solution of the same
+    movement: its coordinates, speeds, activations and excitations, and the fibre lengths at
+    which the tendons carry its tendon forces (the tendon curve inverted), their rates as the
+    fibre velocities."""
+    from ..muscle import degroote2016
+    from ..muscle.pennation import fiber_length_from_projection
+
+    old = np.linspace(0, 1, len(rigid.states))
+    new = np.linspace(0, 1, problem.nodes + 1)
+    resample = lambda v: np.interp(new, old, v)  # noqa: E731
+    names, lower, upper = problem.state_names, *problem.state_bounds()
+    x = np.zeros((len(names), problem.nodes + 1))
+    for i, name in enumerate(names):
+        if name in rigid.states:
+            x[i] = resample(rigid.states[name].to_numpy())
+    fibres = [i for i, n in enumerate(names) if n.endswith(".fiber_length")]
+    muscles = [problem.model.muscle(names[i].removesuffix(".fiber_length")) for i in fibres]
+    lengths = _mt_lengths(problem, x, muscles)
+    for k, (i, muscle) in enumerate(zip(fibres, muscles, strict=True)):
+        force = np.maximum(resample(rigid.forces[muscle.name].to_numpy()), 0.0)
+        strain = degroote2016.tendon_strain(force / muscle.max_isometric_force, muscle.curves)
+        along = lengths[:, k] - muscle.tendon_slack_length * (1.0 + strain)
+        x[i] = np.clip(fiber_length_from_projection(along, muscle.fiber_width), lower[i],
+                       upper[i])
+    m = len(problem.model.muscles)
+    u = np.zeros((len(problem.control_names), problem.nodes + 1))
+    u[:m] = [resample(rigid.controls[name].to_numpy()) for name in problem.model.muscle_names]
+    u[m:] = _velocity_guess(problem, x, rigid.final_time)
+    return Guess(x, u, rigid.final_time)
 
 
 def guess_from(problem, solution: Solution | Guess) -> Guess:

@@ -30,7 +30,6 @@ from ..motion.forward import _compliant, _system
 from .problem import OptimalControlProblem
 from .solution import Solution, guess_from, linear_guess
 
-TENDON_FORCE_RANGE = (0.0, 5.0)   # F^T / F_o of compliant tendons, as Moco bounds it
 IPOPT = {"ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": 3000,
          "ipopt.tol": 1e-8, "ipopt.constr_viol_tol": 1e-8, "ipopt.print_level": 0,
          "print_time": False, "ipopt.sb": "yes"}
@@ -92,7 +91,7 @@ def solve(problem: OptimalControlProblem, guess: Solution | None = None,
 
 def _transcribe(problem, layout, scale) -> tuple[dict, np.ndarray, np.ndarray]:
     """IPOPT's problem (z, the objective, the constraints: defects, rest accelerations, fibre
-    force balances, tendon-force bounds) and the constraints' lower and upper bounds."""
+    force balances) and the constraints' lower and upper bounds."""
     point = _point_jacobian(problem.model)
     z = ca.MX.sym("z", layout.size)
     Xs, U, T = layout.split(z)
@@ -106,24 +105,13 @@ def _transcribe(problem, layout, scale) -> tuple[dict, np.ndarray, np.ndarray]:
         rest = _rest_accelerations(problem, rhs, point, scale, layout)
         constraints.append(rest(z))
         bounds.append((0.0, 0.0, rest.nnz_out(0)))
-    compliant = _compliant(problem.model)
-    if compliant:
+    if _compliant(problem.model):
         balance = _pointwise(problem.system.residual, scale, layout, "balance")
-        tendon = _pointwise(_normalized_tendon_forces(problem, compliant), scale, layout,
-                            "tendon")
-        constraints += [balance(z), tendon(z)]
-        bounds += [(0.0, 0.0, balance.nnz_out(0)), (*TENDON_FORCE_RANGE, tendon.nnz_out(0))]
+        constraints.append(balance(z))
+        bounds.append((0.0, 0.0, balance.nnz_out(0)))
     lbg = np.concatenate([np.full(n, lo) for lo, _, n in bounds])
     ubg = np.concatenate([np.full(n, hi) for _, hi, n in bounds])
     return {"x": z, "f": _objective(problem, X, U, T), "g": ca.vertcat(*constraints)}, lbg, ubg
-
-
-def _normalized_tendon_forces(problem, compliant) -> ca.Function:
-    """(x, u) → F^T / F_o of the compliant-tendon muscles."""
-    x, u = ca.SX.sym("x", len(problem.state_names)), ca.SX.sym("u", len(problem.control_names))
-    forces = problem.system.tendon(x)
-    return ca.Function("tendon", [x, u], [ca.vertcat(*[
-        forces[i] / problem.model.muscles[i].max_isometric_force for i in compliant])])
 
 
 def _defect_constraints(rhs, point, hermite_simpson, scale, layout, final_time) -> ca.Function:
@@ -338,17 +326,12 @@ def _violations(problem, g, layout, t_f) -> str:
     rest = g[layout.n_x * N:layout.n_x * N + (2 * n if problem.rest_acceleration else 0)]
     if rest.size and np.abs(rest).max() > 1e-6:
         parts.append(f"acceleration at rest off by {np.abs(rest).max():.3g} rad/s²")
-    c = len(_compliant(problem.model)) * (N + 1)
-    balance = g[layout.n_x * N + rest.size:][:c]
+    balance = g[layout.n_x * N + rest.size:]
     if balance.size and np.abs(balance).max() > 1e-6:
         node, k = np.unravel_index(np.argmax(np.abs(balance)), (N + 1, balance.size // (N + 1)))
         muscle = problem.control_names[len(problem.model.muscles) + k].split(".")[0]
         parts.append(f"fibre force balance of {muscle} off by {np.abs(balance).max():.3g} F_o "
                      f"at node {node}")
-    tendon = g[layout.n_x * N + rest.size + c:]
-    outside = np.maximum(TENDON_FORCE_RANGE[0] - tendon, tendon - TENDON_FORCE_RANGE[1])
-    if tendon.size and outside.max() > 1e-6:
-        parts.append(f"a tendon force outside {TENDON_FORCE_RANGE} F_o by {outside.max():.3g}")
     return "; ".join(parts)
 
 
