@@ -188,3 +188,43 @@ def test_compliant_replay_by_forward_simulation(compliant):
     assert run.success
     for name, value in EJC_END.items():
         assert abs(np.degrees(run.states.iloc[-1][name] - value)) < 1.0
+
+
+@pytest.mark.parametrize("scheme", ["hermite-simpson", "trapezoidal"])
+@pytest.mark.parametrize("free_time", [True, False])
+def test_assembled_jacobians_match_finite_differences(ejc, scheme, free_time):
+    """The custom Jacobians of the defects, rest accelerations and fibre force balances
+    (compliant ejc, 3 intervals) against central differences of the constraints."""
+    import casadi as ca
+
+    from brachium.muscle.replace import degroote_muscles
+    from brachium.optimal_control import constraints
+
+    model = degroote_muscles(ejc, rigid_tendon=False, fiber_damping=0.01)
+    problem = OptimalControlProblem(model, nodes=3, scheme=scheme, rest_acceleration=True,
+                                    final_time=(0.1, 0.3) if free_time else 0.2)
+    system, point = problem.system, constraints.point_jacobian(model)
+    layout = constraints.Layout(system.rhs.nnz_in(0), system.rhs.nnz_in(1), 3, free_time)
+    from brachium.optimal_control.solution import linear_guess
+
+    rng = np.random.default_rng(7)
+    scale = rng.uniform(0.5, 2.0, layout.n_x)
+    guess = linear_guess(problem)                  # taut tendons, fibres in equilibrium
+    x = guess.x * rng.uniform(0.99, 1.01, guess.x.shape) / scale[:, None]
+    u = np.clip(guess.u + rng.uniform(-0.05, 0.05, guess.u.shape), -1, 1)
+    z0 = layout.join(x, u, 0.2)
+    functions = [constraints.defect_constraints(system.rhs, point, scheme == "hermite-simpson",
+                                                scale, layout, 0.2),
+                 constraints.rest_accelerations(problem, system.rhs, point, scale, layout),
+                 constraints.pointwise(system.residual, scale, layout, "balance")]
+    z = ca.MX.sym("z", layout.size)
+    for function in functions:
+        exact = np.array(ca.Function("J", [z], [ca.jacobian(function(z), z)])(z0))
+        step, numeric = 1e-7, np.zeros_like(exact)   # its error is O(step²): 3e-6 relative
+        for i in range(layout.size):
+            e = np.zeros(layout.size)
+            e[i] = step
+            numeric[:, i] = (np.array(function(z0 + e)) - np.array(function(z0 - e))).ravel()
+        numeric /= 2 * step
+        size = np.abs(numeric) + 1e-3 * np.abs(numeric).max()
+        assert (np.abs(exact - numeric) / size).max() < 2e-5
