@@ -24,7 +24,7 @@ from ..muscle import degroote2016
 from ..muscle.families import curve_family, minimum_fiber_length
 
 SPEED_LIMIT = 50.0          # rad/s (or m/s): default bound on every speed
-FIBER_LENGTH_RANGE = (0.2, 1.8)   # x optimal fibre length: default fibre-length bounds
+FIBER_LENGTH_RANGE = (0.2, 1.8)   # x optimal fibre length: the De Groote-Fregly curves' span
 SCHEMES = ("trapezoidal", "hermite-simpson")
 
 
@@ -83,7 +83,7 @@ class OptimalControlProblem:
                 lower[i], upper[i] = -SPEED_LIMIT, SPEED_LIMIT
             elif name.endswith(".activation"):
                 lower[i], upper[i] = 0.0, 1.0
-            else:                                      # fibre length, as Moco bounds it
+            else:                                      # fibre length
                 muscle = self.model.muscle(name.removesuffix(".fiber_length"))
                 lower[i] = max(minimum_fiber_length(muscle), FIBER_LENGTH_RANGE[0]
                                * muscle.optimal_fiber_length)
