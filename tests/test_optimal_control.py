@@ -228,3 +228,21 @@ def test_assembled_jacobians_match_finite_differences(ejc, scheme, free_time):
         numeric /= 2 * step
         size = np.abs(numeric) + 1e-3 * np.abs(numeric).max()
         assert (np.abs(exact - numeric) / size).max() < 2e-5
+
+
+def test_cli_ballistic_with_compliant_tendons(tmp_path):
+    from typer.testing import CliRunner
+
+    from brachium.cli.main import app
+    from brachium.io.storage import read_storage
+
+    runner = CliRunner()
+    bad = runner.invoke(app, ["ballistic", "ejc", "--tendons", "stiff", "--out", str(tmp_path)])
+    assert bad.exit_code == 2 and "--tendons 'stiff'" in bad.output
+    result = runner.invoke(app, ["ballistic", "ejc", "--nodes", "12", "--tendons", "compliant",
+                                 "--out", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    states = read_storage(tmp_path / "states.sto")
+    assert "BIC.fiber_length" in states.columns
+    assert abs(np.degrees(states["elbow_flexion"].iloc[-1] - EJC_END["elbow_flexion"])) < 1e-3
+    assert (tmp_path / "ballistic.png").stat().st_size > 0
