@@ -2,6 +2,8 @@
 IPOPT): converged, boundary conditions met, the tri-phasic agonist–antagonist–agonist pattern,
 synergists not lumped, and an independent replay by forward simulation."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -118,6 +120,12 @@ def test_a_failed_solve_is_reported(ejc):
     assert failed.violations
     with pytest.raises(InputError, match="IPOPT: .* Try more nodes"):
         require_success(failed)
+    compliant = replace(problem, model=degroote_muscles(ejc, rigid_tendon=False,
+                                                        fiber_damping=0.01),
+                        rest_acceleration=True)
+    report = solve(compliant, options={"ipopt.max_iter": 5}).violations
+    assert "largest dynamics defect" in report and "on interval" in report
+    assert "acceleration at rest off by" in report and "fibre force balance of" in report
 
 
 def test_tracking_the_excitations_of_a_solution_recovers_its_motion(ejc, solution):

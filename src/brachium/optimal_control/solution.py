@@ -166,7 +166,7 @@ def _velocity_guess(problem, x, t_f) -> np.ndarray:
     times = np.linspace(0.0, t_f, problem.nodes + 1)
     rows = []
     for name in problem.control_names[m:]:
-        muscle = problem.model.muscle(name.split(".")[0])
+        muscle = problem.model.muscle(name.removesuffix(".normalized_fiber_velocity"))
         rate = np.gradient(x[names.index(f"{muscle.name}.fiber_length")], times)
         rows.append(np.clip(rate / curve_family(muscle).velocity_unit(muscle), -1.0, 1.0))
     return np.array(rows).reshape(-1, problem.nodes + 1)

@@ -158,7 +158,7 @@ def _violations(problem, g, layout, t_f) -> str:
     balance = g[layout.n_x * N + rest.size:]
     if balance.size and np.abs(balance).max() > 1e-6:
         node, k = np.unravel_index(np.argmax(np.abs(balance)), (N + 1, balance.size // (N + 1)))
-        muscle = problem.control_names[len(problem.model.muscles) + k].split(".")[0]
+        muscle = problem.model.muscles[_compliant(problem.model)[k]].name
         parts.append(f"fibre force balance of {muscle} off by {np.abs(balance).max():.3g} F_o "
                      f"at node {node}")
     return "; ".join(parts)
