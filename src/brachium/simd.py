@@ -23,7 +23,7 @@ import os
 import platform
 import subprocess
 import tempfile
-import threading
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -235,6 +235,10 @@ def _wait(process: subprocess.Popen) -> None:
         raise subprocess.CalledProcessError(process.returncode, process.args, stderr=err)
 
 
+_POOL = ThreadPoolExecutor(max_workers=max(1, (os.cpu_count() or 1) - 1))
+"""Threads kept for batch evaluation (ctypes releases the GIL), so a call starts none."""
+
+
 @dataclass(frozen=True)
 class BatchFunction:
     """Evaluates an SX function of one input at many frames: x (N, n_in) -> one dense array
@@ -254,14 +258,13 @@ class BatchFunction:
         if padded != n:
             x = np.vstack([x, np.repeat(x[-1:], padded - n, axis=0)])
         outs = [np.empty((padded, size)) for size in self.n_out]
-        chunks = np.array_split(np.arange(padded // LANES), max(1, self.threads))
-        work = [threading.Thread(target=self._run, args=(x, outs, c[0] * LANES,
-                                                         len(c) * LANES))
-                for c in chunks if len(c)]
-        for t in work:
-            t.start()
-        for t in work:
-            t.join()
+        chunks = [c for c in np.array_split(np.arange(padded // LANES), max(1, self.threads))
+                  if len(c)]
+        jobs = [_POOL.submit(self._run, x, outs, c[0] * LANES, len(c) * LANES)
+                for c in chunks[1:]]
+        self._run(x, outs, chunks[0][0] * LANES, len(chunks[0]) * LANES)   # this thread too
+        for job in jobs:
+            job.result()
         return [self._dense(o[:n], pattern) for o, pattern in zip(outs, self.patterns, strict=True)]
 
     @staticmethod
