@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import InputError, ModelError
 from ..model import Muscle
-from ..muscle import millard2012, thelen2003
+from ..muscle import degroote2016, millard2012, thelen2003
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family, minimum_fiber_length
 from ..muscle.pennation import fiber_length_from_projection, pennation_angle
@@ -56,9 +56,12 @@ def _one(muscle: Muscle, mt_length, mt_speed):
         curves, force_velocity = muscle.curves, thelen2003.force_velocity
     elif family is millard2012:
         curves, force_velocity = millard2012.build(muscle.curves, True), millard2012.force_velocity
+    elif family is degroote2016:
+        curves, force_velocity = muscle.curves, lambda v, _: degroote2016.force_velocity(v)
     else:
         raise ModelError(f"muscle '{muscle.name}': rigid-tendon strength is defined for "
-                         "Thelen2003 and Millard2012 muscles; use strength='max_isometric'")
+                         "Thelen2003, Millard2012 and DeGrooteFregly2016 muscles; use "
+                         "strength='max_isometric'")
     fiber = fiber_length_from_projection(mt_length - muscle.tendon_slack_length,
                                          muscle.fiber_width)
     cos_alpha = np.cos(pennation_angle(fiber, muscle.fiber_width,

@@ -44,12 +44,9 @@ def fiber_force_residual(muscle: Muscle, activation, mt_length, fiber_length,
     equilibrium. The implicit form of the contraction dynamics, for optimal control (no
     inverse of the force-velocity curve, no division by activation)."""
     _require_degroote(muscle)
-    p = muscle.curves
     alpha = pennation_angle(fiber_length, muscle.fiber_width, muscle.maximum_pennation_angle)
     lceN = fiber_length / muscle.optimal_fiber_length
-    fiber = (activation * degroote2016.active_force_length(lceN, p)
-             * degroote2016.force_velocity(normalized_velocity)
-             + degroote2016.passive_force_length(lceN, p) + p.fiber_damping * normalized_velocity)
+    fiber = degroote2016.fiber_force(activation, lceN, normalized_velocity, muscle.curves)
     return tendon_force(muscle, mt_length, fiber_length) / muscle.max_isometric_force \
         - fiber * mo.cos(alpha)
 
@@ -107,10 +104,7 @@ def rigid_tendon_force(muscle: Muscle, activation, mt_length, mt_speed):
     lceN = lce / muscle.optimal_fiber_length
     vN = mt_speed * cos_alpha / family.velocity_unit(muscle)
     if family is degroote2016:
-        p = muscle.curves
-        fiber = (activation * degroote2016.active_force_length(lceN, p)
-                 * degroote2016.force_velocity(vN) + degroote2016.passive_force_length(lceN, p)
-                 + p.fiber_damping * vN)
+        fiber = degroote2016.fiber_force(activation, lceN, vN, muscle.curves)
         return muscle.max_isometric_force * fiber * cos_alpha
     curves = millard2012.build(muscle.curves, True)
     a = clamp_activation(millard2012, muscle.minimum_activation, activation)

@@ -79,6 +79,12 @@ def force_velocity(vN):
     return FV_D1 * mo.arcsinh(FV_D2 * vN + FV_D3) + FV_D4
 
 
+def fiber_force(activation, lceN, vN, p: DeGrooteFregly2016Curves):
+    """Normalised fibre force a·f_L·f_V + f_P + damping·v, along the fibre."""
+    return (activation * active_force_length(lceN, p) * force_velocity(vN)
+            + passive_force_length(lceN, p) + p.fiber_damping * vN)
+
+
 def force_velocity_inverse(fv):
     """Normalised fibre velocity giving f_V = fv."""
     return (mo.sinh((fv - FV_D4) / FV_D1) - FV_D3) / FV_D2

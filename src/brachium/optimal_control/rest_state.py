@@ -19,10 +19,10 @@ from ..compile import compile_model
 from ..dynamics import compile_dynamics, free_coordinates
 from ..errors import InputError
 from ..load_sharing.qp import solve_frames
-from ..load_sharing.strength import compliant_tendon_strength
+from ..load_sharing.strength import compliant_tendon_strength, rigid_tendon_strength
 from ..model import Model
 from ..motion.forward import _compliant
-from ..muscle.contraction import isometric_state_at_force, rigid_tendon_force
+from ..muscle.contraction import isometric_state_at_force
 
 SIMILAR = 0.8        # a_i >= 0.8 a_j within a synergist group ("within 20 %")
 
@@ -65,10 +65,8 @@ def _strength(model: Model, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray
     """(active strength, passive force) per muscle at rest (N): rigid tendons at zero speed,
     compliant ones in isometric equilibrium."""
     muscles, compliant = model.muscles, _compliant(model)
-    passive = np.array([float(rigid_tendon_force(m, 0.0, lengths[i], 0.0)) if i not in compliant
-                        else 0.0 for i, m in enumerate(muscles)])
-    active = np.array([float(rigid_tendon_force(m, 1.0, lengths[i], 0.0)) if i not in compliant
-                       else 0.0 for i, m in enumerate(muscles)]) - passive
+    active, passive = (v[0] for v in rigid_tendon_strength(muscles, lengths[None],
+                                                          np.zeros((1, len(muscles)))))
     if compliant:
         S, P = compliant_tendon_strength([muscles[i] for i in compliant],
                                          lengths[compliant][None])
