@@ -13,10 +13,11 @@ StaticOptimization on the same setup (one run: it takes about half a minute).
 brachium's times cover the whole job from the motion table: smoothing, inverse dynamics, muscle
 geometry, strengths and the 121 QPs. "first call" includes building the CasADi functions;
 "built" is a second call (as in a batch of trials); "jit" uses machine-code geometry
-(``jit=True``, compiled once and cached on disk). Optimality: the mean of Σ a² per frame, and
-the largest violation of the joint moments (brachium's own inverse dynamics; OpenSim's
-activations are put into the same equations, with its strengths, so its violation includes the
-differences between the two tools' inputs).
+(``jit=True``, compiled once and cached on disk), best of 30 runs and their median (a 4 ms run
+is at the mercy of the machine's other work; OpenSim's 0.5 s runs average it out).
+Optimality: the mean of Σ a² per frame, and the largest violation of the joint moments
+(brachium's own inverse dynamics; OpenSim's activations are put into the same equations, with
+its strengths, so its violation includes the differences between the two tools' inputs).
 """
 
 from __future__ import annotations
@@ -37,12 +38,22 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def timed(fn, repeat=1):
-    best, result = np.inf, None
+    """(best wall time over ``repeat`` runs, result)."""
+    times, result = [], None
     for _ in range(repeat):
         start = time.perf_counter()
         result = fn()
-        best = min(best, time.perf_counter() - start)
-    return best, result
+        times.append(time.perf_counter() - start)
+    return min(times), result
+
+
+def median_time(fn, repeat):
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
 
 
 def main():
@@ -110,7 +121,8 @@ def arm26(ref):
     model = brachium.load_model(model_path)
     t_built, ours = timed(lambda: run(model), repeat=5)
     run(model, jit=True)                                  # compile (or load the cache)
-    t_jit, _ = timed(lambda: run(model, jit=True), repeat=5)
+    t_jit, _ = timed(lambda: run(model, jit=True), repeat=30)
+    t_jit_median = median_time(lambda: run(model, jit=True), 30)
     with tempfile.TemporaryDirectory() as work:
         t_osim = opensim_so(setup, [model_path, ik_path], work)
         theirs_a = read_storage(Path(work) / "so_activation.sto")[model.muscle_names].to_numpy()
@@ -122,7 +134,8 @@ def arm26(ref):
     print(f"arm26 tutorial, {len(a)} frames, OpenSim's formulation")
     print(f"{'':22s}{'time':>10s}{'per frame':>12s}{'vs OpenSim':>12s}")
     for name, t in (("OpenSim 4.6", t_osim), ("brachium first call", t_first),
-                    ("brachium built", t_built), ("brachium jit", t_jit)):
+                    ("brachium built", t_built), ("brachium jit", t_jit),
+                    ("brachium jit, median", t_jit_median)):
         print(f"{name:22s}{t:9.4f}s{1e6 * t / len(a):10.0f}µs{t_osim / t:11.1f}x")
     print(f"mean Σa² per frame: brachium {np.mean((a ** 2).sum(1)):.6f}, "
           f"OpenSim {np.mean((theirs_a ** 2).sum(1)):.6f}")

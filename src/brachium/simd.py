@@ -23,16 +23,14 @@ import os
 import platform
 import subprocess
 import tempfile
-from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
+from .batch import LANES, BatchFunction
 from .native import cache_dir, compiler
 
-LANES = 4
 CHUNK = 1000           # SX instructions per generated C function
 FLAGS = ("-O2", "-mavx2", "-ffp-contract=off", "-fPIC")
 LARGE = 200_000        # instructions above which -O1 is used (compile time; same speed here)
@@ -235,53 +233,6 @@ def _wait(process: subprocess.Popen) -> None:
         raise subprocess.CalledProcessError(process.returncode, process.args, stderr=err)
 
 
-_POOL = ThreadPoolExecutor(max_workers=max(1, (os.cpu_count() or 1) - 1))
-"""Threads kept for batch evaluation (ctypes releases the GIL), so a call starts none."""
-
-
-@dataclass(frozen=True)
-class BatchFunction:
-    """Evaluates an SX function of one input at many frames: x (N, n_in) -> one dense array
-    (N, rows, cols) per output."""
-
-    library: ctypes.CDLL
-    symbol: str
-    n_in: int
-    n_out: tuple[int, ...]
-    patterns: tuple[tuple[int, int, np.ndarray, np.ndarray], ...]   # rows, cols, nz rows, nz cols
-    threads: int = 2
-
-    def __call__(self, x: np.ndarray) -> list[np.ndarray]:
-        x = np.ascontiguousarray(x, dtype=float)
-        n = len(x)
-        padded = -(-n // LANES) * LANES
-        if padded != n:
-            x = np.vstack([x, np.repeat(x[-1:], padded - n, axis=0)])
-        outs = [np.empty((padded, size)) for size in self.n_out]
-        chunks = [c for c in np.array_split(np.arange(padded // LANES), max(1, self.threads))
-                  if len(c)]
-        jobs = [_POOL.submit(self._run, x, outs, c[0] * LANES, len(c) * LANES)
-                for c in chunks[1:]]
-        self._run(x, outs, chunks[0][0] * LANES, len(chunks[0]) * LANES)   # this thread too
-        for job in jobs:
-            job.result()
-        return [self._dense(o[:n], pattern) for o, pattern in zip(outs, self.patterns, strict=True)]
-
-    @staticmethod
-    def _dense(values, pattern):
-        rows, cols, nz_rows, nz_cols = pattern
-        dense = np.zeros((len(values), rows, cols))
-        dense[:, nz_rows, nz_cols] = values
-        return dense
-
-    def _run(self, x, outs, start, count):
-        pointers = (ctypes.POINTER(ctypes.c_double) * len(outs))(
-            *[o[start:].ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for o in outs])
-        getattr(self.library, self.symbol)(
-            x[start:].ctypes.data_as(ctypes.POINTER(ctypes.c_double)), pointers,
-            ctypes.c_long(count))
-
-
 def _digest(fn: ca.Function, flags: tuple[str, ...]) -> str:
     """Cache key: the function itself (CasADi's serialization), this code generator and the
     compiler flags, so a cached library is found without writing its source again."""
@@ -306,4 +257,4 @@ def simd_batch(fn: ca.Function) -> BatchFunction:
     patterns = tuple((sp.size1(), sp.size2(), np.array(sp.row(), int), np.array(sp.get_col(), int))
                      for sp in (fn.sparsity_out(i) for i in range(fn.n_out())))
     return BatchFunction(lib, symbol, fn.nnz_in(0), tuple(fn.nnz_out(i) for i in range(fn.n_out())),
-                         patterns)
+                         patterns, fn.n_instructions())

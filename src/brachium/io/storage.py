@@ -34,24 +34,36 @@ def read_storage(path: str | Path) -> pd.DataFrame:
     if not body:
         raise InputError(f"{path}: no column labels after 'endheader'")
     labels = _split_labels(body[0][1])
-    rows = []
-    for number, line in body[1:]:
-        fields = line.split()
-        if len(fields) != len(labels):
-            raise InputError(f"{path}, line {number}: {len(fields)} values for {len(labels)} "
-                             f"columns {labels}")
-        try:
-            rows.append([float(f) for f in fields])
-        except ValueError:
-            raise InputError(f"{path}, line {number}: not a number in {fields}") from None
-    frame = pd.DataFrame(np.array(rows, float).reshape(-1, len(labels)), columns=labels)
-    time = next((c for c in labels if c.lower() == "time"), None)
+    values = _numbers(path, body[1:], labels)
+    time = next((j for j, c in enumerate(labels) if c.lower() == "time"), None)
     if time is None:
         raise InputError(f"{path}: no 'time' column in {labels}")
-    frame = frame.set_index(time).rename_axis("time")
+    frame = pd.DataFrame(np.delete(values, time, axis=1),
+                         index=pd.Index(values[:, time], name="time"),
+                         columns=labels[:time] + labels[time + 1:])
     frame.attrs.update(name=name, header=header, comments=comments,
                        in_degrees=header.get("inDegrees", "no").lower() == "yes")
     return frame
+
+
+def _numbers(path: Path, rows: list[tuple[int, str]], labels: list[str]) -> np.ndarray:
+    """The data rows as an array (rows, labels); a row with the wrong count or a field that is
+    not a number is an error naming its line."""
+    cells = [line.split() for _, line in rows]
+    for (number, _), row in zip(rows, cells, strict=True):
+        if len(row) != len(labels):
+            raise InputError(f"{path}, line {number}: {len(row)} values for {len(labels)} "
+                             f"columns {labels}")
+    try:
+        return np.array(cells, float).reshape(len(rows), len(labels))
+    except ValueError:
+        pass
+    for (number, _), row in zip(rows, cells, strict=True):      # find the line at fault
+        try:
+            [float(c) for c in row]
+        except ValueError:
+            raise InputError(f"{path}, line {number}: not a number in {row}") from None
+    raise AssertionError("unreachable: every row parsed")
 
 
 def _header(lines: list[str]) -> tuple[str, dict[str, str], list[str]]:
@@ -108,9 +120,11 @@ def motion_coordinates(model: Model, table: pd.DataFrame, *, source: str = "moti
                          f"'{model.name}' ({model.coordinate_names})")
     q = np.tile([c.default_value for c in model.coordinates], (len(table), 1))
     degrees = table.attrs.get("in_degrees", False)
+    values = table.to_numpy(float)
+    where = {name: j for j, name in enumerate(table.columns)}
     for i, coordinate in enumerate(model.coordinates):
-        if coordinate.name in table.columns:
-            values = table[coordinate.name].to_numpy(float)
+        if coordinate.name in where:
+            column = values[:, where[coordinate.name]]
             rotational = coordinate.motion_type == "rotational"
-            q[:, i] = np.radians(values) if degrees and rotational else values
+            q[:, i] = np.radians(column) if degrees and rotational else column
     return q

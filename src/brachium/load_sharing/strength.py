@@ -14,8 +14,11 @@ the compliant-tendon alternative (isometric equilibrium at full and at no activa
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 
+from .. import mathops as mo
+from ..batch import map_frames
 from ..errors import InputError, ModelError
 from ..model import Muscle
 from ..muscle import degroote2016, millard2012, thelen2003
@@ -42,15 +45,34 @@ def compliant_tendon_strength(muscles: list[Muscle], mt_length) -> tuple[np.ndar
 def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed
                           ) -> tuple[np.ndarray, np.ndarray]:
     """(active strength, passive force) in N, both (N, M), from muscle–tendon lengths (m) and
-    lengthening speeds (m/s), each (N, M)."""
-    active = np.zeros(np.shape(mt_length))
-    passive = np.zeros(np.shape(mt_length))
-    for j, muscle in enumerate(muscles):
-        active[:, j], passive[:, j] = _one(muscle, mt_length[:, j], mt_speed[:, j])
-    return active, passive
+    lengthening speeds (m/s), each (N, M): one mapped call of :func:`_strength_function`."""
+    shape = np.shape(mt_length)
+    active, passive = map_frames(_strength_function(muscles), mt_length, mt_speed)
+    return active.reshape(shape), passive.reshape(shape)
+
+
+_BUILT: dict[tuple[int, ...], tuple[tuple[Muscle, ...], ca.Function]] = {}
+"""Strength functions by the identities of their muscles (hashing a muscle hashes its whole
+path, which takes milliseconds on large models); the muscles are kept to pin the identities."""
+
+
+def _strength_function(muscles: list[Muscle]) -> ca.Function:
+    """(l^MT (M), v^MT (M)) -> (active strength (M), passive force (M)), in N."""
+    key = tuple(map(id, muscles))
+    if key not in _BUILT:
+        _BUILT[key] = (tuple(muscles), _build_strength(muscles))
+    return _BUILT[key][1]
+
+
+def _build_strength(muscles: list[Muscle]) -> ca.Function:
+    length, speed = ca.SX.sym("mt_length", len(muscles)), ca.SX.sym("mt_speed", len(muscles))
+    pairs = [_one(m, length[j], speed[j]) for j, m in enumerate(muscles)]
+    return ca.Function("rigid_tendon_strength", [length, speed],
+                       [ca.vertcat(*(a for a, _ in pairs)), ca.vertcat(*(p for _, p in pairs))])
 
 
 def _one(muscle: Muscle, mt_length, mt_speed):
+    """Active strength and passive force of one muscle (symbolic or numeric)."""
     family = curve_family(muscle)
     if family is thelen2003:
         curves, force_velocity = muscle.curves, thelen2003.force_velocity
@@ -64,7 +86,7 @@ def _one(muscle: Muscle, mt_length, mt_speed):
                          "strength='max_isometric'")
     fiber = fiber_length_from_projection(mt_length - muscle.tendon_slack_length,
                                          muscle.fiber_width)
-    cos_alpha = np.cos(pennation_angle(fiber, muscle.fiber_width,
+    cos_alpha = mo.cos(pennation_angle(fiber, muscle.fiber_width,
                                        muscle.maximum_pennation_angle))
     lceN = fiber / muscle.optimal_fiber_length
     vN = mt_speed * cos_alpha / family.velocity_unit(muscle)
@@ -72,4 +94,4 @@ def _one(muscle: Muscle, mt_length, mt_speed):
     active = (muscle.max_isometric_force * family.active_force_length(lceN, curves)
               * force_velocity(vN, curves) * cos_alpha)
     passive = muscle.max_isometric_force * family.passive_force_length(lceN, curves) * cos_alpha
-    return np.where(engaged, active, 0.0), np.where(engaged, passive, 0.0)
+    return mo.where(engaged, active, 0.0), mo.where(engaged, passive, 0.0)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
-from scipy.signal import lfilter, lfiltic
+from scipy.signal import lfilter
 
 from ..errors import InputError
 
@@ -46,7 +46,10 @@ def butterworth3(values: np.ndarray, dt: float, cutoff: float) -> np.ndarray:
     def one_pass(x):
         """y = x for the first 3 samples, then the recursion (numerator a, denominator b)."""
         x = np.asarray(x, float).reshape(len(x), -1)
-        state = np.column_stack([lfiltic(a, b, column[2::-1], column[2::-1]) for column in x.T])
+        past = x[2::-1]                          # the first 3 samples, latest first
+        # lfilter's state after inputs = outputs = past (scipy.signal.lfiltic, all columns)
+        state = np.stack([sum((a[i] - b[i]) * past[i - m - 1] for i in range(m + 1, 4))
+                          for m in range(3)])
         rest = lfilter(a, b, x[3:], axis=0, zi=state)[0]
         return np.concatenate([x[:3], rest])
 

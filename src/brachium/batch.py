@@ -1,0 +1,117 @@
+"""Evaluation at many frames (frames first): a CasADi function through its mapped form
+(:func:`map_frames`), or a compiled four-lane library (:class:`BatchFunction`, from
+``simd.simd_batch``) on threads.
+
+:func:`map_frames` hands NumPy memory to CasADi directly (``Function.buffer``): converting
+arrays to and from ``DM`` costs ~45 µs per 700 numbers, more than many small functions take.
+
+A BatchFunction splits the frames evenly between the calling thread and kept worker threads. Small batches
+run on the calling thread alone: handing work to a thread costs tens of microseconds (waking an
+idle one can take a millisecond on a virtual machine). Splitting into more, smaller pieces taken
+from a shared counter was measured and is slower (arm26 geometry, 121 frames: median 1.6 ms
+for two halves, 2.1 ms for eight pieces, 1.8 ms on one thread).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import os
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+LANES = 4              # frames per instruction of the generated code
+PARALLEL_WORK = 1_000_000
+"""Instructions × groups of four frames below which a call stays on one thread (~0.3 ms)."""
+
+_POOL = ThreadPoolExecutor(max_workers=max(1, (os.cpu_count() or 1) - 1))
+"""Threads kept for batch evaluation (ctypes releases the GIL), so a call starts none."""
+
+
+@dataclass(frozen=True)
+class BatchFunction:
+    """Evaluates an SX function of one input at many frames: x (N, n_in) -> one dense array
+    (N, rows, cols) per output. ``instructions``: the function's SX instruction count."""
+
+    library: ctypes.CDLL
+    symbol: str
+    n_in: int
+    n_out: tuple[int, ...]
+    patterns: tuple[tuple[int, int, np.ndarray, np.ndarray], ...]   # rows, cols, nz rows, nz cols
+    instructions: int
+    threads: int = 2
+
+    def __call__(self, x: np.ndarray) -> list[np.ndarray]:
+        x = np.ascontiguousarray(x, dtype=float)
+        n = len(x)
+        padded = -(-n // LANES) * LANES
+        if padded != n:
+            x = np.vstack([x, np.repeat(x[-1:], padded - n, axis=0)])
+        outs = [np.empty((padded, size)) for size in self.n_out]
+        groups = padded // LANES
+        threads = self.threads if groups * self.instructions >= PARALLEL_WORK else 1
+        parts = [p for p in np.array_split(np.arange(groups), threads) if len(p)]
+        jobs = [_POOL.submit(self._run, x, outs, p[0] * LANES, len(p) * LANES)
+                for p in parts[1:]]
+        self._run(x, outs, parts[0][0] * LANES, len(parts[0]) * LANES)   # this thread too
+        for job in jobs:
+            job.result()
+        return [self._dense(o[:n], pattern) for o, pattern in zip(outs, self.patterns, strict=True)]
+
+    @staticmethod
+    def _dense(values, pattern):
+        rows, cols, nz_rows, nz_cols = pattern
+        dense = np.zeros((len(values), rows, cols))
+        dense[:, nz_rows, nz_cols] = values
+        return dense
+
+    def _run(self, x, outs, start, count):
+        pointers = (ctypes.POINTER(ctypes.c_double) * len(outs))(
+            *[o[start:].ctypes.data_as(ctypes.POINTER(ctypes.c_double)) for o in outs])
+        getattr(self.library, self.symbol)(
+            x[start:].ctypes.data_as(ctypes.POINTER(ctypes.c_double)), pointers,
+            ctypes.c_long(count))
+
+
+def map_frames(fn: ca.Function, *inputs: np.ndarray) -> list[np.ndarray]:
+    """``fn`` (dense inputs) at N frames: each input (N, rows) or (N, rows, cols), the same
+    for all frames if it has no frame axis (1-D or 2-D when ``fn`` takes a matrix); returns
+    one dense array (N, rows, cols) per output. One call of ``fn.map(N)``."""
+    n = next(len(x) for x, k in zip(inputs, range(fn.n_in()), strict=True)
+             if np.ndim(x) > (1 if fn.size2_in(k) == 1 else 2))
+    args = [_column_major(x, fn.size1_in(k), fn.size2_in(k), n, fn.name_in(k))
+            for k, x in enumerate(inputs)]
+    results = [np.empty((n, fn.nnz_out(k))) for k in range(fn.n_out())]
+    buffer, evaluate = _mapped(fn, n).buffer()
+    for k, x in enumerate(args):
+        buffer.set_arg(k, memoryview(x))
+    for k, y in enumerate(results):
+        buffer.set_res(k, memoryview(y))
+    evaluate()
+    return [_dense_frames(y, fn.sparsity_out(k)) for k, y in enumerate(results)]
+
+
+@functools.lru_cache(maxsize=128)
+def _mapped(fn: ca.Function, frames: int) -> ca.Function:
+    return fn.map(frames)
+
+
+def _column_major(x, rows: int, cols: int, n: int, name: str) -> np.ndarray:
+    """(n, rows * cols) C-ordered: each frame's matrix column by column, as CasADi stores it."""
+    x = np.asarray(x, float)
+    if x.ndim == (1 if cols == 1 else 2):
+        x = np.broadcast_to(x, (n, *x.shape))
+    if x.size != n * rows * cols:
+        raise ValueError(f"input '{name}': shape {x.shape}, expected ({n}, {rows}, {cols})")
+    x = x.reshape(n, rows, cols)
+    return np.ascontiguousarray(x.transpose(0, 2, 1)).reshape(n, rows * cols)
+
+
+def _dense_frames(values: np.ndarray, sparsity: ca.Sparsity) -> np.ndarray:
+    """(N, nnz) nonzeros of a frame's output -> (N, rows, cols)."""
+    dense = np.zeros((len(values), sparsity.size1(), sparsity.size2()))
+    dense[:, np.array(sparsity.row(), int), np.array(sparsity.get_col(), int)] = values
+    return dense
