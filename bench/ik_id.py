@@ -6,7 +6,8 @@ Run:  python bench/ik_id.py [--reference ../shared/reference]
 
 OpenSim's tools load their model each time, so each OpenSim time includes a model load; the
 brachium times are given with the model load and the building of its CasADi functions (first
-call) and with the functions built (a second call, as in a batch of trials).
+call), with the functions built (later calls, as in a batch of trials) and with ``jit=True``
+(the solver step and the dynamics as machine code, compiled once and cached on disk).
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 import brachium
 from brachium.io import read_trc
@@ -43,22 +46,36 @@ def main():
         model = brachium.load_model(model_path)
         ik.to_mot(model, work / "ik.mot")
         t_id, _ = timed(lambda: brachium.inverse_dynamics(model, work / "ik.mot"))
-        t_ik2, _ = timed(lambda: brachium.inverse_kinematics(model, read_trc(markers_path)))
-        t_id2, _ = timed(lambda: brachium.inverse_dynamics(model, work / "ik.mot"))
+        ik_built = lambda **kw: brachium.inverse_kinematics(model, read_trc(markers_path), **kw)  # noqa: E731
+        id_built = lambda **kw: brachium.inverse_dynamics(model, work / "ik.mot", **kw)  # noqa: E731
+        t_ik2, t_id2 = median_time(ik_built), median_time(id_built)
+        ik_built(jit=True), id_built(jit=True)               # compile (or load the cache)
+        t_ik3 = median_time(lambda: ik_built(jit=True))
+        t_id3 = median_time(lambda: id_built(jit=True))
         done = subprocess.run([sys.executable, str(Path(__file__).with_name(
             "opensim_motion_worker.py")), str(model_path), str(markers_path), str(work)],
             capture_output=True, text=True, cwd=Path(__file__).parent)
         if done.returncode != 0:
             sys.exit(f"OpenSim worker failed: {done.stderr.strip()[-500:]}")
         o_ik, o_id = (float(v) for v in done.stdout.split()[-2:])
-    print("arm26 tutorial, 121 frames")
-    print(f"{'':28s}{'first call':>12s}{'built':>10s}{'OpenSim 4.6':>13s}{'ratio (built)':>15s}")
-    for name, first, built, theirs in (("inverse kinematics", t_ik, t_ik2, o_ik),
-                                       ("inverse dynamics", t_id, t_id2, o_id),
-                                       ("IK + ID", t_ik + t_id, t_ik2 + t_id2, o_ik + o_id)):
-        print(f"{name:28s}{first:11.4f}s{built:9.4f}s{theirs:12.4f}s{theirs / built:13.1f}x"
-              f"   (first call {theirs / first:.1f}x)")
+    print("arm26 tutorial, 121 frames (brachium built and jit: medians of 30 runs)")
+    print(f"{'':20s}{'first call':>12s}{'built':>10s}{'jit':>10s}{'OpenSim 4.6':>13s}"
+          f"{'ratio built / jit / first':>28s}")
+    for name, first, built, jit, theirs in (
+            ("inverse kinematics", t_ik, t_ik2, t_ik3, o_ik),
+            ("inverse dynamics", t_id, t_id2, t_id3, o_id),
+            ("IK + ID", t_ik + t_id, t_ik2 + t_id2, t_ik3 + t_id3, o_ik + o_id)):
+        print(f"{name:20s}{first:11.4f}s{built:9.4f}s{jit:9.4f}s{theirs:12.4f}s"
+              f"{theirs / built:12.1f}x /{theirs / jit:5.1f}x /{theirs / first:5.1f}x")
 
+
+def median_time(fn, repeat=30):
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
 
 if __name__ == "__main__":
     main()

@@ -77,21 +77,22 @@ class BatchFunction:
 
 
 def map_frames(fn: ca.Function, *inputs: np.ndarray) -> list[np.ndarray]:
-    """``fn`` (dense inputs) at N frames: each input (N, rows) or (N, rows, cols), the same
-    for all frames if it has no frame axis (1-D or 2-D when ``fn`` takes a matrix); returns
-    one dense array (N, rows, cols) per output. One call of ``fn.map(N)``."""
-    n = next(len(x) for x, k in zip(inputs, range(fn.n_in()), strict=True)
-             if np.ndim(x) > (1 if fn.size2_in(k) == 1 else 2))
-    args = [_column_major(x, fn.size1_in(k), fn.size2_in(k), n, fn.name_in(k))
-            for k, x in enumerate(inputs)]
-    results = [np.empty((n, fn.nnz_out(k))) for k in range(fn.n_out())]
+    """``fn`` (dense inputs) at N frames: each input (N,) for a scalar, (N, rows) or
+    (N, rows, cols), the same for all frames if it has no frame axis; returns one dense array
+    (N, rows, cols) per output. One call of ``fn.map(N)``."""
+    shapes_in, patterns = _layout(fn)
+    n = next(len(x) for x, (_, _, own) in zip(inputs, shapes_in, strict=True)
+             if np.ndim(x) > own)
+    args = [_column_major(x, shape, n, fn.name_in(k))
+            for k, (x, shape) in enumerate(zip(inputs, shapes_in, strict=True))]
+    results = [np.empty((n, len(pattern[2]))) for pattern in patterns]
     buffer, evaluate = _mapped(fn, n).buffer()
     for k, x in enumerate(args):
         buffer.set_arg(k, memoryview(x))
     for k, y in enumerate(results):
         buffer.set_res(k, memoryview(y))
     evaluate()
-    return [_dense_frames(y, fn.sparsity_out(k)) for k, y in enumerate(results)]
+    return [BatchFunction._dense(y, pattern) for y, pattern in zip(results, patterns, strict=True)]
 
 
 @functools.lru_cache(maxsize=128)
@@ -99,19 +100,26 @@ def _mapped(fn: ca.Function, frames: int) -> ca.Function:
     return fn.map(frames)
 
 
-def _column_major(x, rows: int, cols: int, n: int, name: str) -> np.ndarray:
+@functools.lru_cache(maxsize=128)
+def _layout(fn: ca.Function):
+    """Per input (rows, cols, axes of one frame's value: 0 scalar, 1 vector, 2 matrix); per
+    output (rows, cols, nonzero rows, nonzero cols)."""
+    shapes = tuple((fn.size1_in(k), fn.size2_in(k),
+                    0 if fn.numel_in(k) == 1 else 1 if fn.size2_in(k) == 1 else 2)
+                   for k in range(fn.n_in()))
+    patterns = tuple((sp.size1(), sp.size2(), np.array(sp.row(), int), np.array(sp.get_col(), int))
+                     for sp in (fn.sparsity_out(k) for k in range(fn.n_out())))
+    return shapes, patterns
+
+
+def _column_major(x, shape, n: int, name: str) -> np.ndarray:
     """(n, rows * cols) C-ordered: each frame's matrix column by column, as CasADi stores it."""
+    rows, cols, own = shape
     x = np.asarray(x, float)
-    if x.ndim == (1 if cols == 1 else 2):
+    if x.ndim == own:
         x = np.broadcast_to(x, (n, *x.shape))
     if x.size != n * rows * cols:
         raise ValueError(f"input '{name}': shape {x.shape}, expected ({n}, {rows}, {cols})")
-    x = x.reshape(n, rows, cols)
-    return np.ascontiguousarray(x.transpose(0, 2, 1)).reshape(n, rows * cols)
-
-
-def _dense_frames(values: np.ndarray, sparsity: ca.Sparsity) -> np.ndarray:
-    """(N, nnz) nonzeros of a frame's output -> (N, rows, cols)."""
-    dense = np.zeros((len(values), sparsity.size1(), sparsity.size2()))
-    dense[:, np.array(sparsity.row(), int), np.array(sparsity.get_col(), int)] = values
-    return dense
+    if cols == 1:
+        return np.ascontiguousarray(x.reshape(n, rows))
+    return np.ascontiguousarray(x.reshape(n, rows, cols).transpose(0, 2, 1)).reshape(n, rows * cols)

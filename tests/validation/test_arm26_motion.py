@@ -40,9 +40,10 @@ def tutorial(reference):
     return reference / "arm26"
 
 
-def test_inverse_kinematics_matches_opensim(arm26, tutorial):
+@pytest.mark.parametrize("jit", [False, True], ids=["vm", "jit"])
+def test_inverse_kinematics_matches_opensim(arm26, tutorial, jit):
     markers = read_trc(tutorial / "InverseKinematics" / "arm26_elbow_flex.trc")
-    result = inverse_kinematics(arm26, markers)
+    result = inverse_kinematics(arm26, markers, jit=jit)
     theirs = read_storage(tutorial / "OutputReference" / "InverseKinematics"
                           / "arm26_InverseKinematics.mot")
     error = np.degrees(result.coordinates[COORDINATES].to_numpy()) - theirs[COORDINATES].to_numpy()
@@ -58,10 +59,11 @@ def test_inverse_kinematics_matches_opensim(arm26, tutorial):
     ("FilteredResults", 6.0, 1e-3),      # issue target 1e-2 N m; measured 4e-5
     ("UnfilteredResults", None, 1e-6),   # same quintic spline, no filter; measured 3e-9
 ])
-def test_inverse_dynamics_matches_opensim(arm26, tutorial, folder, lowpass, tolerance):
+@pytest.mark.parametrize("jit", [False, True], ids=["vm", "jit"])
+def test_inverse_dynamics_matches_opensim(arm26, tutorial, folder, lowpass, tolerance, jit):
     out = tutorial / "OutputReference"
     motion = read_storage(out / "InverseKinematics" / "arm26_InverseKinematics.mot")
-    ours = inverse_dynamics(arm26, motion, lowpass_hz=lowpass)
+    ours = inverse_dynamics(arm26, motion, lowpass_hz=lowpass, jit=jit)
     theirs = read_storage(out / "InverseDynamics" / folder / "arm26_InverseDynamics.sto")
     assert list(ours.columns) == list(theirs.columns)
     rms = np.sqrt(((ours.to_numpy() - theirs.to_numpy()) ** 2).mean(axis=0))

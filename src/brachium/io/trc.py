@@ -45,12 +45,23 @@ def read_trc(path: str | Path) -> pd.DataFrame:
         except (ValueError, IndexError):
             raise InputError(f"{path}, line {number}: expected frame, time and "
                              f"{3 * len(markers)} coordinates") from None
-    columns = pd.MultiIndex.from_product([markers, AXES], names=["marker", "axis"])
+    columns = _marker_columns(markers)
     frame = pd.DataFrame(np.array(rows, float).reshape(-1, len(columns)) * UNITS[units],
                          index=pd.Index(times, name="time"), columns=columns)
     frame.attrs.update(data_rate=float(settings.get("DataRate", "nan") or "nan"),
                        file_units=units, frames=frames)
     return frame
+
+
+def _marker_columns(markers: list[str]) -> pd.MultiIndex:
+    """(marker, axis) for each marker in file order; built from codes (from_product takes
+    ~0.5 ms, a third of reading a short trial)."""
+    levels = sorted(set(markers))
+    code = {name: k for k, name in enumerate(levels)}
+    return pd.MultiIndex(levels=[levels, list(AXES)],
+                         codes=[np.repeat([code[m] for m in markers], len(AXES)),
+                                np.tile(np.arange(len(AXES)), len(markers))],
+                         names=["marker", "axis"])
 
 
 def write_trc(frame: pd.DataFrame, path: str | Path, *, units: str = "mm") -> Path:

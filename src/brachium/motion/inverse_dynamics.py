@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import make_smoothing_spline
 
+from ..batch import map_frames
 from ..dynamics import Dynamics, compile_dynamics
 from ..errors import InputError
 from ..io.storage import motion_coordinates, read_storage
@@ -27,12 +28,13 @@ from .smoothing import differentiate
 
 def inverse_dynamics(model: Model, motion: pd.DataFrame | str | Path, *,
                      lowpass_hz: float | None = 6.0, smoothing: str = "opensim",
-                     dynamics: Dynamics | None = None) -> pd.DataFrame:
+                     dynamics: Dynamics | None = None, jit: bool = False) -> pd.DataFrame:
     """Generalized forces per frame (index time, s; columns ``<coordinate>_moment`` in N·m or
     ``<coordinate>_force`` in N) for ``motion``: a coordinates table (``io.read_storage``, degrees
-    where it says so) or the path of a ``.mot``/``.sto``."""
+    where it says so) or the path of a ``.mot``/``.sto``. ``jit``: the dynamics as machine code
+    (see :func:`motion_states`)."""
     states = motion_states(model, motion, lowpass_hz=lowpass_hz, smoothing=smoothing,
-                           dynamics=dynamics)
+                           dynamics=dynamics, jit=jit)
     labels = [generalized_force_label(model, name) for name in states.coordinates]
     result = pd.DataFrame(states.tau, index=pd.Index(states.times, name="time"), columns=labels)
     result.attrs.update(name="Inverse Dynamics", in_degrees=False)
@@ -76,10 +78,9 @@ def motion_states(model: Model, motion: pd.DataFrame | str | Path, *,
 
 
 def _inverse(dynamics: Dynamics, model: Model, q, qdot, qddot) -> np.ndarray:
-    n = len(q)
-    tau = np.array(dynamics.inverse.map(n)(q.T, qdot.T, qddot.T)).T.reshape(n, -1)
+    tau = map_frames(dynamics.inverse, q, qdot, qddot)[0][:, :, 0]
     if model.limit_forces:
-        tau -= np.array(dynamics.limit_forces.map(n)(q.T, qdot.T)).T.reshape(n, -1)
+        tau -= map_frames(dynamics.limit_forces, q, qdot)[0][:, :, 0]
     return tau
 
 

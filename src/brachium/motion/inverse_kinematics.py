@@ -18,9 +18,11 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
+from ..batch import map_frames
 from ..dynamics import free_coordinates, full_coordinate_vector
 from ..errors import InputError
 from ..io.storage import write_storage
+from ..io.trc import AXES
 from ..kinematics import body_transforms
 from ..model import Model
 
@@ -45,12 +47,15 @@ class InverseKinematicsResult:
 
 def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
                        weights: dict[str, float] | None = None,
-                       tolerance: float = 1e-8) -> InverseKinematicsResult:
+                       tolerance: float = 1e-8, jit: bool = False) -> InverseKinematicsResult:
     """Coordinates per frame from ``markers`` (DataFrame as ``io.read_trc`` gives it: index time,
     columns (marker, axis), m). Markers named in both the model's MarkerSet and the table are
-    used, with ``weights`` (default 1); a marker missing (NaN) in a frame is left out there."""
+    used, with ``weights`` (default 1); a marker missing (NaN) in a frame is left out there.
+    ``jit``: the solver's step as machine code (four frames per instruction where AVX2 is
+    available; compiled once, cached on disk)."""
     names = free_coordinates(model)
-    used = [m.name for m in model.markers if m.name in markers.columns.get_level_values(0)]
+    in_table = set(markers.columns.get_level_values(0))
+    used = [m.name for m in model.markers if m.name in in_table]
     if not used:
         raise InputError(f"no marker of model '{model.name}' ({[m.name for m in model.markers]}) "
                          f"is in the marker table")
@@ -61,7 +66,8 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
     w = np.sqrt(np.repeat([weights.get(n, 1.0) for n in used], 3))
     markers_and_jacobian = _marker_function(model, tuple(names), tuple(used))
     lower, upper = _bounds(model, names)
-    measured = markers.loc[:, used].to_numpy(float)
+    column = {label: j for j, label in enumerate(markers.columns)}
+    measured = markers.to_numpy(float)[:, [column[(m, a)] for m in used for a in AXES]]
     seen = np.isfinite(measured)
     blind = np.flatnonzero(seen.sum(axis=1) < 3)
     if blind.size:
@@ -69,11 +75,11 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
                          "marker coordinates seen")
     goal, scale = np.where(seen, measured, 0.0), w * seen
     q = np.clip([model.coordinate(n).default_value for n in names], lower, upper)
+    step = _stepper(_step_function(markers_and_jacobian), lower, upper, jit)
     solved, iterations = [], []
     for first in range(0, len(goal), BLOCK):
         block = slice(first, first + BLOCK)
-        q_block, its = _solve_block(markers_and_jacobian, q, goal[block], scale[block], lower,
-                                    upper, tolerance)
+        q_block, its = _solve_block(step, q, goal[block], scale[block], tolerance)
         solved.append(q_block)
         iterations.append(its)
         q = q_block[-1]
@@ -84,11 +90,20 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
     errors = pd.DataFrame({"rms": np.sqrt(np.nanmean(distance**2, axis=1)),
                            "max": np.nanmax(distance, axis=1),
                            "markers": np.isfinite(distance).sum(axis=1),
-                           "missing": [", ".join(np.array(used)[~np.isfinite(row)])
-                                       for row in distance],
+                           "missing": _missing(distance, used),
                            "iterations": np.concatenate(iterations)}, index=markers.index)
     return InverseKinematicsResult(pd.DataFrame(q_all, index=markers.index, columns=names),
                                    errors)
+
+
+def _missing(distance: np.ndarray, used: list[str]) -> list[str]:
+    """Per frame, the markers (comma separated) whose distance is NaN."""
+    names = np.array(used)
+    gaps = ~np.isfinite(distance)
+    missing = [""] * len(distance)
+    for k in np.flatnonzero(gaps.any(axis=1)):
+        missing[k] = ", ".join(names[gaps[k]])
+    return missing
 
 
 MAX_ITERATIONS = 100
@@ -98,49 +113,81 @@ BLOCK = 64
 
 def _evaluate(markers_and_jacobian, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Model markers (F, 3M) and their Jacobians (F, 3M, N) at F postures q (F, N)."""
-    where, jac = _mapped(markers_and_jacobian, len(q))(q.T)
-    where = np.array(where).T
-    return where, np.array(jac).reshape(where.shape[1], len(q), q.shape[1]).transpose(1, 0, 2)
+    where, jac = map_frames(markers_and_jacobian, q)
+    return where[:, :, 0], jac
 
 
-@functools.lru_cache(maxsize=64)
-def _mapped(fn: ca.Function, frames: int) -> ca.Function:
-    return fn.map(frames)
-
-
-def _solve_block(markers_and_jacobian, start, goal, scale, lower, upper, tolerance):
-    """Levenberg-Marquardt for F frames at once, each from ``start``, steps projected onto
-    [lower, upper]; (q (F, N), iterations (F,))."""
+def _solve_block(step, start, goal, scale, tolerance):
+    """Levenberg-Marquardt for F frames at once, each from ``start``; (q (F, N), iterations
+    (F,)). ``step`` (from :func:`_stepper`) takes one step of all frames."""
     frames = len(goal)
     q = np.tile(start, (frames, 1))
     damping = np.full(frames, 1e-6)
     iterations = np.zeros(frames, int)
     live = np.ones(frames, bool)
-
-    def cost_at(x):
-        where, jac = _evaluate(markers_and_jacobian, x)
-        r = scale * (where - goal)
-        return r, scale[:, :, None] * jac, np.einsum("fi,fi->f", r, r)
-
-    r, J, cost = cost_at(q)
     for _ in range(MAX_ITERATIONS):
         iterations += live
-        normal = np.einsum("fij,fik->fjk", J, J)
-        diagonal = np.einsum("fjj->fj", normal) + 1e-12
-        damped = normal + damping[:, None, None] * np.einsum("fj,jk->fjk", diagonal,
-                                                              np.eye(q.shape[1]))
-        step = np.linalg.solve(damped, -np.einsum("fij,fi->fj", J, r)[:, :, None])[:, :, 0]
-        trial = np.clip(q + step, lower, upper)
-        r_new, J_new, cost_new = cost_at(trial)
-        better = live & (cost_new <= cost)
-        moved = np.abs(trial - q).max(axis=1)
-        q[better], r[better], J[better], cost[better] = (trial[better], r_new[better],
-                                                          J_new[better], cost_new[better])
-        damping = np.where(better, np.maximum(damping / 10, 1e-12), damping * 10)
-        live &= (moved >= tolerance) & (damping <= 1e12)     # a step below tolerance: done
+        q_new, damping_new, moved = step(q, damping, goal, scale)
+        q = np.where(live[:, None], q_new, q)
+        damping = np.where(live, damping_new, damping)
+        live &= (moved >= tolerance) & (damping <= 1e12)    # a step below tolerance: done
         if not live.any():
             break
     return q, iterations
+
+
+def _stepper(step: ca.Function, lower: np.ndarray, upper: np.ndarray, jit: bool):
+    """(q (F, N), damping (F,), goal, weights (F, 3M)) -> (q, damping, moved) after one
+    :func:`_step_function` step of each frame: one mapped CasADi call, or four-lane machine
+    code with ``jit`` where available."""
+    native = _native_step(step) if jit else None
+    if native is None:
+        def mapped(q, damping, goal, weight):
+            q, damping, moved = map_frames(step, q, damping, goal, weight, lower, upper)
+            return q[:, :, 0], damping[:, 0, 0], moved[:, 0, 0]
+        return mapped
+    n = len(lower)
+
+    def machine(q, damping, goal, weight):
+        bounds = np.broadcast_to(np.r_[lower, upper], (len(q), 2 * n))
+        out = native(np.hstack([q, damping[:, None], goal, weight, bounds]))[0][:, :, 0]
+        return out[:, :n], out[:, n], out[:, n + 1]
+    return machine
+
+
+@functools.lru_cache(maxsize=16)
+def _native_step(step: ca.Function):
+    """``step`` with its inputs stacked into one vector and its outputs into another, as a
+    four-lane batch function; None without AVX2."""
+    from ..simd import simd_available, simd_batch
+
+    if not simd_available():
+        return None
+    inputs = step.sx_in()
+    packed = ca.Function("ik_step_packed", [ca.vertcat(*inputs)], [ca.vertcat(*step(*inputs))])
+    return simd_batch(packed)
+
+
+@functools.lru_cache(maxsize=16)
+def _step_function(markers_and_jacobian: ca.Function) -> ca.Function:
+    """One damped Gauss-Newton step of one frame: (q, damping, goal, weights, lower, upper) ->
+    (q after the step if it lowers the weighted squared marker error, else q; damping / 10 if
+    so, else × 10; the largest change of a coordinate the step proposed)."""
+    n, m = markers_and_jacobian.nnz_in(0), markers_and_jacobian.size1_out(0)
+    q, damping = ca.SX.sym("q", n), ca.SX.sym("damping")
+    goal, weight = ca.SX.sym("goal", m), ca.SX.sym("weights", m)
+    lower, upper = ca.SX.sym("lower", n), ca.SX.sym("upper", n)
+    where, jac = markers_and_jacobian(q)
+    r, J = weight * (where - goal), ca.diag(weight) @ jac
+    normal = J.T @ J
+    damped = normal + damping * ca.diag(ca.diag(normal) + 1e-12)
+    trial = ca.fmin(ca.fmax(q + ca.solve(damped, -J.T @ r), lower), upper)
+    r_trial = weight * (markers_and_jacobian(trial)[0] - goal)
+    better = ca.dot(r_trial, r_trial) <= ca.dot(r, r)
+    return ca.Function("ik_step", [q, damping, goal, weight, lower, upper],
+                       [ca.if_else(better, trial, q),
+                        ca.if_else(better, ca.fmax(damping / 10, 1e-12), damping * 10),
+                        ca.mmax(ca.fabs(trial - q))], {"cse": True})
 
 
 @functools.lru_cache(maxsize=16)
