@@ -93,7 +93,7 @@ def build_problem(model: Model, states: MotionStates, *, cost: str = "stress",
         active, passive_force = compliant_tendon_strength(muscles, lengths)
     elif strength == "rigid_tendon" or passive:
         speeds = -np.einsum("kcm,kc->km", R, states.qdot)
-        active, passive_force = rigid_tendon_strength(muscles, lengths, speeds)
+        active, passive_force = rigid_tendon_strength(muscles, lengths, speeds, jit=jit)
     strong = np.broadcast_to(f_max, (N, len(muscles))) if strength == "max_isometric" else active
     if cost == "activation":
         scale, upper = strong, np.ones((N, len(muscles)))

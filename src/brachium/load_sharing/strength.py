@@ -42,26 +42,44 @@ def compliant_tendon_strength(muscles: list[Muscle], mt_length) -> tuple[np.ndar
     return full.tendon_force - rest.tendon_force, rest.tendon_force
 
 
-def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed
+def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed, *, jit: bool = False
                           ) -> tuple[np.ndarray, np.ndarray]:
     """(active strength, passive force) in N, both (N, M), from muscle–tendon lengths (m) and
-    lengthening speeds (m/s), each (N, M): one mapped call of :func:`_strength_function`."""
+    lengthening speeds (m/s), each (N, M): one mapped call of :func:`_strength_function`, or
+    with ``jit`` its four-lane machine code where AVX2 is available (compiled once, cached)."""
     shape = np.shape(mt_length)
+    native = _strength_function(muscles, jit=True) if jit else None
+    if native is not None:
+        both = native(np.hstack([np.reshape(mt_length, (-1, shape[-1])),
+                                 np.reshape(mt_speed, (-1, shape[-1]))]))[0][:, :, 0]
+        return both[:, :shape[-1]].reshape(shape), both[:, shape[-1]:].reshape(shape)
     active, passive = map_frames(_strength_function(muscles), mt_length, mt_speed)
     return active.reshape(shape), passive.reshape(shape)
 
 
-_BUILT: dict[tuple[int, ...], tuple[tuple[Muscle, ...], ca.Function]] = {}
+_BUILT: dict[tuple, tuple[tuple[Muscle, ...], object]] = {}
 """Strength functions by the identities of their muscles (hashing a muscle hashes its whole
 path, which takes milliseconds on large models); the muscles are kept to pin the identities."""
 
 
-def _strength_function(muscles: list[Muscle]) -> ca.Function:
-    """(l^MT (M), v^MT (M)) -> (active strength (M), passive force (M)), in N."""
-    key = tuple(map(id, muscles))
+def _strength_function(muscles: list[Muscle], *, jit: bool = False):
+    """(l^MT (M), v^MT (M)) -> (active strength (M), passive force (M)), in N; with ``jit``
+    the four-lane batch function of [l^MT; v^MT] -> [active; passive], or None without AVX2."""
+    key = (*map(id, muscles), jit)
     if key not in _BUILT:
-        _BUILT[key] = (tuple(muscles), _build_strength(muscles))
+        fn = _build_strength(muscles)
+        _BUILT[key] = (tuple(muscles), _native_strength(fn) if jit else fn)
     return _BUILT[key][1]
+
+
+def _native_strength(fn: ca.Function):
+    from ..simd import simd_available, simd_batch
+
+    if not simd_available():
+        return None
+    length, speed = fn.sx_in()
+    return simd_batch(ca.Function("rigid_tendon_strength_packed", [ca.vertcat(length, speed)],
+                                  [ca.vertcat(*fn(length, speed))]))
 
 
 def _build_strength(muscles: list[Muscle]) -> ca.Function:

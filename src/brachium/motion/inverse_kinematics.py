@@ -75,11 +75,11 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
                          "marker coordinates seen")
     goal, scale = np.where(seen, measured, 0.0), w * seen
     q = np.clip([model.coordinate(n).default_value for n in names], lower, upper)
-    step = _stepper(_step_function(markers_and_jacobian), lower, upper, jit)
+    steps = _stepper(_step_function(markers_and_jacobian, tolerance), lower, upper, jit)
     solved, iterations = [], []
     for first in range(0, len(goal), BLOCK):
         block = slice(first, first + BLOCK)
-        q_block, its = _solve_block(step, q, goal[block], scale[block], tolerance)
+        q_block, its = _solve_block(steps, q, goal[block], scale[block])
         solved.append(q_block)
         iterations.append(its)
         q = q_block[-1]
@@ -117,41 +117,41 @@ def _evaluate(markers_and_jacobian, q: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return where[:, :, 0], jac
 
 
-def _solve_block(step, start, goal, scale, tolerance):
+def _solve_block(steps, start, goal, scale):
     """Levenberg-Marquardt for F frames at once, each from ``start``; (q (F, N), iterations
-    (F,)). ``step`` (from :func:`_stepper`) takes one step of all frames."""
+    (F,)). ``steps`` (from :func:`_stepper`) takes STEPS_PER_CALL steps of all frames."""
     frames = len(goal)
-    q = np.tile(start, (frames, 1))
-    damping = np.full(frames, 1e-6)
-    iterations = np.zeros(frames, int)
-    live = np.ones(frames, bool)
-    for _ in range(MAX_ITERATIONS):
-        iterations += live
-        q_new, damping_new, moved = step(q, damping, goal, scale)
-        q = np.where(live[:, None], q_new, q)
-        damping = np.where(live, damping_new, damping)
-        live &= (moved >= tolerance) & (damping <= 1e12)    # a step below tolerance: done
-        if not live.any():
+    state = (np.tile(start, (frames, 1)), np.full(frames, 1e-6), np.ones(frames),
+             np.zeros(frames))
+    for _ in range(0, MAX_ITERATIONS, STEPS_PER_CALL):
+        state = steps(*state, goal, scale)
+        if not state[2].any():
             break
-    return q, iterations
+    q, _, _, iterations = state
+    return q, iterations.astype(int)
+
+
+STEPS_PER_CALL = 3
+"""Solver steps unrolled in one call: most frames of a smooth motion converge in 3 to 5."""
 
 
 def _stepper(step: ca.Function, lower: np.ndarray, upper: np.ndarray, jit: bool):
-    """(q (F, N), damping (F,), goal, weights (F, 3M)) -> (q, damping, moved) after one
-    :func:`_step_function` step of each frame: one mapped CasADi call, or four-lane machine
+    """(q (F, N), damping, live, iterations (F,), goal, weights (F, 3M)) -> the same four after
+    :func:`_step_function`'s steps of each frame: one mapped CasADi call, or four-lane machine
     code with ``jit`` where available."""
     native = _native_step(step) if jit else None
     if native is None:
-        def mapped(q, damping, goal, weight):
-            q, damping, moved = map_frames(step, q, damping, goal, weight, lower, upper)
-            return q[:, :, 0], damping[:, 0, 0], moved[:, 0, 0]
+        def mapped(q, damping, live, iterations, goal, weight):
+            out = map_frames(step, q, damping, live, iterations, goal, weight, lower, upper)
+            return out[0][:, :, 0], *(v[:, 0, 0] for v in out[1:])
         return mapped
     n = len(lower)
 
-    def machine(q, damping, goal, weight):
+    def machine(q, damping, live, iterations, goal, weight):
         bounds = np.broadcast_to(np.r_[lower, upper], (len(q), 2 * n))
-        out = native(np.hstack([q, damping[:, None], goal, weight, bounds]))[0][:, :, 0]
-        return out[:, :n], out[:, n], out[:, n + 1]
+        out = native(np.column_stack([q, damping, live, iterations, goal, weight, bounds]))
+        out = out[0][:, :, 0]
+        return out[:, :n], out[:, n], out[:, n + 1], out[:, n + 2]
     return machine
 
 
@@ -164,30 +164,38 @@ def _native_step(step: ca.Function):
     if not simd_available():
         return None
     inputs = step.sx_in()
-    packed = ca.Function("ik_step_packed", [ca.vertcat(*inputs)], [ca.vertcat(*step(*inputs))])
+    packed = ca.Function("ik_steps_packed", [ca.vertcat(*inputs)], [ca.vertcat(*step(*inputs))])
     return simd_batch(packed)
 
 
 @functools.lru_cache(maxsize=16)
-def _step_function(markers_and_jacobian: ca.Function) -> ca.Function:
-    """One damped Gauss-Newton step of one frame: (q, damping, goal, weights, lower, upper) ->
-    (q after the step if it lowers the weighted squared marker error, else q; damping / 10 if
-    so, else × 10; the largest change of a coordinate the step proposed)."""
+def _step_function(markers_and_jacobian: ca.Function, tolerance: float) -> ca.Function:
+    """STEPS_PER_CALL damped Gauss-Newton steps of one frame: (q, damping, live, iterations,
+    goal, weights, lower, upper) -> (q, damping, live, iterations). A step is taken while the
+    frame is live: the trial point (projected onto the bounds) replaces q if it lowers the
+    weighted squared marker error (damping / 10), else damping × 10; the frame stops when a
+    proposed step moves no coordinate by ``tolerance`` or the damping exceeds 1e12."""
     n, m = markers_and_jacobian.nnz_in(0), markers_and_jacobian.size1_out(0)
-    q, damping = ca.SX.sym("q", n), ca.SX.sym("damping")
+    q, damping, live, count = (ca.SX.sym("q", n), ca.SX.sym("damping"), ca.SX.sym("live"),
+                               ca.SX.sym("iterations"))
     goal, weight = ca.SX.sym("goal", m), ca.SX.sym("weights", m)
     lower, upper = ca.SX.sym("lower", n), ca.SX.sym("upper", n)
-    where, jac = markers_and_jacobian(q)
-    r, J = weight * (where - goal), ca.diag(weight) @ jac
-    normal = J.T @ J
-    damped = normal + damping * ca.diag(ca.diag(normal) + 1e-12)
-    trial = ca.fmin(ca.fmax(q + ca.solve(damped, -J.T @ r), lower), upper)
-    r_trial = weight * (markers_and_jacobian(trial)[0] - goal)
-    better = ca.dot(r_trial, r_trial) <= ca.dot(r, r)
-    return ca.Function("ik_step", [q, damping, goal, weight, lower, upper],
-                       [ca.if_else(better, trial, q),
-                        ca.if_else(better, ca.fmax(damping / 10, 1e-12), damping * 10),
-                        ca.mmax(ca.fabs(trial - q))], {"cse": True})
+    inputs = [q, damping, live, count, goal, weight, lower, upper]
+    for _ in range(STEPS_PER_CALL):
+        where, jac = markers_and_jacobian(q)
+        r, J = weight * (where - goal), ca.diag(weight) @ jac
+        normal = J.T @ J
+        damped = normal + damping * ca.diag(ca.diag(normal) + 1e-12)
+        trial = ca.fmin(ca.fmax(q + ca.solve(damped, -J.T @ r), lower), upper)
+        r_trial = weight * (markers_and_jacobian(trial)[0] - goal)
+        better = ca.dot(r_trial, r_trial) <= ca.dot(r, r)
+        moved = ca.mmax(ca.fabs(trial - q))
+        count = count + live
+        q = ca.if_else(live * better, trial, q)
+        damping = ca.if_else(live, ca.if_else(better, ca.fmax(damping / 10, 1e-12),
+                                              damping * 10), damping)
+        live = live * (moved >= tolerance) * (damping <= 1e12)
+    return ca.Function("ik_steps", inputs, [q, damping, live, count], {"cse": True})
 
 
 @functools.lru_cache(maxsize=16)
