@@ -1,9 +1,10 @@
 """Benchmark: the per-frame QP solver of static optimization. The arm26 tutorial's 121 QPs
 (OpenSim's formulation: 6 activations, 2 joint-moment equations, bounds 0.01..1), and the same
 with the 40-plane stability cone of ``tests/validation/test_stability.py``, solved by brachium's
-DAQP loop (``load_sharing.qp.solve_frames``, warm-started across frames) and by each solver that
-``qpsolvers`` offers here, frame by frame. Prints time per frame, the largest difference from
-brachium's solution and the largest equation residual.
+``load_sharing.qp.solve_frames`` (all frames in one mapped DAQP call, and its frame-by-frame DAQP
+loop, warm-started across frames) and by each solver that ``qpsolvers`` offers here, frame by
+frame. Prints time per frame, the largest difference from brachium's solution and the largest
+equation residual.
 
 Run:  python bench/qp_solvers.py [--reference ../shared/reference]   (needs the bench extra)
 """
@@ -51,10 +52,14 @@ def per_frame(solver, A, b, lower, upper, G=None, h=None):
 def report(title, A, b, lower, upper, G=None, h=None):
     N = len(b)
     t, ours = best_time(lambda: solve_frames(np.ones(lower.shape), A, b, lower, upper, G, h))
+    t_loop, loop = best_time(lambda: solve_frames(np.ones(lower.shape), A, b, lower, upper, G,
+                                                  h, mapped=False))
     print(f"{title}: {N} frames")
     print(f"{'solver':28s}{'µs/frame':>10s}{'max |Δx|':>12s}{'residual':>11s}")
-    print(f"{'brachium (DAQP, warm start)':28s}{1e6 * t / N:10.1f}{0:12.1e}"
-          f"{np.abs(np.einsum('kcn,kn->kc', A, ours.x) - b).max():11.1e}")
+    for name, seconds, x in (("brachium (DAQP, mapped)", t, ours.x),
+                             ("brachium (DAQP loop, warm)", t_loop, loop.x)):
+        print(f"{name:28s}{1e6 * seconds / N:10.1f}{np.abs(x - ours.x).max():12.1e}"
+              f"{np.abs(np.einsum('kcn,kn->kc', A, x) - b).max():11.1e}")
     for solver in SOLVERS:
         if solver not in qpsolvers.available_solvers:
             continue

@@ -8,9 +8,9 @@ bounds, stationarity, signs of the multipliers). Frames that fail the check, and
 soft constraints, are solved one by one through DAQP's own Python interface, each starting from
 the previous frame's active set; frames that DAQP cannot solve keep NaN and their status, and
 ``diagnosis.py`` says why. Chosen by ``bench/qp_solvers.py``: on arm26's 121 frames the mapped
-call takes about 6 µs a frame, the frame loop 12 µs (25 µs with the 40-plane stability cone);
-through ``qpsolvers``, DAQP takes 18, quadprog 37, ProxQP 93 (and fails with the cone), Clarabel
-860 and OSQP 1,200 µs, the last two less exact.
+call takes 3 µs a frame (10 µs with the 40-plane stability cone), the frame loop 13 (16); through
+``qpsolvers``, DAQP takes 18, quadprog 38, ProxQP 83 (and fails with the cone), OSQP 670 and
+Clarabel 1,000 µs, the last two less exact.
 """
 
 from __future__ import annotations
@@ -51,10 +51,11 @@ class FrameSolutions:
 
 
 def solve_frames(weights, A, b, lower, upper, G=None, h=None, *, soft: bool = False,
-                 tolerance: float = 1e-10) -> FrameSolutions:
+                 tolerance: float = 1e-10, mapped: bool = True) -> FrameSolutions:
     """Solve the problem of each frame: weights, lower, upper (N, n); A (N, C, n), b (N, C);
     optional G (N, m, n), h (N, m); ``soft``: G x <= h may be violated where it must be (DAQP's
-    soft constraints: the violation is penalised). Bounds may be ±inf."""
+    soft constraints: the violation is penalised). Bounds may be ±inf. ``mapped=False``: frame
+    by frame only (for comparison)."""
     N, C, n = A.shape
     m = 0 if G is None else G.shape[1]
     rows = np.ascontiguousarray(A if G is None else np.concatenate([A, G], axis=1))
@@ -64,7 +65,7 @@ def solve_frames(weights, A, b, lower, upper, G=None, h=None, *, soft: bool = Fa
     multipliers = np.zeros((N, n + C + m))
     status = np.zeros(N, int)
     again = np.arange(N)
-    if not soft and N:
+    if mapped and not soft and N:
         x, multipliers = _mapped_solve(weights, rows, lower_all, upper_all, tolerance)
         good = _optimal(weights, rows, lower_all, upper_all, x, multipliers, C)
         status[good] = 1
