@@ -67,3 +67,20 @@ def test_lookups():
     assert m.coordinate_names == ["elev"] and m.muscle_names == ["BIC"]
     with pytest.raises(ModelError, match="has no coordinate 'elbow'"):
         m.coordinate_index("elbow")
+
+
+def test_hash_is_cached_and_follows_the_fields():
+    import dataclasses
+    import pickle
+
+    import brachium
+
+    model = brachium.load_model("ejc")
+    first = hash(model)
+    assert model.__dict__["_hash"] == first and hash(model) == first
+    copy = pickle.loads(pickle.dumps(model))          # the cached value is not pickled
+    assert "_hash" not in copy.__dict__ and copy == model and hash(copy) == first
+    renamed = dataclasses.replace(model, name="other")
+    assert renamed != model and "_hash" not in renamed.__dict__
+    fresh = dataclasses.replace(model)                # equal fields, equal hash
+    assert hash(fresh) == first and fresh == model
