@@ -77,8 +77,9 @@ def main():
     t_first, _ = timed(lambda: brachium.simulate(model, excite, t_end=1.0))
     rows["brachium (VM)"], run = timed(lambda: brachium.simulate(model, excite, t_end=1.0))
     t_jit_first, _ = timed(lambda: brachium.simulate(model, excite, t_end=1.0, jit=True))
-    rows["brachium jit=True"], run_jit = timed(
-        lambda: brachium.simulate(model, excite, t_end=1.0, jit=True))
+    jit_times = [timed(lambda: brachium.simulate(model, excite, t_end=1.0, jit=True))[0]
+                 for _ in range(7)]
+    rows["brachium jit=True"] = float(np.median(jit_times))     # median of 7 runs
     plain = model.without_wraps(WrapEllipsoid)
     run_plain = brachium.simulate(plain, excite, t_end=1.0)
     with tempfile.TemporaryDirectory() as work:

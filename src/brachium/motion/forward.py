@@ -21,6 +21,7 @@ import pandas as pd
 from scipy.integrate import solve_ivp
 from scipy.interpolate import interp1d
 
+from ..batch import map_frames
 from ..compile import compile_model
 from ..dynamics import compile_dynamics, free_coordinates, full_coordinate_vector
 from ..errors import InputError, ModelError
@@ -98,7 +99,9 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     else:
         y, success, message = _scipy(run, method, excite, x0, times)
     states = pd.DataFrame(y, index=pd.Index(times[:len(y)], name="time"), columns=system.names)
-    tendon = np.array(system.tendon.map(len(y))(y.T)).T
+    native = (_native_tendon(model, excitation_floor, actuators)
+              if jit and len(y) and model.muscles else None)
+    tendon = (native(y)[0] if native is not None else map_frames(system.tendon, y)[0])[:, :, 0]
     muscles = pd.DataFrame(tendon.reshape(len(y), -1), index=states.index,
                            columns=[f"{m.name}.tendon_force" for m in model.muscles])
     return SimulationResult(states, muscles, success, message)
@@ -249,6 +252,17 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = (),
             for j, (i, mu) in enumerate(zip(compliant, muscles, strict=True))])], opts)
     return _System(ca.Function("rhs", [x, u], [ca.vertcat(qdot, qddot, adot, lmdot)], opts),
                    ca.Function("tendon", [x], [tendon], opts), labels, residual)
+
+
+@functools.lru_cache(maxsize=8)
+def _native_tendon(model: Model, excitation_floor: bool, actuators: tuple):
+    """The tendon forces of the states as four-lane machine code (the output table of a
+    ``jit=True`` run; the VM took 18 ms for arm26's 101 output times), None without AVX2."""
+    from ..simd import simd_available, simd_batch
+
+    if not simd_available():
+        return None
+    return simd_batch(_system(model, excitation_floor, actuators).tendon)
 
 
 @functools.lru_cache(maxsize=8)
