@@ -5,8 +5,9 @@ couplers, warm-started from the previous frame.
 
 Each frame is solved by damped Gauss-Newton (Levenberg-Marquardt) steps on the CasADi residual
 and its exact Jacobian, projected onto the bounds, until the step is below ``tolerance``; frames
-are solved BLOCK at a time (one batched evaluation per step), each block warm-started from the
-last solution of the block before."""
+are solved BLOCK at a time, each block warm-started from the last solution of the block before.
+STEPS_PER_CALL steps of a whole block are one call of one CasADi function (``jit``: its
+four-lane machine code), so Python runs once per three steps, not once per operation."""
 
 from __future__ import annotations
 
