@@ -5,11 +5,11 @@
 :func:`map_frames` hands NumPy memory to CasADi directly (``Function.buffer``): converting
 arrays to and from ``DM`` costs ~45 µs per 700 numbers, more than many small functions take.
 
-A BatchFunction splits the frames evenly between the calling thread and kept worker threads. Small batches
-run on the calling thread alone: handing work to a thread costs tens of microseconds (waking an
-idle one can take a millisecond on a virtual machine). Splitting into more, smaller pieces taken
-from a shared counter was measured and is slower (arm26 geometry, 121 frames: median 1.6 ms
-for two halves, 2.1 ms for eight pieces, 1.8 ms on one thread).
+A BatchFunction splits the frames evenly between the calling thread and kept worker threads.
+Small batches run on the calling thread alone: handing work to a thread costs tens of
+microseconds (waking an idle one can take a millisecond on a virtual machine). Splitting into
+more, smaller pieces taken from a shared counter was measured and is slower (arm26 geometry,
+121 frames: median 1.6 ms for two halves, 2.1 ms for eight pieces, 1.8 ms on one thread).
 """
 
 from __future__ import annotations

@@ -14,6 +14,8 @@ the compliant-tendon alternative (isometric equilibrium at full and at no activa
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import casadi as ca
 import numpy as np
 
@@ -57,9 +59,10 @@ def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed, *, jit: bo
     return active.reshape(shape), passive.reshape(shape)
 
 
-_BUILT: dict[tuple, tuple[tuple[Muscle, ...], object]] = {}
-"""Strength functions by the identities of their muscles (hashing a muscle hashes its whole
-path, which takes milliseconds on large models); the muscles are kept to pin the identities."""
+_BUILT: OrderedDict[tuple, tuple[tuple[Muscle, ...], object]] = OrderedDict()
+"""The last KEPT strength functions, by the identities of their muscles (hashing a muscle hashes
+its whole path, which takes milliseconds on large models); the muscles pin the identities."""
+KEPT = 16
 
 
 def _strength_function(muscles: list[Muscle], *, jit: bool = False):
@@ -69,6 +72,9 @@ def _strength_function(muscles: list[Muscle], *, jit: bool = False):
     if key not in _BUILT:
         fn = _build_strength(muscles)
         _BUILT[key] = (tuple(muscles), _native_strength(fn) if jit else fn)
+        if len(_BUILT) > KEPT:
+            _BUILT.popitem(last=False)
+    _BUILT.move_to_end(key)
     return _BUILT[key][1]
 
 
