@@ -32,25 +32,39 @@ def read_trc(path: str | Path) -> pd.DataFrame:
     if units not in UNITS:
         raise InputError(f"{path}, line 3: unknown Units '{units}' (expected {list(UNITS)})")
     markers = [m.strip() for m in lines[3].split("\t")[2::3] if m.strip()]
-    frames, times, rows = [], [], []
-    for number, line in enumerate(lines[5:], start=6):
-        if not line.strip():
-            continue
-        fields = line.split("\t")
-        values = (fields[2:] + [""] * (3 * len(markers)))[:3 * len(markers)]
-        try:
-            frames.append(int(float(fields[0])))
-            times.append(float(fields[1]))
-            rows.append([float(v) if v.strip() else np.nan for v in values])
-        except (ValueError, IndexError):
-            raise InputError(f"{path}, line {number}: expected frame, time and "
-                             f"{3 * len(markers)} coordinates") from None
-    columns = _marker_columns(markers)
-    frame = pd.DataFrame(np.array(rows, float).reshape(-1, len(columns)) * UNITS[units],
-                         index=pd.Index(times, name="time"), columns=columns)
+    width = 2 + 3 * len(markers)                   # frame, time, coordinates
+    rows = [(number, (line.split("\t") + [""] * width)[:width])
+            for number, line in enumerate(lines[5:], start=6) if line.strip()]
+    table = _numbers(path, rows, width)
+    frame = pd.DataFrame(table[:, 2:] * UNITS[units], index=pd.Index(table[:, 1], name="time"),
+                         columns=_marker_columns(markers))
+    frames = [int(f) for f in table[:, 0]]
     frame.attrs.update(data_rate=float(settings.get("DataRate", "nan") or "nan"),
                        file_units=units, frames=frames)
     return frame
+
+
+def _numbers(path: Path, rows: list[tuple[int, list[str]]], width: int) -> np.ndarray:
+    """(rows, width) numbers with blanks as NaN, converted at once; the first row whose frame
+    or time is missing or not a number, or whose coordinate is not a number, is an error
+    naming its line."""
+    try:
+        table = np.array([c if c.strip() else "nan" for _, row in rows for c in row],
+                         float).reshape(len(rows), width)
+        if np.isfinite(table[:, :2]).all():
+            return table
+    except ValueError:
+        pass
+    for number, row in rows:
+        try:
+            [float(c) for c in row[:2]] + [float(c) for c in row[2:] if c.strip()]
+            good = all(np.isfinite(float(c)) for c in row[:2])
+        except ValueError:
+            good = False
+        if not good:
+            raise InputError(f"{path}, line {number}: expected frame, time and "
+                             f"{width - 2} coordinates")
+    raise AssertionError("unreachable: every row parsed")
 
 
 def _marker_columns(markers: list[str]) -> pd.MultiIndex:
@@ -61,7 +75,7 @@ def _marker_columns(markers: list[str]) -> pd.MultiIndex:
     return pd.MultiIndex(levels=[levels, list(AXES)],
                          codes=[np.repeat([code[m] for m in markers], len(AXES)),
                                 np.tile(np.arange(len(AXES)), len(markers))],
-                         names=["marker", "axis"])
+                         names=["marker", "axis"], verify_integrity=False)
 
 
 def write_trc(frame: pd.DataFrame, path: str | Path, *, units: str = "mm") -> Path:
