@@ -16,11 +16,11 @@ import json
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from timing import median_time, timed
 
 import brachium
 from brachium.io import write_storage
@@ -31,12 +31,6 @@ REPO = Path(__file__).resolve().parents[1]
 EXCITATION = 0.5
 TIMEOUT = 120
 """Seconds OpenSim gets per run (without the ellipsoid wraps it sticks at a path kink)."""
-
-
-def timed(fn):
-    start = time.perf_counter()
-    result = fn()
-    return time.perf_counter() - start, result
 
 
 def opensim_run(model_path, model, work: Path, *flags) -> tuple[float, np.ndarray] | None:
@@ -77,9 +71,8 @@ def main():
     t_first, _ = timed(lambda: brachium.simulate(model, excite, t_end=1.0))
     rows["brachium (VM)"], run = timed(lambda: brachium.simulate(model, excite, t_end=1.0))
     t_jit_first, _ = timed(lambda: brachium.simulate(model, excite, t_end=1.0, jit=True))
-    jit_times = [timed(lambda: brachium.simulate(model, excite, t_end=1.0, jit=True))[0]
-                 for _ in range(7)]
-    rows["brachium jit=True"] = float(np.median(jit_times))     # median of 7 runs
+    rows["brachium jit=True"] = median_time(                  # median of 7 runs
+        lambda: brachium.simulate(model, excite, t_end=1.0, jit=True), 7)
     plain = model.without_wraps(WrapEllipsoid)
     run_plain = brachium.simulate(plain, excite, t_end=1.0)
     with tempfile.TemporaryDirectory() as work:

@@ -18,21 +18,13 @@ import time
 from pathlib import Path
 
 import numpy as np
+from timing import timed
 
 import brachium
 from brachium.analysis.geometry import evaluate_geometry
 from brachium.compile import compile_model
 
 REPO = Path(__file__).resolve().parents[1]
-
-
-def best_of(fn, repeats=3):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return min(times)
 
 
 def opensim_geometry(model_path: Path, q: np.ndarray):
@@ -66,7 +58,7 @@ def main():
     vm = compile_model(model)
     evaluate_geometry(vm, q[:10])
     first_vm = time.perf_counter() - start
-    t_vm = best_of(lambda: evaluate_geometry(vm, q))
+    t_vm = timed(lambda: evaluate_geometry(vm, q), 3)[0]
 
     with tempfile.TemporaryDirectory() as cache:
         os.environ["BRACHIUM_CACHE"] = cache          # a cold cache: time the C compilation
@@ -78,7 +70,7 @@ def main():
         jit = compile_model(model, jit=True)
         evaluate_geometry(jit, q[:10])
         cached_jit = time.perf_counter() - start
-        t_jit = best_of(lambda: evaluate_geometry(jit, q))
+        t_jit = timed(lambda: evaluate_geometry(jit, q), 3)[0]
     lengths, _ = evaluate_geometry(jit, q)
 
     print(f"arm26, {n} postures, lengths + moment arms about both coordinates, 6 muscles")

@@ -16,21 +16,14 @@ import argparse
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-import numpy as np
+from timing import median_time, timed
 
 import brachium
 from brachium.io import read_trc
 
 REPO = Path(__file__).resolve().parents[1]
-
-
-def timed(fn):
-    start = time.perf_counter()
-    result = fn()
-    return time.perf_counter() - start, result
 
 
 def main():
@@ -68,14 +61,6 @@ def main():
         print(f"{name:20s}{first:11.4f}s{built:9.4f}s{jit:9.4f}s{theirs:12.4f}s"
               f"{theirs / built:12.1f}x /{theirs / jit:5.1f}x /{theirs / first:5.1f}x")
 
-
-def median_time(fn, repeat=30):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
 
 if __name__ == "__main__":
     main()

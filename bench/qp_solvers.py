@@ -12,12 +12,12 @@ Run:  python bench/qp_solvers.py [--reference ../shared/reference]   (needs the 
 from __future__ import annotations
 
 import argparse
-import time
 import warnings
 from pathlib import Path
 
 import numpy as np
 import qpsolvers
+from timing import timed
 
 import brachium
 from brachium.load_sharing.joint_reaction import reaction_terms
@@ -26,15 +26,6 @@ from brachium.load_sharing.stability import Glenoid, cone_constraints
 
 REPO = Path(__file__).resolve().parents[1]
 SOLVERS = ("daqp", "quadprog", "proxqp", "osqp", "clarabel")
-
-
-def best_time(fn, repeat=5):
-    best = np.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - start)
-    return best, out
 
 
 def per_frame(solver, A, b, lower, upper, G=None, h=None):
@@ -51,9 +42,9 @@ def per_frame(solver, A, b, lower, upper, G=None, h=None):
 
 def report(title, A, b, lower, upper, G=None, h=None):
     N = len(b)
-    t, ours = best_time(lambda: solve_frames(np.ones(lower.shape), A, b, lower, upper, G, h))
-    t_loop, loop = best_time(lambda: solve_frames(np.ones(lower.shape), A, b, lower, upper, G,
-                                                  h, mapped=False))
+    t, ours = timed(lambda: solve_frames(np.ones(lower.shape), A, b, lower, upper, G, h), 5)
+    t_loop, loop = timed(lambda: solve_frames(np.ones(lower.shape), A, b, lower, upper, G,
+                                                  h, mapped=False), 5)
     print(f"{title}: {N} frames")
     print(f"{'solver':28s}{'µs/frame':>10s}{'max |Δx|':>12s}{'residual':>11s}")
     for name, seconds, x in (("brachium (DAQP, mapped)", t, ours.x),
@@ -65,7 +56,7 @@ def report(title, A, b, lower, upper, G=None, h=None):
             continue
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            t, x = best_time(lambda s=solver: per_frame(s, A, b, lower, upper, G, h), repeat=2)
+            t, x = timed(lambda s=solver: per_frame(s, A, b, lower, upper, G, h), 2)
         solved = np.isfinite(x).all(axis=1)
         if not solved.any():
             print(f"{'qpsolvers ' + solver:28s}{1e6 * t / N:10.1f}   no frame solved")

@@ -26,34 +26,15 @@ import argparse
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
+from timing import median_time, timed
 
 import brachium
 from brachium.io.storage import read_storage
 
 REPO = Path(__file__).resolve().parents[1]
-
-
-def timed(fn, repeat=1):
-    """(best wall time over ``repeat`` runs, result)."""
-    times, result = [], None
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - start)
-    return min(times), result
-
-
-def median_time(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
 
 
 def main():

@@ -18,21 +18,13 @@ import time
 from pathlib import Path
 
 import numpy as np
+from timing import timed
 
 import brachium
 from brachium.analysis.protocols import run_protocol
 
 REPO = Path(__file__).resolve().parents[1]
 FLEXORS = ["BIClong", "BICshort", "BRA"]
-
-
-def best_of(fn, repeats=3):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - start)
-    return min(times), result
 
 
 def opensim_flexor_curve(model_path: Path, angles: np.ndarray):
@@ -57,8 +49,8 @@ def main():
     start = time.perf_counter()
     run_protocol(ejc, protocol, jit=True)
     first = time.perf_counter() - start
-    t_vm, _ = best_of(lambda: run_protocol(ejc, protocol))
-    t_ejc, result = best_of(lambda: run_protocol(ejc, protocol, jit=True))
+    t_vm, _ = timed(lambda: run_protocol(ejc, protocol), 3)
+    t_ejc, result = timed(lambda: run_protocol(ejc, protocol, jit=True), 3)
     k = int(result.moment.argmax())
     print(f"ejc flexion at full supination, 141 angles: first call (jit build) {first:.2f} s, "
           f"then {t_ejc * 1e3:.1f} ms with jit=True ({t_ejc / 141 * 1e6:.0f} us/angle), "
@@ -70,8 +62,8 @@ def main():
     q = np.column_stack([np.zeros_like(angles), np.radians(angles)])
     groups = {"flexors": FLEXORS}
     brachium.max_isometric_moment(arm26, q, "r_elbow_flex", groups=groups, jit=True)
-    t_ours, strength = best_of(lambda: brachium.max_isometric_moment(
-        arm26, q, "r_elbow_flex", groups=groups, jit=True))
+    t_ours, strength = timed(lambda: brachium.max_isometric_moment(
+        arm26, q, "r_elbow_flex", groups=groups, jit=True), 3)
     ours = strength.group_moment["flexors"]
     print(f"arm26 flexor curve, 131 angles: brachium (jit=True, compiled library cached) "
           f"{t_ours * 1e3:.1f} ms ({t_ours / 131 * 1e6:.0f} us/angle)")

@@ -123,3 +123,25 @@ def _column_major(x, shape, n: int, name: str) -> np.ndarray:
     if cols == 1:
         return np.ascontiguousarray(x.reshape(n, rows))
     return np.ascontiguousarray(x.reshape(n, rows, cols).transpose(0, 2, 1)).reshape(n, rows * cols)
+
+
+def machine_code(fn: ca.Function):
+    """``fn`` (SX) as four-lane machine code for frames-first arrays: a callable taking one
+    array per input of ``fn`` (each (N, size), or 1-D for the same value at every frame) and
+    returning one (N, size) array per output; None where AVX2 code cannot be built
+    (``simd.simd_available``). Compiled once per function, cached on disk."""
+    from .simd import simd_available, simd_batch
+
+    if not simd_available():
+        return None
+    inputs = fn.sx_in()
+    batch = simd_batch(ca.Function(f"{fn.name()}_packed", [ca.vertcat(*inputs)],
+                                   [ca.vertcat(*fn.call(inputs))]))
+    sizes = np.cumsum([fn.nnz_out(k) for k in range(fn.n_out())])[:-1]
+
+    def evaluate(*arrays):
+        n = next(len(a) for a in arrays if np.ndim(a) == 2)
+        columns = [np.broadcast_to(a, (n, np.size(a))) if np.ndim(a) == 1 else a for a in arrays]
+        return np.split(batch(np.hstack(columns))[0][:, :, 0], sizes, axis=1)
+
+    return evaluate

@@ -14,13 +14,13 @@ the compliant-tendon alternative (isometric equilibrium at full and at no activa
 
 from __future__ import annotations
 
-from collections import OrderedDict
+import functools
 
 import casadi as ca
 import numpy as np
 
 from .. import mathops as mo
-from ..batch import map_frames
+from ..batch import machine_code, map_frames
 from ..errors import InputError, ModelError
 from ..model import Muscle
 from ..muscle import degroote2016, millard2012, thelen2003
@@ -50,45 +50,23 @@ def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed, *, jit: bo
     lengthening speeds (m/s), each (N, M): one mapped call of :func:`_strength_function`, or
     with ``jit`` its four-lane machine code where AVX2 is available (compiled once, cached)."""
     shape = np.shape(mt_length)
-    native = _strength_function(muscles, jit=True) if jit else None
+    native = _native_strength(tuple(muscles)) if jit else None
     if native is not None:
-        both = native(np.hstack([np.reshape(mt_length, (-1, shape[-1])),
-                                 np.reshape(mt_speed, (-1, shape[-1]))]))[0][:, :, 0]
-        return both[:, :shape[-1]].reshape(shape), both[:, shape[-1]:].reshape(shape)
-    active, passive = map_frames(_strength_function(muscles), mt_length, mt_speed)
+        active, passive = native(np.reshape(mt_length, (-1, shape[-1])),
+                                 np.reshape(mt_speed, (-1, shape[-1])))
+        return active.reshape(shape), passive.reshape(shape)
+    active, passive = map_frames(_strength_function(tuple(muscles)), mt_length, mt_speed)
     return active.reshape(shape), passive.reshape(shape)
 
 
-_BUILT: OrderedDict[tuple, tuple[tuple[Muscle, ...], object]] = OrderedDict()
-"""The last KEPT strength functions, by the identities of their muscles (hashing a muscle hashes
-its whole path, which takes milliseconds on large models); the muscles pin the identities."""
-KEPT = 16
+@functools.lru_cache(maxsize=16)
+def _native_strength(muscles: tuple[Muscle, ...]):
+    return machine_code(_strength_function(muscles))
 
 
-def _strength_function(muscles: list[Muscle], *, jit: bool = False):
-    """(l^MT (M), v^MT (M)) -> (active strength (M), passive force (M)), in N; with ``jit``
-    the four-lane batch function of [l^MT; v^MT] -> [active; passive], or None without AVX2."""
-    key = (*map(id, muscles), jit)
-    if key not in _BUILT:
-        fn = _build_strength(muscles)
-        _BUILT[key] = (tuple(muscles), _native_strength(fn) if jit else fn)
-        if len(_BUILT) > KEPT:
-            _BUILT.popitem(last=False)
-    _BUILT.move_to_end(key)
-    return _BUILT[key][1]
-
-
-def _native_strength(fn: ca.Function):
-    from ..simd import simd_available, simd_batch
-
-    if not simd_available():
-        return None
-    length, speed = fn.sx_in()
-    return simd_batch(ca.Function("rigid_tendon_strength_packed", [ca.vertcat(length, speed)],
-                                  [ca.vertcat(*fn(length, speed))]))
-
-
-def _build_strength(muscles: list[Muscle]) -> ca.Function:
+@functools.lru_cache(maxsize=16)
+def _strength_function(muscles: tuple[Muscle, ...]) -> ca.Function:
+    """(l^MT (M), v^MT (M)) -> (active strength (M), passive force (M)), in N."""
     length, speed = ca.SX.sym("mt_length", len(muscles)), ca.SX.sym("mt_speed", len(muscles))
     pairs = [_one(m, length[j], speed[j]) for j, m in enumerate(muscles)]
     return ca.Function("rigid_tendon_strength", [length, speed],

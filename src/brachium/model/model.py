@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 from ..errors import ModelError
 from .force import CoordinateLimitForce, Ligament
+from .hashing import cached_hash, state_without_hash
 from .muscle import Muscle
 from .path import ConditionalPathPoint, MovingPathPoint
 from .skeleton import GROUND, Body, Coordinate, CoordinateCoupler, Joint, Marker
@@ -68,19 +69,8 @@ class Model:
                     raise ModelError(f"{where}: coupler '{coupler.name}' names unknown coordinate "
                                      f"'{name}'")
 
-    def __hash__(self) -> int:
-        """The compared fields' hash, computed once: a model is frozen, and hashing a large one
-        walks every path point (0.3 ms for MoBL-ARMS) each time a cached function is looked up."""
-        cached = self.__dict__.get("_hash")
-        if cached is None:
-            cached = hash(tuple(getattr(self, f.name) for f in dataclasses.fields(self)
-                                if f.compare))
-            self.__dict__["_hash"] = cached          # past the frozen __setattr__
-        return cached
-
-    def __getstate__(self) -> dict:
-        """Pickled without the cached hash (string hashes differ between processes)."""
-        return {k: v for k, v in self.__dict__.items() if k != "_hash"}
+    __hash__ = cached_hash
+    __getstate__ = state_without_hash
 
     def _check_path(self, where: str, muscle: Muscle | Ligament, bodies: set[str],
                     kind: str = "muscle") -> None:

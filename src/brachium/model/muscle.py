@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 from ..errors import ModelError
 from ..functions import CoordinateFunction, SimmSpline
+from .hashing import cached_hash, state_without_hash
 from .path import GeometryPath
 
 
@@ -296,6 +297,9 @@ class Muscle:
     curves: (Thelen2003Curves | DeGrooteFregly2016Curves | Millard2012Curves | Schutte1993Curves
              | UnsupportedCurves) = field(default_factory=Thelen2003Curves)
     default_activation: float = 0.05
+
+    __hash__ = cached_hash
+    __getstate__ = state_without_hash
 
     def __post_init__(self):
         positive = ("max_isometric_force", "optimal_fiber_length", "tendon_slack_length",

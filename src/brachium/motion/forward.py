@@ -21,7 +21,7 @@ import pandas as pd
 from scipy.integrate import solve_ivp
 from scipy.interpolate import interp1d
 
-from ..batch import map_frames
+from ..batch import machine_code, map_frames
 from ..compile import compile_model
 from ..dynamics import compile_dynamics, free_coordinates, full_coordinate_vector
 from ..errors import InputError, ModelError
@@ -101,7 +101,7 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     states = pd.DataFrame(y, index=pd.Index(times[:len(y)], name="time"), columns=system.names)
     native = (_native_tendon(model, excitation_floor, actuators)
               if jit and len(y) and model.muscles else None)
-    tendon = (native(y)[0] if native is not None else map_frames(system.tendon, y)[0])[:, :, 0]
+    tendon = native(y)[0] if native is not None else map_frames(system.tendon, y)[0][:, :, 0]
     muscles = pd.DataFrame(tendon.reshape(len(y), -1), index=states.index,
                            columns=[f"{m.name}.tendon_force" for m in model.muscles])
     return SimulationResult(states, muscles, success, message)
@@ -258,11 +258,7 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = (),
 def _native_tendon(model: Model, excitation_floor: bool, actuators: tuple):
     """The tendon forces of the states as four-lane machine code (the output table of a
     ``jit=True`` run; the VM took 18 ms for arm26's 101 output times), None without AVX2."""
-    from ..simd import simd_available, simd_batch
-
-    if not simd_available():
-        return None
-    return simd_batch(_system(model, excitation_floor, actuators).tendon)
+    return machine_code(_system(model, excitation_floor, actuators).tendon)
 
 
 @functools.lru_cache(maxsize=8)

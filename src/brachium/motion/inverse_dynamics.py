@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import make_smoothing_spline
 
-from ..batch import map_frames
+from ..batch import machine_code, map_frames
 from ..dynamics import Dynamics, compile_dynamics
 from ..errors import InputError
 from ..io.storage import motion_coordinates, read_storage
@@ -70,7 +70,7 @@ def motion_states(model: Model, motion: pd.DataFrame | str | Path, *,
     q, qdot, qddot = _derivatives(times, q_full[:, columns], lowpass_hz, smoothing)
     batch = _native_inverse(model) if jit else None
     if batch is not None:
-        tau = batch(np.hstack([q, qdot, qddot]))[0][:, :, 0]
+        tau = batch(q, qdot, qddot)[0]
     else:
         tau = _inverse(dynamics, model, q, qdot, qddot)
     q_full[:, columns] = q
@@ -86,17 +86,11 @@ def _inverse(dynamics: Dynamics, model: Model, q, qdot, qddot) -> np.ndarray:
 
 @functools.lru_cache(maxsize=16)
 def _native_inverse(model: Model):
-    """τ(q, q̇, q̈) less the limit forces as a four-lane batch function, or None without AVX2."""
-    from ..simd import simd_available, simd_batch
-
-    if not simd_available():
-        return None
+    """τ(q, q̇, q̈) less the limit forces as four-lane machine code, or None without AVX2."""
     dynamics = compile_dynamics(model)
-    n = len(dynamics.coordinates)
-    z = ca.SX.sym("z", 3 * n)
-    q, qdot, qddot = z[:n], z[n:2 * n], z[2 * n:]
+    q, qdot, qddot = (ca.SX.sym(name, len(dynamics.coordinates)) for name in ("q", "qdot", "qddot"))
     tau = dynamics.inverse(q, qdot, qddot) - dynamics.limit_forces(q, qdot)
-    return simd_batch(ca.Function("inverse_dynamics_batch", [z], [tau]))
+    return machine_code(ca.Function("inverse_dynamics_batch", [q, qdot, qddot], [tau]))
 
 
 def generalized_force_label(model: Model, coordinate: str) -> str:

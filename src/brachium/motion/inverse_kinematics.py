@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
-from ..batch import map_frames
+from ..batch import machine_code, map_frames
 from ..dynamics import free_coordinates, full_coordinate_vector
 from ..errors import InputError
 from ..io.storage import write_storage
@@ -85,7 +85,7 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
         iterations.append(its)
         q = q_block[-1]
     q_all = np.vstack(solved)
-    where = _evaluate(markers_and_jacobian, q_all)[0]
+    where = _positions(markers_and_jacobian, q_all)
     distance = np.linalg.norm((where - goal).reshape(len(goal), -1, 3), axis=2)
     distance = np.where(seen.reshape(len(goal), -1, 3).all(axis=2), distance, np.nan)
     errors = pd.DataFrame({"rms": np.sqrt(np.nanmean(distance**2, axis=1)),
@@ -112,10 +112,15 @@ BLOCK = 64
 """Frames solved together; each block starts from the last solution of the one before."""
 
 
-def _evaluate(markers_and_jacobian, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Model markers (F, 3M) and their Jacobians (F, 3M, N) at F postures q (F, N)."""
-    where, jac = map_frames(markers_and_jacobian, q)
-    return where[:, :, 0], jac
+def _positions(markers_and_jacobian, q: np.ndarray) -> np.ndarray:
+    """Model markers (F, 3M) at F postures q (F, N), without their Jacobians."""
+    return map_frames(_positions_only(markers_and_jacobian), q)[0][:, :, 0]
+
+
+@functools.lru_cache(maxsize=16)
+def _positions_only(markers_and_jacobian: ca.Function) -> ca.Function:
+    q = ca.SX.sym("q", markers_and_jacobian.nnz_in(0))
+    return ca.Function("marker_positions", [q], [markers_and_jacobian(q)[0]])
 
 
 def _solve_block(steps, start, goal, scale):
@@ -146,27 +151,17 @@ def _stepper(step: ca.Function, lower: np.ndarray, upper: np.ndarray, jit: bool)
             out = map_frames(step, q, damping, live, iterations, goal, weight, lower, upper)
             return out[0][:, :, 0], *(v[:, 0, 0] for v in out[1:])
         return mapped
-    n = len(lower)
 
     def machine(q, damping, live, iterations, goal, weight):
-        bounds = np.broadcast_to(np.r_[lower, upper], (len(q), 2 * n))
-        out = native(np.column_stack([q, damping, live, iterations, goal, weight, bounds]))
-        out = out[0][:, :, 0]
-        return out[:, :n], out[:, n], out[:, n + 1], out[:, n + 2]
+        q, damping, live, iterations = native(q, damping[:, None], live[:, None],
+                                              iterations[:, None], goal, weight, lower, upper)
+        return q, damping[:, 0], live[:, 0], iterations[:, 0]
     return machine
 
 
 @functools.lru_cache(maxsize=16)
 def _native_step(step: ca.Function):
-    """``step`` with its inputs stacked into one vector and its outputs into another, as a
-    four-lane batch function; None without AVX2."""
-    from ..simd import simd_available, simd_batch
-
-    if not simd_available():
-        return None
-    inputs = step.sx_in()
-    packed = ca.Function("ik_steps_packed", [ca.vertcat(*inputs)], [ca.vertcat(*step(*inputs))])
-    return simd_batch(packed)
+    return machine_code(step)
 
 
 @functools.lru_cache(maxsize=16)

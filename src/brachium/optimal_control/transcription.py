@@ -43,11 +43,11 @@ def solve(problem: OptimalControlProblem, guess: Solution | None = None,
     lower, upper = problem.state_bounds()
     scale = _scales(lower, upper, guess.x)
     began = time.perf_counter()
-    nlp, lbg, ubg = _transcribe(problem, layout, scale)
-    solver = ca.nlpsol("collocation", "ipopt", nlp, {**IPOPT, **(options or {})})
+    solver = ca.nlpsol("collocation", "ipopt", _transcribe(problem, layout, scale),
+                       {**IPOPT, **(options or {})})
     lbz, ubz = _variable_bounds(problem, layout, lower, upper, scale)
     z0 = np.clip(layout.join(guess.x / scale[:, None], guess.u, guess.final_time), lbz, ubz)
-    result = solver(x0=z0, lbx=lbz, ubx=ubz, lbg=lbg, ubg=ubg)
+    result = solver(x0=z0, lbx=lbz, ubx=ubz, lbg=0, ubg=0)
     elapsed = time.perf_counter() - began
     stats = solver.stats()
     Xs, U, T = layout.split(result["x"])
@@ -59,9 +59,9 @@ def solve(problem: OptimalControlProblem, guess: Solution | None = None,
                                 report)
 
 
-def _transcribe(problem, layout, scale) -> tuple[dict, np.ndarray, np.ndarray]:
-    """IPOPT's problem (z, the objective, the constraints: defects, rest accelerations, fibre
-    force balances) and the constraints' lower and upper bounds."""
+def _transcribe(problem, layout, scale) -> dict:
+    """IPOPT's problem: z, the objective and the constraints (defects, rest accelerations,
+    fibre force balances), all equalities g(z) = 0."""
     point = point_jacobian(problem.model)
     z = ca.MX.sym("z", layout.size)
     Xs, U, T = layout.split(z)
@@ -70,18 +70,12 @@ def _transcribe(problem, layout, scale) -> tuple[dict, np.ndarray, np.ndarray]:
     rhs = problem.system.rhs
     defects = defect_constraints(rhs, point, problem.scheme == "hermite-simpson", scale,
                                   layout, float(np.mean(problem.final_time)))
-    constraints, bounds = [defects(z)], [(0.0, 0.0, layout.n_x * layout.nodes)]
+    constraints = [defects(z)]
     if problem.rest_acceleration:
-        rest = rest_accelerations(problem, rhs, point, scale, layout)
-        constraints.append(rest(z))
-        bounds.append((0.0, 0.0, rest.nnz_out(0)))
+        constraints.append(rest_accelerations(problem, rhs, point, scale, layout)(z))
     if _compliant(problem.model):
-        balance = pointwise(problem.system.residual, scale, layout, "balance")
-        constraints.append(balance(z))
-        bounds.append((0.0, 0.0, balance.nnz_out(0)))
-    lbg = np.concatenate([np.full(n, lo) for lo, _, n in bounds])
-    ubg = np.concatenate([np.full(n, hi) for _, hi, n in bounds])
-    return {"x": z, "f": _objective(problem, X, U, T), "g": ca.vertcat(*constraints)}, lbg, ubg
+        constraints.append(pointwise(problem.system.residual, scale, layout, "balance")(z))
+    return {"x": z, "f": _objective(problem, X, U, T), "g": ca.vertcat(*constraints)}
 
 
 def _scales(lower, upper, guess_x) -> np.ndarray:
