@@ -84,3 +84,8 @@ def test_hash_is_cached_and_follows_the_fields():
     assert renamed != model and "_hash" not in renamed.__dict__
     fresh = dataclasses.replace(model)                # equal fields, equal hash
     assert hash(fresh) == first and fresh == model
+    muscle = model.muscles[0]                         # muscles keep theirs the same way
+    assert hash(muscle) == muscle.__dict__["_hash"]
+    stronger = dataclasses.replace(muscle, max_isometric_force=2 * muscle.max_isometric_force)
+    assert stronger != muscle and hash(dataclasses.replace(stronger)) == hash(stronger)
+    assert "_hash" not in pickle.loads(pickle.dumps(muscle)).__dict__
