@@ -1,5 +1,6 @@
 """jit=True: native code from CasADi's code generator, cached on disk, same numbers as the VM."""
 
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -36,3 +37,26 @@ def test_arm26_batch_matches_vm(arm26, tmp_path, monkeypatch):
     slow = brachium.lengths_and_moment_arms(arm26, q)
     np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-13)
     np.testing.assert_allclose(fast[1], slow[1], rtol=0, atol=1e-10)   # libmvec: a few ulp
+
+
+def test_staged_batch_matches_vm(tmp_path, monkeypatch):
+    """ejc's PRT (two interacting cylinders) runs its wrap passes in two stages in the batch:
+    all passes only at the postures where OpenSim's loop goes on after two (~0.3 %)."""
+    from brachium.compile import muscle_length_passes, staged_muscles
+    from brachium.path.geometry_path import FIRST_PASSES
+
+    monkeypatch.setenv("BRACHIUM_CACHE", str(tmp_path))
+    ejc = brachium.load_model("ejc")
+    staged = staged_muscles(ejc)
+    assert [ejc.muscles[m].name for m in staged] == ["PRT"]
+    lo, hi = np.array([c.range for c in ejc.coordinates]).T
+    q = lo + (hi - lo) * np.random.default_rng(7).random((2000, len(lo)))
+    symbol = ca.SX.sym("q", len(lo))
+    stopped = ca.Function("stopped", [symbol], [muscle_length_passes(ejc, staged[0], symbol,
+                                                                     FIRST_PASSES)[1]])
+    flags = np.array(stopped.map(len(q))(q.T)).ravel()
+    assert 0 < np.count_nonzero(flags == 0) < len(q)           # both stages are exercised
+    fast = brachium.lengths_and_moment_arms(ejc, q, jit=True)
+    slow = brachium.lengths_and_moment_arms(ejc, q)
+    np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(fast[1], slow[1], rtol=0, atol=1e-10)

@@ -76,6 +76,26 @@ class BatchFunction:
             ctypes.c_long(count))
 
 
+@dataclass(frozen=True)
+class StagedBatch:
+    """A batch in two stages: ``first`` gives rows (N, R, K) and 0/1 flags (N, S, 1), flag k
+    saying whether the row ``rest[k][0]`` is final; where it is not, ``rest[k][1]`` (a batch
+    giving that one row, (N, 1, K)) is evaluated at those frames only and replaces it. Returns
+    [rows]."""
+
+    first: BatchFunction
+    rest: tuple[tuple[int, BatchFunction], ...]
+
+    def __call__(self, x: np.ndarray) -> list[np.ndarray]:
+        x = np.ascontiguousarray(x, dtype=float)
+        rows, flags = self.first(x)
+        for k, (row, final) in enumerate(self.rest):
+            going = np.flatnonzero(flags[:, k, 0] == 0)
+            if going.size:
+                rows[going, row] = final(x[going])[0][:, 0]
+        return [rows]
+
+
 def map_frames(fn: ca.Function, *inputs: np.ndarray) -> list[np.ndarray]:
     """``fn`` (dense inputs) at N frames: each input (N,) for a scalar, (N, rows) or
     (N, rows, cols), the same for all frames if it has no frame axis; returns one dense array

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from .batch import StagedBatch
 from .kinematics import body_transforms, common_root, coordinate_values
 from .kinematics.transforms import body_fixed_xyz
 from .model import (
@@ -25,7 +26,13 @@ from .model import (
 )
 from .native import compiler, native
 from .path import implicit
-from .path.geometry_path import path_length, point_position
+from .path.geometry_path import (
+    FIRST_PASSES,
+    path_length,
+    path_length_passes,
+    point_position,
+    runs_in_passes,
+)
 from .simd import LARGE, BatchFunction, simd_available, simd_batch
 
 SAMPLED_POSTURES = 400      # postures used to decide which segments a wrap may act on
@@ -60,9 +67,7 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
     (:mod:`brachium.simd`), else CasADi's scalar code; without a compiler it falls back to
     CasADi's virtual machine."""
     q = ca.SX.sym("q", len(model.coordinates))
-    reach = _segment_reach(model, q, body_transforms(model, q)) if prune else {}
-    filters = ([lambda w, end, m=m: reach[m][w][end] for m in range(len(model.muscles))]
-               if prune else None)
+    filters = segment_filters(model) if prune else None
     lengths, moment_arms = path_geometry(model, model.muscles, q, filters)
     total = ca.vertcat(*lengths) if lengths else ca.DM(0, 1)
     lengths_fn = _function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"])
@@ -70,7 +75,7 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
                             ["lengths", "moment_arms"])
     if jit and simd_available():
         try:
-            return CompiledModel(model, lengths_fn, geometry_fn, _batch(geometry_fn))
+            return CompiledModel(model, lengths_fn, geometry_fn, _batch(model, geometry_fn, prune))
         except NotImplementedError:      # an operation without a four-lane form: scalar C
             pass
     if jit and compiler() is not None:
@@ -79,6 +84,15 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
         lengths_fn = ca.Function("muscle_tendon_lengths", [q_mx], [geometry_fn(q_mx)[0]], ["q"],
                                  ["lengths"])
     return CompiledModel(model=model, lengths=lengths_fn, geometry=geometry_fn)
+
+
+@functools.lru_cache(maxsize=16)
+def segment_filters(model: Model) -> list:
+    """Per muscle, the segment filter of its wraps (wrap index, end point) -> may wrap there:
+    the segments whose straight line comes near the wrap surface at a sampled posture."""
+    q = ca.SX.sym("q", len(model.coordinates))
+    reach = _segment_reach(model, q, body_transforms(model, q))
+    return [lambda w, end, m=m: reach[m][w][end] for m in range(len(model.muscles))]
 
 
 def _function(name: str, inputs, outputs, names_in, names_out) -> ca.Function:
@@ -112,16 +126,52 @@ class _ByMuscle:
         return [out[:, :, :1], out[:, :, 1:]]
 
 
-def _batch(geometry_fn: ca.Function):
+def _batch(model: Model, geometry_fn: ca.Function, prune: bool):
     """Four-lane native geometry. For a large model the outputs are reordered muscle by muscle,
     so that the instruction list computes each muscle's length and its derivatives together:
-    fewer values stay alive across the program (MoBL-ARMS: 16 k instead of 177 k)."""
-    if geometry_fn.n_instructions() <= LARGE:
-        return simd_batch(geometry_fn)
+    fewer values stay alive across the program (MoBL-ARMS: 16 k instead of 177 k). Muscles whose
+    wraps run in passes (:func:`staged_muscles`; with ``prune``, whose segment filters they
+    use) run their first passes in the batch, and all of them only at the frames where
+    OpenSim's loop goes on."""
     q = ca.SX.sym("q", geometry_fn.nnz_in(0))
     lengths, arms = geometry_fn(q)
-    rows = ca.vertcat(*[ca.horzcat(lengths[i], arms[i, :]) for i in range(lengths.shape[0])])
-    return _ByMuscle(simd_batch(ca.Function("geometry_by_muscle", [q], [rows], {"cse": True})))
+    rows = [ca.horzcat(lengths[i], arms[i, :]) for i in range(lengths.shape[0])]
+    staged = {m: _first_passes_row(model, m, q) for m in (staged_muscles(model) if prune else ())}
+    if not staged and geometry_fn.n_instructions() <= LARGE:
+        return simd_batch(geometry_fn)
+    if not staged:
+        return _ByMuscle(simd_batch(ca.Function("geometry_by_muscle", [q], [ca.vertcat(*rows)],
+                                                {"cse": True})))
+    first = [staged[m][0] if m in staged else row for m, row in enumerate(rows)]
+    flags = ca.vertcat(*[stopped for _, stopped in staged.values()])
+    return _ByMuscle(StagedBatch(
+        simd_batch(ca.Function("geometry_first_passes", [q], [ca.vertcat(*first), flags],
+                               {"cse": True})),
+        tuple((m, simd_batch(ca.Function(f"{model.muscles[m].name}_all_passes", [q], [rows[m]],
+                                         {"cse": True}))) for m in staged)))
+
+
+def staged_muscles(model: Model) -> tuple[int, ...]:
+    """The muscles whose wrap passes compiled code stages: all whose wraps run in passes. The
+    first two passes are about half the instructions of four; OpenSim's loop stops after two
+    at 35-100 % of random MoBL-ARMS postures (TMIN least, where staging costs ~15 % more than
+    not), 72 % for arm26's TRIlong."""
+    return tuple(m for m in range(len(model.muscles)) if runs_in_passes_at(model, m))
+
+
+def _first_passes_row(model: Model, m: int, q: ca.SX) -> tuple[ca.SX, ca.SX]:
+    """[length, moment arms] (1 x 1 + C) of muscle ``m`` after FIRST_PASSES wrap passes, as
+    :func:`path_geometry` differentiates them, and whether OpenSim's loop stops there."""
+    columns = length_coordinates(model)
+    with implicit.collecting() as searches:
+        length, stopped = muscle_length_passes(model, m, q, FIRST_PASSES)
+    both, jacobian = implicit.differentiate(ca.vertcat(length, stopped),
+                                            ca.vertcat(*[q[i] for i in columns]), searches)
+    row = ca.SX.zeros(1, 1 + q.shape[0])
+    row[0, 0] = both[0]
+    for k, i in enumerate(columns):
+        row[0, 1 + i] = -jacobian[0, k]
+    return row, both[1]
 
 
 def length_coordinates(model: Model) -> list[int]:
@@ -154,10 +204,28 @@ def path_lengths(model: Model, owners, q, filters=None) -> list:
 
 def _path_length(model: Model, owner, q, rooted: dict, may_wrap):
     """One path's length, in body poses relative to its common root (``rooted``: per root)."""
+    return path_length(model, owner.path, _root_poses(model, owner, q, rooted), q, may_wrap)
+
+
+def _root_poses(model: Model, owner, q, rooted: dict) -> dict:
     root = common_root(model, path_bodies(model, owner))
     if root not in rooted:
         rooted[root] = body_transforms(model, q, root)
-    return path_length(model, owner.path, rooted[root], q, may_wrap)
+    return rooted[root]
+
+
+def muscle_length_passes(model: Model, m: int, q, passes: int) -> tuple[ca.SX, ca.SX]:
+    """Muscle ``m``'s length (m) after at most ``passes`` wrap passes, and 0/1 whether
+    OpenSim's loop has stopped by then (:func:`~.path.geometry_path.path_length_passes`), with
+    the segment filters :func:`compile_model` uses."""
+    muscle = model.muscles[m]
+    return path_length_passes(model, muscle.path, _root_poses(model, muscle, q, {}), q,
+                              segment_filters(model)[m], passes)
+
+
+def runs_in_passes_at(model: Model, m: int) -> bool:
+    """Whether muscle ``m``'s wraps run in passes under the segment filters."""
+    return runs_in_passes(model, model.muscles[m].path, segment_filters(model)[m])
 
 
 def path_geometry(model: Model, owners, q, filters=None) -> tuple[list, ca.SX]:

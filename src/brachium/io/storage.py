@@ -47,8 +47,14 @@ def read_storage(path: str | Path) -> pd.DataFrame:
 
 
 def _numbers(path: Path, rows: list[tuple[int, str]], labels: list[str]) -> np.ndarray:
-    """The data rows as an array (rows, labels); a row with the wrong count or a field that is
-    not a number is an error naming its line."""
+    """The data rows as an array (rows, labels), parsed at once by NumPy; a row with the wrong
+    count or a field that is not a number is an error naming its line."""
+    try:
+        table = np.loadtxt([line for _, line in rows], ndmin=2, comments=None) if rows else None
+        if table is not None and table.shape == (len(rows), len(labels)):
+            return table
+    except ValueError:
+        pass
     cells = [line.split() for _, line in rows]
     for (number, _), row in zip(rows, cells, strict=True):
         if len(row) != len(labels):

@@ -5,6 +5,7 @@ atomically in mm or m."""
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -33,21 +34,36 @@ def read_trc(path: str | Path) -> pd.DataFrame:
         raise InputError(f"{path}, line 3: unknown Units '{units}' (expected {list(UNITS)})")
     markers = [m.strip() for m in lines[3].split("\t")[2::3] if m.strip()]
     width = 2 + 3 * len(markers)                   # frame, time, coordinates
-    rows = [(number, (line.split("\t") + [""] * width)[:width])
-            for number, line in enumerate(lines[5:], start=6) if line.strip()]
-    table = _numbers(path, rows, width)
+    table = _numbers(path, lines, width)
     frame = pd.DataFrame(table[:, 2:] * UNITS[units], index=pd.Index(table[:, 1], name="time"),
-                         columns=_marker_columns(markers))
+                         columns=_marker_columns(tuple(markers)))
     frames = [int(f) for f in table[:, 0]]
     frame.attrs.update(data_rate=float(settings.get("DataRate", "nan") or "nan"),
                        file_units=units, frames=frames)
     return frame
 
 
-def _numbers(path: Path, rows: list[tuple[int, list[str]]], width: int) -> np.ndarray:
-    """(rows, width) numbers with blanks as NaN, converted at once; the first row whose frame
+def _numbers(path: Path, lines: list[str], width: int) -> np.ndarray:
+    """(rows, width) numbers of the data lines (from line 6), blanks as NaN. A file without
+    blanks is parsed at once by NumPy; otherwise line by line, and the first line whose frame
     or time is missing or not a number, or whose coordinate is not a number, is an error
-    naming its line."""
+    naming it."""
+    data = [line for line in lines[5:] if line.strip()]
+    try:
+        if data:
+            table = np.loadtxt(data, delimiter="\t", usecols=range(width), ndmin=2,
+                               comments=None)
+            if np.isfinite(table[:, :2]).all():
+                return table
+    except ValueError:
+        pass
+    rows = [(number, (line.split("\t") + [""] * width)[:width])
+            for number, line in enumerate(lines[5:], start=6) if line.strip()]
+    return _numbers_with_blanks(path, rows, width)
+
+
+def _numbers_with_blanks(path: Path, rows: list[tuple[int, list[str]]], width: int
+                         ) -> np.ndarray:
     try:
         table = np.array([c if c.strip() else "nan" for _, row in rows for c in row],
                          float).reshape(len(rows), width)
@@ -67,9 +83,11 @@ def _numbers(path: Path, rows: list[tuple[int, list[str]]], width: int) -> np.nd
     raise AssertionError("unreachable: every row parsed")
 
 
-def _marker_columns(markers: list[str]) -> pd.MultiIndex:
+@functools.lru_cache(maxsize=64)
+def _marker_columns(markers: tuple[str, ...]) -> pd.MultiIndex:
     """(marker, axis) for each marker in file order; built from codes (from_product takes
-    ~0.5 ms, a third of reading a short trial)."""
+    ~0.5 ms, a third of reading a short trial), once per marker set (an index is immutable, so
+    the trials of one marker set share it)."""
     levels = sorted(set(markers))
     code = {name: k for k, name in enumerate(levels)}
     return pd.MultiIndex(levels=[levels, list(AXES)],

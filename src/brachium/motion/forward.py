@@ -31,6 +31,7 @@ from ..muscle.activation import activation_rate
 from ..muscle.contraction import fiber_force_residual, fiber_velocity, rigid_tendon_force, tendon_force
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family
+from ..staged_geometry import staged_geometry
 
 Excitations = Callable[[float], np.ndarray] | pd.DataFrame | str | Path
 FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012", "degroote2016")
@@ -214,44 +215,59 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = (),
         if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in FIRST_ORDER_ACTIVATION:
             raise ModelError(f"muscle '{muscle.name}': forward simulation supports Thelen2003, "
                              "Millard2012 and DeGrooteFregly2016 muscles only")
-    dynamics = compile_dynamics(model)
     names = free_coordinates(model)
+    n, m, c = len(names), len(model.muscles), len(_compliant(model))
+    x, u = ca.SX.sym("x", 2 * n + m + c), ca.SX.sym("u", _controls(model, actuators, implicit))
+    q = x[:n]
+    lengths = (compile_model(model).lengths(full_coordinate_vector(model, names, q)) if m
+               else ca.SX(0, 1))
+    xdot, tendon, residual = _equations(model, excitation_floor, actuators, implicit, x, u,
+                                        lengths, ca.jacobian(lengths, q))
+    opts = {"cse": True}
+    muscles = [model.muscles[i] for i in _compliant(model)]
+    labels = (names + [f"{c}_u" for c in names] + [f"{mu.name}.activation" for mu in model.muscles]
+              + [f"{mu.name}.fiber_length" for mu in muscles])
+    if implicit:
+        residual = ca.Function("fiber_force_balance", [x, u], [residual], opts)
+    return _System(ca.Function("rhs", [x, u], [xdot], opts),
+                   ca.Function("tendon", [x], [tendon], opts), labels, residual)
+
+
+def _controls(model: Model, actuators: tuple, implicit: bool) -> int:
+    """Number of controls: excitations, actuator controls, (implicit) fibre velocities."""
+    return len(model.muscles) + len(actuators) + (len(_compliant(model)) if implicit else 0)
+
+
+def _equations(model, excitation_floor, actuators, implicit, x, u, lengths, jacobian):
+    """(ẋ, tendon forces (N), fibre force balance or None) of states ``x`` and controls ``u``,
+    given the muscle-tendon ``lengths`` (m) and their Jacobian dl/dq (``jacobian``, M x N)."""
+    dynamics = compile_dynamics(model)
     compliant = _compliant(model)
-    n, m, c, k = len(names), len(model.muscles), len(compliant), len(actuators)
-    x, u = ca.SX.sym("x", 2 * n + m + c), ca.SX.sym("u", m + k + (c if implicit else 0))
+    n, m, k = len(dynamics.coordinates), len(model.muscles), len(actuators)
     q, qdot, a, lm = x[:n], x[n:2 * n], x[2 * n:2 * n + m], x[2 * n + m:]
-    full_q = full_coordinate_vector(model, names, q)
-    lengths = compile_model(model).lengths(full_q) if m else ca.SX(0, 1)
-    arms = ca.jacobian(lengths, q)
-    speeds = ca.mtimes(arms, qdot)
+    speeds = ca.mtimes(jacobian, qdot)
     fibre = {i: lm[j] for j, i in enumerate(compliant)}
     tendon = _column([tendon_force(mu, lengths[i], fibre[i]) if i in fibre else
                       rigid_tendon_force(mu, a[i], lengths[i], speeds[i])
                       for i, mu in enumerate(model.muscles)])
-    tau = -ca.mtimes(arms.T, tendon) + dynamics.limit_forces(q, qdot)
+    tau = -ca.mtimes(jacobian.T, tendon) + dynamics.limit_forces(q, qdot)
     for j, (_, coordinate, force) in enumerate(actuators):
-        tau[names.index(coordinate)] += force * u[m + j]
+        tau[dynamics.coordinates.index(coordinate)] += force * u[m + j]
     qddot = dynamics.forward(q, qdot, tau)
     adot = _column([activation_rate(mu, u[i], a[i], excitation_floor)
                     for i, mu in enumerate(model.muscles)])
     muscles = [model.muscles[i] for i in compliant]
     velocity = u[m + k:]
+    residual = None
     if implicit:
         lmdot = _column([velocity[j] * curve_family(mu).velocity_unit(mu)
                          for j, mu in enumerate(muscles)])
+        residual = _column([fiber_force_residual(mu, a[i], lengths[i], fibre[i], velocity[j])
+                            for j, (i, mu) in enumerate(zip(compliant, muscles, strict=True))])
     else:
         lmdot = _column([fiber_velocity(mu, a[i], lengths[i], fibre[i])
                          for i, mu in zip(compliant, muscles, strict=True)])
-    opts = {"cse": True}
-    labels = (names + [f"{c}_u" for c in names] + [f"{mu.name}.activation" for mu in model.muscles]
-              + [f"{mu.name}.fiber_length" for mu in muscles])
-    residual = None
-    if implicit:
-        residual = ca.Function("fiber_force_balance", [x, u], [_column([
-            fiber_force_residual(mu, a[i], lengths[i], fibre[i], velocity[j])
-            for j, (i, mu) in enumerate(zip(compliant, muscles, strict=True))])], opts)
-    return _System(ca.Function("rhs", [x, u], [ca.vertcat(qdot, qddot, adot, lmdot)], opts),
-                   ca.Function("tendon", [x], [tendon], opts), labels, residual)
+    return ca.vertcat(qdot, qddot, adot, lmdot), tendon, residual
 
 
 @functools.lru_cache(maxsize=8)
@@ -276,9 +292,23 @@ def _compliant(model: Model) -> list[int]:
 
 @functools.lru_cache(maxsize=8)
 def _native_rhs(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Function:
+    """The right-hand side as compiled C, its later wrap passes behind a branch
+    (:mod:`..staged_geometry`)."""
     from ..native import native
 
-    return native(_system(model, excitation_floor, actuators).rhs, {"enable_fd": True})
+    rhs = _system(model, excitation_floor, actuators).rhs
+    if not model.muscles:
+        return native(rhs, {"enable_fd": True})
+    names = free_coordinates(model)
+    shape = (len(model.muscles), len(names))
+    x, u = ca.SX.sym("x", rhs.nnz_in(0)), ca.SX.sym("u", rhs.nnz_in(1))
+    lengths, jacobian = ca.SX.sym("l", shape[0]), ca.SX.sym("dl_dq", *shape)
+    xdot = _equations(model, excitation_floor, actuators, False, x, u, lengths, jacobian)[0]
+    given = ca.Function("rhs_of_geometry", [x, u, lengths, jacobian], [xdot], {"cse": True})
+    x_mx, u_mx = ca.MX.sym("x", rhs.nnz_in(0)), ca.MX.sym("u", rhs.nnz_in(1))
+    geometry = staged_geometry(model, names)(x_mx[:len(names)])
+    return native(ca.Function("rhs", [x_mx, u_mx], [given(x_mx, u_mx, *geometry)]),
+                  {"enable_fd": True})
 
 
 def _column(entries) -> ca.SX:

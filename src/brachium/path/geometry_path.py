@@ -73,6 +73,8 @@ postures) the fourth pass's path. Measured on MoBL-ARMS (200 random postures, 50
 reports another length than its path's within 0.1 mm of that path; 1.6 M instead of 2.9 M
 instructions."""
 CONVERGED = 5e-4    # m
+FIRST_PASSES = 2
+"""Passes after which compiled code asks whether OpenSim's loop has stopped (it mostly has)."""
 
 COINCIDENT = 1e-15   # m: below this, two points count as one (for the derivative)
 
@@ -122,26 +124,43 @@ SegmentFilter = Callable[[int, int], bool]   # (wrap index, original end point) 
 def path_length(model: Model, path: GeometryPath, poses: dict[str, Transform], q: ca.SX,
                 may_wrap: SegmentFilter | None = None) -> ca.SX:
     """Length (m) of ``path`` at the posture whose body poses are ``poses``."""
+    return path_length_passes(model, path, poses, q, may_wrap)[0]
+
+
+def runs_in_passes(model: Model, path: GeometryPath, may_wrap: SegmentFilter | None = None
+                   ) -> bool:
+    """Whether ``path``'s wraps run in several passes (two or more wraps that may take the
+    same segment)."""
+    wraps = [w for w in path.wraps if model.wrap_object(w.wrap_object).active]
+    allowed = may_wrap or (lambda index, end: True)
+    return len(path.wraps) >= 2 and bool(_interacting(path, wraps, allowed))
+
+
+def path_length_passes(model: Model, path: GeometryPath, poses: dict[str, Transform], q: ca.SX,
+                       may_wrap: SegmentFilter | None = None, passes: int = PASSES
+                       ) -> tuple[ca.SX, ca.SX]:
+    """(length (m) after at most ``passes`` passes, 0/1 whether OpenSim's loop has stopped by
+    then). Where it has, more passes give the same length: compiled code may branch on it."""
     points = _point_nodes(model, path, poses, q)
     wraps = [w for w in path.wraps if model.wrap_object(w.wrap_object).active]
     allowed = may_wrap or (lambda index, end: True)
     single = len(path.wraps) < 2
     placed: dict[int, tuple[_Node, _Node]] = {}
     memory: dict[int, tuple[_Node, _Node]] = {}
-    passes = [range(len(wraps))] + [_interacting(path, wraps, allowed)] * (PASSES - 1)
-    if single or not passes[1]:
+    orders = [range(len(wraps))] + [_interacting(path, wraps, allowed)] * (passes - 1)
+    if not runs_in_passes(model, path, may_wrap):
         # one wrap, or wraps that never share a segment: OpenSim's second pass repeats the first
-        _wrap_pass(model, path, points, wraps, passes[0], placed, memory, poses, allowed, single)
-        return _length(_current(points, placed))
+        _wrap_pass(model, path, points, wraps, orders[0], placed, memory, poses, allowed, single)
+        return _length(_current(points, placed)), ca.DM(1)
     length, stopped, last = ca.DM(0), ca.DM(0), ca.DM(ca.inf)
-    for order in passes:
+    for order in orders:
         _wrap_pass(model, path, points, wraps, order, placed, memory, poses, allowed, single)
         nodes = _current(points, placed)
         length = ca.if_else(stopped, length, _length(nodes))
         reported = _length(nodes, stale=True)
         stopped = ca.fmax(stopped, ca.fabs(reported - last) < CONVERGED)
         last = reported
-    return length
+    return length, stopped
 
 
 def _interacting(path, wraps, allowed) -> list[int]:

@@ -1,0 +1,62 @@
+"""Staged wrap passes (brachium.staged_geometry): the branch that skips the later passes where
+OpenSim's loop stops must give the lengths and Jacobians of the single expression of all passes."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import brachium
+from brachium.compile import compile_model, muscle_length_passes, sample_postures, staged_muscles
+from brachium.dynamics import free_coordinates, full_coordinate_vector
+from brachium.motion.forward import _native_rhs, _system
+from brachium.native import compiler
+from brachium.staged_geometry import FIRST_PASSES, staged_geometry
+
+
+def _free_postures(model, n, seed):
+    names = free_coordinates(model)
+    full = sample_postures(model, n, seed)
+    return names, full[:, [model.coordinate_index(c) for c in names]]
+
+
+def _check_staged(model, n):
+    names, postures = _free_postures(model, n, seed=3)
+    q = ca.SX.sym("q", len(names))
+    lengths = compile_model(model).lengths(full_coordinate_vector(model, names, q))
+    single = ca.Function("single", [q], [lengths, ca.jacobian(lengths, q)])
+    staged = staged_geometry(model, names)
+    chosen = staged_muscles(model)
+    assert chosen, "no muscle's wrap passes are staged"
+    flags = ca.Function("stopped", [q], [ca.vertcat(*[
+        muscle_length_passes(model, m, full_coordinate_vector(model, names, q), FIRST_PASSES)[1]
+        for m in chosen])])
+    stopped = np.array(flags.map(n)(postures.T))
+    assert stopped.min() == 0 and stopped.max() == 1, "both branches must be exercised"
+    for posture in postures:
+        for ours, theirs in zip(staged(posture), single(posture), strict=True):
+            np.testing.assert_allclose(np.array(ours), np.array(theirs), rtol=0, atol=1e-12)
+
+
+def test_staged_passes_equal_all_passes_ejc():
+    """ejc's PRT (two interacting cylinders): stops after two passes at ~99.7 % of postures."""
+    _check_staged(brachium.load_model("ejc"), 1000)
+
+
+def test_staged_passes_equal_all_passes_arm26(arm26):
+    """arm26's TRIlong (three wraps): stops after two passes at ~72 % of random postures."""
+    _check_staged(arm26, 300)
+
+
+@pytest.mark.skipif(compiler() is None, reason="no C compiler")
+def test_native_rhs_with_staged_passes_equals_vm(arm26):
+    """The compiled right-hand side (staged) against the VM's (one expression), random states."""
+    rhs, native = _system(arm26, True, ()).rhs, _native_rhs(arm26, True, ())
+    names, postures = _free_postures(arm26, 50, seed=8)
+    rng = np.random.default_rng(2)
+    n, m = len(names), len(arm26.muscles)
+    for q in postures:
+        fibre = [mu.optimal_fiber_length * rng.uniform(0.7, 1.2) for mu in arm26.muscles]
+        x = np.concatenate([q, rng.uniform(-2, 2, n), rng.uniform(0.05, 1, m), fibre])
+        u = rng.uniform(0, 1, rhs.nnz_in(1))
+        np.testing.assert_allclose(np.array(native(x, u)), np.array(rhs(x, u)), rtol=1e-9,
+                                   atol=1e-9)
