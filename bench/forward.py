@@ -30,6 +30,8 @@ from brachium.motion.forward import _initial_state
 REPO = Path(__file__).resolve().parents[1]
 EXCITATION = 0.5
 TIMEOUT = 120
+OPENSIM_REPEATS = 7
+"""OpenSim's Manager runs this many times from the same state; the bench takes the median."""
 """Seconds OpenSim gets per run (without the ellipsoid wraps it sticks at a path kink)."""
 
 
@@ -77,7 +79,7 @@ def main():
     run_plain = brachium.simulate(plain, excite, t_end=1.0)
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
-        theirs, q_os = opensim_run(model_path, model, work)
+        theirs, q_os = opensim_run(model_path, model, work, f"--repeats={OPENSIM_REPEATS}")
         try:
             _, q_os_plain = opensim_run(model_path, plain, work, "--without-ellipsoids")
         except subprocess.TimeoutExpired:
@@ -93,7 +95,8 @@ def main():
                                       - q_os_plain[:reached]).max())
         plain_note += f"; {gap_plain:.3f} deg from OpenSim up to there"
     print("arm26, 1 s at constant excitation 0.5 from the default pose, rtol 1e-6")
-    print(f"{'':22s}{'time':>9s}  ratio (OpenSim Manager {theirs:.3f} s)")
+    print(f"{'':22s}{'time':>9s}  ratio (OpenSim Manager {theirs:.3f} s, median of "
+          f"{OPENSIM_REPEATS})")
     for name, seconds in rows.items():
         print(f"{name:22s}{seconds:8.3f}s  {theirs / seconds:6.2f}x")
     print(f"first call: {t_first:.1f} s (builds the ODE functions, once per model); jit=True "

@@ -4,7 +4,8 @@ in bench/opensim_motion_worker.py), with the ratios.
 
 Run:  python bench/ik_id.py [--reference ../shared/reference]
 
-OpenSim's tools load their model each time, so each OpenSim time includes a model load; the
+OpenSim's tools load their model each time, so each OpenSim time includes a model load (the
+median of OPENSIM_REPEATS runs in one process, the first of which also warms it up); the
 brachium times are given with the model load and the building of its CasADi functions (first
 call), with the functions built (later calls, as in a batch of trials) and with ``jit=True``
 (the solver step and the dynamics as machine code, compiled once and cached on disk).
@@ -24,6 +25,8 @@ import brachium
 from brachium.io import read_trc
 
 REPO = Path(__file__).resolve().parents[1]
+OPENSIM_REPEATS = 7
+"""OpenSim's tools run this many times in one process; the bench takes the median."""
 
 
 def main():
@@ -46,12 +49,14 @@ def main():
         t_ik3 = median_time(lambda: ik_built(jit=True))
         t_id3 = median_time(lambda: id_built(jit=True))
         done = subprocess.run([sys.executable, str(Path(__file__).with_name(
-            "opensim_motion_worker.py")), str(model_path), str(markers_path), str(work)],
+            "opensim_motion_worker.py")), str(model_path), str(markers_path), str(work),
+            str(OPENSIM_REPEATS)],
             capture_output=True, text=True, cwd=Path(__file__).parent)
         if done.returncode != 0:
             sys.exit(f"OpenSim worker failed: {done.stderr.strip()[-500:]}")
         o_ik, o_id = (float(v) for v in done.stdout.split()[-2:])
-    print("arm26 tutorial, 121 frames (brachium built and jit: medians of 30 runs)")
+    print(f"arm26 tutorial, 121 frames (brachium built and jit: medians of 30 runs; OpenSim: "
+          f"median of {OPENSIM_REPEATS})")
     print(f"{'':20s}{'first call':>12s}{'built':>10s}{'jit':>10s}{'OpenSim 4.6':>13s}"
           f"{'ratio built / jit / first':>28s}")
     for name, first, built, jit, theirs in (

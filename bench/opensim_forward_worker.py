@@ -6,14 +6,16 @@ fibre lengths given in INITIAL.json, integrates with OpenSim's Manager (RungeKut
 accuracy 1e-8) from t0 to t1 and records the states every STEP seconds.
 
     python bench/opensim_forward_worker.py MODEL.osim CONTROLS.sto INITIAL.json t0 t1 STEP out.npz
-        [--without-ellipsoids] [--accuracy=1e-8] [--reserve=NAME:COORDINATE:OPTIMAL_FORCE ...]
+        [--without-ellipsoids] [--accuracy=1e-8] [--repeats=1]
+        [--reserve=NAME:COORDINATE:OPTIMAL_FORCE ...]
 
 ``--without-ellipsoids`` removes the ellipsoid wraps from every path first (OpenSim's applied
 path forces are not -dL/dq where an ellipsoid wrap is active). ``--reserve`` adds an unbounded
 CoordinateActuator driven by the CONTROLS column of that name.
 
 out.npz holds ``time`` (K,), ``states`` (K, S) and ``names`` (S,) in OpenSim's state-variable
-names (e.g. ``/jointset/r_elbow/r_elbow_flex/value``), and ``wall`` (s).
+names (e.g. ``/jointset/r_elbow/r_elbow_flex/value``), and ``wall`` (s; with ``--repeats``, the
+median over that many runs from the same state).
 """
 
 import json
@@ -70,13 +72,25 @@ def main(model_path, controls_path, initial_path, t0, t1, step, out_path, *flags
             model.setStateVariableValue(state, f"/forceset/{name}/{variable}",
                                         initial[variable][name])
     state.setTime(t0)
-    manager = osim.Manager(model)
     accuracy = [float(f.split("=", 1)[1]) for f in flags if f.startswith("--accuracy=")]
-    manager.setIntegratorAccuracy(accuracy[0] if accuracy else 1e-8)
-    manager.initialize(state)
+    repeats = [int(f.split("=", 1)[1]) for f in flags if f.startswith("--repeats=")]
     names = list(model.getStateVariableNames().to_numpy()) if hasattr(
         model.getStateVariableNames(), "to_numpy") else [
         model.getStateVariableNames().get(i) for i in range(model.getNumStateVariables())]
+    walls = []
+    for _ in range(repeats[0] if repeats else 1):
+        wall, stamps, rows = integrate(model, osim.State(state), accuracy[0] if accuracy else 1e-8,
+                                       names, t0, t1, step)
+        walls.append(wall)
+    np.savez(out_path, time=np.array(stamps), states=np.array(rows), names=np.array(names),
+             wall=float(np.median(walls)))
+
+
+def integrate(model, state, accuracy, names, t0, t1, step):
+    """(wall time in s, times, state rows) of one Manager run from ``state``."""
+    manager = osim.Manager(model)
+    manager.setIntegratorAccuracy(accuracy)
+    manager.initialize(state)
     rows, stamps = [], []
     start = time.perf_counter()
     for t in np.arange(t0, t1 + step / 2, step):
@@ -84,9 +98,7 @@ def main(model_path, controls_path, initial_path, t0, t1, step, out_path, *flags
             state = manager.integrate(float(t))
         rows.append([model.getStateVariableValue(state, n) for n in names])
         stamps.append(state.getTime())
-    wall = time.perf_counter() - start
-    np.savez(out_path, time=np.array(stamps), states=np.array(rows), names=np.array(names),
-             wall=wall)
+    return time.perf_counter() - start, stamps, rows
 
 
 def remove_ellipsoid_wraps(model):

@@ -1,12 +1,13 @@
 """OpenSim 4.6 timings for the arm26 tutorial pipeline, run in its own process.
 
 Times OpenSim's InverseKinematicsTool on the markers and InverseDynamicsTool (6 Hz low-pass) on
-the IK result; prints two wall times in seconds (each includes its model load, as OpenSim's tools
-load their own).
+the IK result, REPEATS times (default 1); prints the two median wall times in seconds (each
+includes its model load, as OpenSim's tools load their own).
 
-    python bench/opensim_motion_worker.py MODEL.osim MARKERS.trc WORKDIR
+    python bench/opensim_motion_worker.py MODEL.osim MARKERS.trc WORKDIR [REPEATS]
 """
 
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -48,16 +49,19 @@ def inverse_dynamics(model_path, motion, work):
     tool.run()
 
 
-def main(model_path, markers, work):
+def main(model_path, markers, work, repeats="1"):
     osim.Logger.setLevelString("error")
     osim.Logger.removeFileSink()        # the tools would write opensim.log into the cwd
     work = Path(work)
-    start = time.perf_counter()
-    inverse_kinematics(model_path, markers, work / "ik.mot")
-    ik = time.perf_counter() - start
-    start = time.perf_counter()
-    inverse_dynamics(model_path, work / "ik.mot", work)
-    id_ = time.perf_counter() - start
+    times = []
+    for _ in range(int(repeats)):
+        start = time.perf_counter()
+        inverse_kinematics(model_path, markers, work / "ik.mot")
+        ik = time.perf_counter() - start
+        start = time.perf_counter()
+        inverse_dynamics(model_path, work / "ik.mot", work)
+        times.append((ik, time.perf_counter() - start))
+    ik, id_ = (statistics.median(column) for column in zip(*times, strict=True))
     print(ik, id_)
 
 

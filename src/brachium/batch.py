@@ -52,18 +52,22 @@ class BatchFunction:
             x = np.vstack([x, np.repeat(x[-1:], padded - n, axis=0)])
         outs = [np.empty((padded, size)) for size in self.n_out]
         groups = padded // LANES
-        threads = self.threads if groups * self.instructions >= PARALLEL_WORK else 1
-        parts = [p for p in np.array_split(np.arange(groups), threads) if len(p)]
-        jobs = [_POOL.submit(self._run, x, outs, p[0] * LANES, len(p) * LANES)
-                for p in parts[1:]]
-        self._run(x, outs, parts[0][0] * LANES, len(parts[0]) * LANES)   # this thread too
-        for job in jobs:
-            job.result()
+        if groups * self.instructions < PARALLEL_WORK or self.threads == 1:
+            self._run(x, outs, 0, padded)
+        else:
+            parts = [p for p in np.array_split(np.arange(groups), self.threads) if len(p)]
+            jobs = [_POOL.submit(self._run, x, outs, p[0] * LANES, len(p) * LANES)
+                    for p in parts[1:]]
+            self._run(x, outs, parts[0][0] * LANES, len(parts[0]) * LANES)   # this thread too
+            for job in jobs:
+                job.result()
         return [self._dense(o[:n], pattern) for o, pattern in zip(outs, self.patterns, strict=True)]
 
     @staticmethod
     def _dense(values, pattern):
         rows, cols, nz_rows, nz_cols = pattern
+        if cols == 1 and values.shape[1] == rows and (nz_rows == np.arange(rows)).all():
+            return values.reshape(len(values), rows, 1)        # a dense column: no copy
         dense = np.zeros((len(values), rows, cols))
         dense[:, nz_rows, nz_cols] = values
         return dense
@@ -157,11 +161,16 @@ def machine_code(fn: ca.Function):
     inputs = fn.sx_in()
     batch = simd_batch(ca.Function(f"{fn.name()}_packed", [ca.vertcat(*inputs)],
                                    [ca.vertcat(*fn.call(inputs))]))
-    sizes = np.cumsum([fn.nnz_out(k) for k in range(fn.n_out())])[:-1]
+    ends = np.cumsum([0] + [fn.nnz_in(k) for k in range(fn.n_in())])
+    out_ends = np.cumsum([0] + [fn.nnz_out(k) for k in range(fn.n_out())])
+    pieces = list(zip(out_ends[:-1], out_ends[1:], strict=True))
 
     def evaluate(*arrays):
         n = next(len(a) for a in arrays if np.ndim(a) == 2)
-        columns = [np.broadcast_to(a, (n, np.size(a))) if np.ndim(a) == 1 else a for a in arrays]
-        return np.split(batch(np.hstack(columns))[0][:, :, 0], sizes, axis=1)
+        packed = np.empty((n, ends[-1]))
+        for k, a in enumerate(arrays):      # a 1-D input broadcasts over the frames
+            packed[:, ends[k]:ends[k + 1]] = a
+        out = batch(packed)[0][:, :, 0]
+        return [out[:, start:stop] for start, stop in pieces]
 
     return evaluate

@@ -33,10 +33,12 @@ def inverse_dynamics(model: Model, motion: pd.DataFrame | str | Path, *,
     ``<coordinate>_force`` in N) for ``motion``: a coordinates table (``io.read_storage``, degrees
     where it says so) or the path of a ``.mot``/``.sto``. ``jit``: the dynamics as machine code
     (see :func:`motion_states`)."""
+    if not isinstance(motion, pd.DataFrame):
+        motion = read_storage(motion)
     states = motion_states(model, motion, lowpass_hz=lowpass_hz, smoothing=smoothing,
                            dynamics=dynamics, jit=jit)
-    labels = [generalized_force_label(model, name) for name in states.coordinates]
-    result = pd.DataFrame(states.tau, index=pd.Index(states.times, name="time"), columns=labels)
+    index = motion.index if motion.index.name == "time" else pd.Index(states.times, name="time")
+    result = pd.DataFrame(states.tau, index=index, columns=_labels(model, states.coordinates))
     result.attrs.update(name="Inverse Dynamics", in_degrees=False)
     return result
 
@@ -91,6 +93,12 @@ def _native_inverse(model: Model):
     q, qdot, qddot = (ca.SX.sym(name, len(dynamics.coordinates)) for name in ("q", "qdot", "qddot"))
     tau = dynamics.inverse(q, qdot, qddot) - dynamics.limit_forces(q, qdot)
     return machine_code(ca.Function("inverse_dynamics_batch", [q, qdot, qddot], [tau]))
+
+
+@functools.lru_cache(maxsize=64)
+def _labels(model: Model, coordinates: tuple[str, ...]) -> pd.Index:
+    """The result's column labels (an index is immutable: results of one model share it)."""
+    return pd.Index([generalized_force_label(model, name) for name in coordinates])
 
 
 def generalized_force_label(model: Model, coordinate: str) -> str:

@@ -12,7 +12,8 @@ four-lane machine code), so Python runs once per three steps, not once per opera
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import casadi as ca
@@ -30,12 +31,16 @@ from ..model import Model
 
 @dataclass(frozen=True)
 class InverseKinematicsResult:
-    """``coordinates`` (rad, m) per frame (index time, s); ``errors`` per frame: RMS and
-    largest marker distance (m), markers used, the model markers missing from the frame, and
-    the solver's iterations."""
+    """``coordinates`` (rad, m) per frame (index time, s); ``errors`` per frame, tabulated when
+    first asked for: RMS and largest marker distance (m), markers used, the model markers
+    missing from the frame, and the solver's iterations."""
 
     coordinates: pd.DataFrame
-    errors: pd.DataFrame
+    marker_report: Callable[[], pd.DataFrame] = field(repr=False, compare=False)
+
+    @functools.cached_property
+    def errors(self) -> pd.DataFrame:
+        return self.marker_report()
 
     def to_mot(self, model: Model, path: str | Path) -> Path:
         """Write the coordinates as an OpenSim motion (rotational coordinates in degrees)."""
@@ -55,7 +60,8 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
     ``jit``: the solver's step as machine code (four frames per instruction where AVX2 is
     available; compiled once, cached on disk)."""
     names = free_coordinates(model)
-    in_table = set(markers.columns.get_level_values(0))
+    column = {label: j for j, label in enumerate(markers.columns)}
+    in_table = {label[0] for label in column}
     used = [m.name for m in model.markers if m.name in in_table]
     if not used:
         raise InputError(f"no marker of model '{model.name}' ({[m.name for m in model.markers]}) "
@@ -67,7 +73,6 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
     w = np.sqrt(np.repeat([weights.get(n, 1.0) for n in used], 3))
     markers_and_jacobian = _marker_function(model, tuple(names), tuple(used))
     lower, upper = _bounds(model, names)
-    column = {label: j for j, label in enumerate(markers.columns)}
     measured = markers.to_numpy(float)[:, [column[(m, a)] for m in used for a in AXES]]
     seen = np.isfinite(measured)
     blind = np.flatnonzero(seen.sum(axis=1) < 3)
@@ -85,16 +90,25 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
         iterations.append(its)
         q = q_block[-1]
     q_all = np.vstack(solved)
-    where = _positions(markers_and_jacobian, q_all)
-    distance = np.linalg.norm((where - goal).reshape(len(goal), -1, 3), axis=2)
-    distance = np.where(seen.reshape(len(goal), -1, 3).all(axis=2), distance, np.nan)
-    errors = pd.DataFrame({"rms": np.sqrt(np.nanmean(distance**2, axis=1)),
-                           "max": np.nanmax(distance, axis=1),
-                           "markers": np.isfinite(distance).sum(axis=1),
-                           "missing": _missing(distance, used),
-                           "iterations": np.concatenate(iterations)}, index=markers.index)
-    return InverseKinematicsResult(pd.DataFrame(q_all, index=markers.index, columns=names),
-                                   errors)
+
+    def marker_report() -> pd.DataFrame:
+        where = _positions(markers_and_jacobian, q_all)
+        distance = np.linalg.norm((where - goal).reshape(len(goal), -1, 3), axis=2)
+        distance = np.where(seen.reshape(len(goal), -1, 3).all(axis=2), distance, np.nan)
+        return pd.DataFrame({"rms": np.sqrt(np.nanmean(distance**2, axis=1)),
+                             "max": np.nanmax(distance, axis=1),
+                             "markers": np.isfinite(distance).sum(axis=1),
+                             "missing": _missing(distance, used),
+                             "iterations": np.concatenate(iterations)}, index=markers.index)
+
+    return InverseKinematicsResult(pd.DataFrame(q_all, index=markers.index,
+                                                columns=_columns(tuple(names))), marker_report)
+
+
+@functools.lru_cache(maxsize=64)
+def _columns(names: tuple[str, ...]) -> pd.Index:
+    """Coordinate labels (an index is immutable: results of one model share it)."""
+    return pd.Index(names)
 
 
 def _missing(distance: np.ndarray, used: list[str]) -> list[str]:
