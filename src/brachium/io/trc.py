@@ -64,6 +64,7 @@ def _numbers(path: Path, lines: list[str], width: int) -> np.ndarray:
 
 def _numbers_with_blanks(path: Path, rows: list[tuple[int, list[str]]], width: int
                          ) -> np.ndarray:
+    """The rows (line number, ``width`` fields) as numbers, blank fields as NaN."""
     try:
         table = np.array([c if c.strip() else "nan" for _, row in rows for c in row],
                          float).reshape(len(rows), width)
