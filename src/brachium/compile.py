@@ -136,7 +136,9 @@ def _batch(model: Model, geometry_fn: ca.Function, prune: bool):
     q = ca.SX.sym("q", geometry_fn.nnz_in(0))
     lengths, arms = geometry_fn(q)
     rows = [ca.horzcat(lengths[i], arms[i, :]) for i in range(lengths.shape[0])]
-    staged = {m: _first_passes_row(model, m, q) for m in (staged_muscles(model) if prune else ())}
+    rooted: dict[str, dict] = {}
+    staged = {m: _first_passes_row(model, m, q, rooted)
+              for m in (staged_muscles(model) if prune else ())}
     if not staged and geometry_fn.n_instructions() <= LARGE:
         return simd_batch(geometry_fn)
     if not staged:
@@ -159,19 +161,12 @@ def staged_muscles(model: Model) -> tuple[int, ...]:
     return tuple(m for m in range(len(model.muscles)) if runs_in_passes_at(model, m))
 
 
-def _first_passes_row(model: Model, m: int, q: ca.SX) -> tuple[ca.SX, ca.SX]:
+def _first_passes_row(model: Model, m: int, q: ca.SX, rooted: dict) -> tuple[ca.SX, ca.SX]:
     """[length, moment arms] (1 x 1 + C) of muscle ``m`` after FIRST_PASSES wrap passes, as
     :func:`path_geometry` differentiates them, and whether OpenSim's loop stops there."""
-    columns = length_coordinates(model)
-    with implicit.collecting() as searches:
-        length, stopped = muscle_length_passes(model, m, q, FIRST_PASSES)
-    both, jacobian = implicit.differentiate(ca.vertcat(length, stopped),
-                                            ca.vertcat(*[q[i] for i in columns]), searches)
-    row = ca.SX.zeros(1, 1 + q.shape[0])
-    row[0, 0] = both[0]
-    for k, i in enumerate(columns):
-        row[0, 1 + i] = -jacobian[0, k]
-    return row, both[1]
+    values, arms = _with_moment_arms(model, q, lambda: ca.vertcat(
+        *muscle_length_passes(model, m, q, FIRST_PASSES, rooted)))
+    return ca.horzcat(values[0], arms), values[1]
 
 
 def length_coordinates(model: Model) -> list[int]:
@@ -214,13 +209,15 @@ def _root_poses(model: Model, owner, q, rooted: dict) -> dict:
     return rooted[root]
 
 
-def muscle_length_passes(model: Model, m: int, q, passes: int) -> tuple[ca.SX, ca.SX]:
+def muscle_length_passes(model: Model, m: int, q, passes: int, rooted: dict | None = None
+                         ) -> tuple[ca.SX, ca.SX]:
     """Muscle ``m``'s length (m) after at most ``passes`` wrap passes, and 0/1 whether
     OpenSim's loop has stopped by then (:func:`~.path.geometry_path.path_length_passes`), with
-    the segment filters :func:`compile_model` uses."""
+    the segment filters :func:`compile_model` uses; ``rooted``: body poses per common root,
+    shared between calls with the same ``q``."""
     muscle = model.muscles[m]
-    return path_length_passes(model, muscle.path, _root_poses(model, muscle, q, {}), q,
-                              segment_filters(model)[m], passes)
+    poses = _root_poses(model, muscle, q, {} if rooted is None else rooted)
+    return path_length_passes(model, muscle.path, poses, q, segment_filters(model)[m], passes)
 
 
 def runs_in_passes_at(model: Model, m: int) -> bool:
@@ -233,19 +230,28 @@ def path_geometry(model: Model, owners, q, filters=None) -> tuple[list, ca.SX]:
     Jacobian row per path (each length is a small part of the graph), through torus searches by
     their implicit derivative (:mod:`.path.implicit`); columns of coordinates that cannot change
     a length are exactly zero."""
-    columns = length_coordinates(model)
-    chosen = ca.vertcat(*[q[i] for i in columns])
-    arms = ca.SX.zeros(len(owners), q.shape[0])
+    if not owners:
+        return [], ca.SX.zeros(0, q.shape[0])
     rooted: dict[str, dict] = {}
-    lengths = []
-    for m, owner in enumerate(owners):
-        with implicit.collecting() as searches:
-            length = _path_length(model, owner, q, rooted, filters[m] if filters else None)
-        length, row = implicit.differentiate(length, chosen, searches)
-        lengths.append(length)
-        for k, i in enumerate(columns):
-            arms[m, i] = -row[0, k]
-    return lengths, arms
+    rows = [_with_moment_arms(model, q, lambda m=m, owner=owner: _path_length(
+        model, owner, q, rooted, filters[m] if filters else None))
+        for m, owner in enumerate(owners)]
+    return [values[0] for values, _ in rows], ca.vertcat(*[arms for _, arms in rows])
+
+
+def _with_moment_arms(model: Model, q: ca.SX, build) -> tuple[ca.SX, ca.SX]:
+    """(the values ``build()`` gives, a length first, with the torus searches' values in place;
+    the length's moment arms -dl/dq, 1 x C): one forward-mode Jacobian row, through the searches
+    by their implicit derivative."""
+    columns = length_coordinates(model)
+    with implicit.collecting() as searches:
+        values = build()
+    values, jacobian = implicit.differentiate(values, ca.vertcat(*[q[i] for i in columns]),
+                                              searches)
+    arms = ca.SX.zeros(1, q.shape[0])
+    for k, i in enumerate(columns):
+        arms[0, i] = -jacobian[0, k]
+    return values, arms
 
 
 def sample_postures(model: Model, n: int, seed: int = 0) -> np.ndarray:

@@ -39,18 +39,19 @@ def staged_geometry(model: Model, names: list[str]) -> ca.Function:
         values = _rows(ca.Function("unstaged", [q], [ca.horzcat(part, ca.jacobian(part, q))],
                                    {"cse": True})(q_mx))
         rows.update(zip(rest, values, strict=True))
+    rooted: dict[str, dict] = {}
     for m in staged:
-        rows[m] = _staged_row(model, m, q, full_q, lengths[m], q_mx)
+        rows[m] = _staged_row(model, m, q, full_q, lengths[m], q_mx, rooted)
     table = ca.vertcat(*[rows[m] for m in range(len(model.muscles))])
     return ca.Function("staged_geometry", [q_mx], [table[:, 0], table[:, 1:]], ["q"],
                        ["lengths", "jacobian"])
 
 
-def _staged_row(model: Model, m: int, q: ca.SX, full_q: ca.SX, length: ca.SX, q_mx: ca.MX
-                ) -> ca.MX:
+def _staged_row(model: Model, m: int, q: ca.SX, full_q: ca.SX, length: ca.SX, q_mx: ca.MX,
+                rooted: dict) -> ca.MX:
     """[length, dl/dq] of muscle ``m``: its first passes, and all of them where OpenSim's loop
     goes on."""
-    early, stopped = muscle_length_passes(model, m, full_q, FIRST_PASSES)
+    early, stopped = muscle_length_passes(model, m, full_q, FIRST_PASSES, rooted)
     name = model.muscles[m].name
     first = ca.Function(f"{name}_first_passes", [q],
                         [ca.horzcat(early, ca.jacobian(early, q)), stopped], {"cse": True})
