@@ -1,12 +1,19 @@
-"""Staged wrap passes (brachium.staged_geometry): the branch that skips the later passes where
-OpenSim's loop stops must give the lengths and Jacobians of the single expression of all passes."""
+"""Staged geometry (brachium.staged_geometry): the branches that skip the wraps where none can
+act, and the later passes where OpenSim's loop stops, must give the lengths and Jacobians of the
+single expression of all wraps and passes."""
 
 import casadi as ca
 import numpy as np
 import pytest
 
 import brachium
-from brachium.compile import compile_model, muscle_length_passes, sample_postures, staged_muscles
+from brachium.compile import (
+    compile_model,
+    muscle_length_passes,
+    muscle_straight_path,
+    sample_postures,
+    staged_muscles,
+)
 from brachium.dynamics import free_coordinates, full_coordinate_vector
 from brachium.motion.forward import _native_rhs, _system
 from brachium.native import compiler
@@ -32,6 +39,11 @@ def _check_staged(model, n):
         for m in chosen])])
     stopped = np.array(flags.map(n)(postures.T))
     assert stopped.min() == 0 and stopped.max() == 1, "both branches must be exercised"
+    full_q = full_coordinate_vector(model, names, q)
+    paths = [muscle_straight_path(model, m, full_q) for m in range(len(model.muscles))]
+    clear = ca.Function("clear", [q], [ca.vertcat(*[p[1] for p in paths if p is not None])])
+    cleared = np.array(clear.map(n)(postures.T))
+    assert 0 < cleared.mean() < 1, "postures with and without a wrap that can act"
     for posture in postures:
         for ours, theirs in zip(staged(posture), single(posture), strict=True):
             np.testing.assert_allclose(np.array(ours), np.array(theirs), rtol=0, atol=1e-12)

@@ -89,3 +89,32 @@ def test_ellipsoid_codes():
                             quadrant="all", method="hybrid")
     assert float(ca.evalf(miss.code)) == NO_WRAP
     assert float(ca.evalf(inside.code)) == INSIDE_RADIUS
+
+
+@pytest.mark.parametrize("quadrant", ["all", "x", "-y", "+z"])
+def test_cheap_wrap_tests_never_miss_a_wrap(quadrant):
+    """Where the cheap test a compiled path branches on (``*_may_wrap``, ellipsoid code) says a
+    segment cannot wrap, the full wrap gives no wrap, at 2,000 random segments near each surface
+    (both answers occur)."""
+    from brachium.path.wrap_cylinder import cylinder_may_wrap
+    from brachium.path.wrap_ellipsoid import ellipsoid_code
+    from brachium.path.wrap_sphere import sphere_may_wrap, wrap_sphere
+
+    p1, p2 = ca.SX.sym("p1", 3), ca.SX.sym("p2", 3)
+    shapes = {
+        "cylinder": (cylinder_may_wrap(p1, p2, radius=0.02, length=0.06, quadrant=quadrant),
+                     wrap_cylinder(p1, p2, radius=0.02, length=0.06, quadrant=quadrant,
+                                   single_wrap=False).code),
+        "sphere": (sphere_may_wrap(p1, p2, radius=0.02),
+                   wrap_sphere(p1, p2, radius=0.02, quadrant=quadrant).code),
+        "ellipsoid": (ellipsoid_code(p1, p2, dimensions=(0.03, 0.02, 0.025)) >= 2,
+                      wrap_ellipsoid(p1, p2, dimensions=(0.03, 0.02, 0.025),
+                                     quadrant=quadrant, method="hybrid").code),
+    }
+    rng = np.random.default_rng(5)
+    ends = rng.uniform(-0.06, 0.06, (6, 2000))
+    for name, (may, code) in shapes.items():
+        may_wrap, codes = (np.array(ca.Function("f", [p1, p2], [v]).map(2000)(
+            ends[:3], ends[3:])).ravel() for v in (may, code))
+        assert 0 < may_wrap.mean() < 1, name
+        assert np.all(codes[may_wrap == 0] < 2), f"{name}: a wrap the cheap test missed"

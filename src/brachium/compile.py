@@ -32,6 +32,7 @@ from .path.geometry_path import (
     path_length_passes,
     point_position,
     runs_in_passes,
+    straight_path,
 )
 from .simd import LARGE, BatchFunction, simd_available, simd_batch
 
@@ -218,6 +219,18 @@ def muscle_length_passes(model: Model, m: int, q, passes: int, rooted: dict | No
     muscle = model.muscles[m]
     poses = _root_poses(model, muscle, q, {} if rooted is None else rooted)
     return path_length_passes(model, muscle.path, poses, q, segment_filters(model)[m], passes)
+
+
+def muscle_straight_path(model: Model, m: int, q, rooted: dict | None = None
+                         ) -> tuple[ca.SX, ca.SX] | None:
+    """Muscle ``m``'s length (m) through its active points alone, and 0/1 whether no wrap
+    takes any of its segments (:func:`~.path.geometry_path.straight_path`), under the segment
+    filters :func:`compile_model` uses; None without wraps or where a wrap has no cheap test."""
+    muscle = model.muscles[m]
+    if not any(model.wrap_object(w.wrap_object).active for w in muscle.path.wraps):
+        return None
+    poses = _root_poses(model, muscle, q, {} if rooted is None else rooted)
+    return straight_path(model, muscle.path, poses, q, segment_filters(model)[m])
 
 
 def runs_in_passes_at(model: Model, m: int) -> bool:

@@ -57,9 +57,9 @@ from ..model import (
 )
 from . import implicit
 from .segment_wrap import SegmentWrap
-from .wrap_cylinder import wrap_cylinder
+from .wrap_cylinder import cylinder_may_wrap, wrap_cylinder
 from .wrap_ellipsoid import ellipsoid_code, wrap_ellipsoid
-from .wrap_sphere import wrap_sphere
+from .wrap_sphere import sphere_may_wrap, wrap_sphere
 from .wrap_torus import search_conditions, searches, wrap_torus
 
 MANDATORY, WRAPPED = 3, 2
@@ -161,6 +161,38 @@ def path_length_passes(model: Model, path: GeometryPath, poses: dict[str, Transf
         stopped = ca.fmax(stopped, ca.fabs(reported - last) < CONVERGED)
         last = reported
     return length, stopped
+
+
+def straight_path(model: Model, path: GeometryPath, poses: dict[str, Transform], q: ca.SX,
+                  may_wrap: SegmentFilter | None = None) -> tuple[ca.SX, ca.SX] | None:
+    """(length (m) through the active path points alone, 0/1 whether no wrap takes any segment
+    of that straight path). Where the flag is set, no wrap is placed in OpenSim's first pass, so
+    none in any: :func:`path_length_passes` gives this length, and compiled code may branch on
+    it. None where a wrap has no cheap test (a torus: its code needs its searches)."""
+    wraps = [w for w in path.wraps if model.wrap_object(w.wrap_object).active]
+    if any(isinstance(model.wrap_object(w.wrap_object), WrapTorus) for w in wraps):
+        return None
+    points = _point_nodes(model, path, poses, q)
+    allowed = may_wrap or (lambda index, end: True)
+    clear = ca.DM(1)
+    for index, wrap in enumerate(wraps):
+        obj = model.wrap_object(wrap.wrap_object)
+        X_WG = _wrap_frame(obj, poses).inverse()
+        for slot in _slots(path, points, wrap, lambda end, i=index: allowed(i, end)):
+            hit = _may_wrap(obj, X_WG.apply(slot.start.position), X_WG.apply(slot.end))
+            clear = clear * (1 - slot.valid * hit)
+    return _length(points), clear
+
+
+def _may_wrap(obj: WrapObject, p1: ca.SX, p2: ca.SX) -> ca.SX:
+    """0/1: whether ``obj`` may wrap segment p1->p2 (wrap frame); where 0 its code is below
+    'wrapped', so OpenSim's rule does not take the segment."""
+    if isinstance(obj, WrapEllipsoid):
+        return ellipsoid_code(p1, p2, dimensions=obj.dimensions) >= WRAPPED
+    if isinstance(obj, WrapCylinder):
+        return cylinder_may_wrap(p1, p2, radius=obj.radius, length=obj.length,
+                                 quadrant=obj.quadrant)
+    return sphere_may_wrap(p1, p2, radius=obj.radius)
 
 
 def _interacting(path, wraps, allowed) -> list[int]:

@@ -40,7 +40,7 @@ from .segment_wrap import (
     unit,
 )
 
-__all__ = ["SegmentWrap", "wrap_cylinder"]
+__all__ = ["SegmentWrap", "cylinder_may_wrap", "wrap_cylinder"]
 
 PLANE_SLIDE_HALF_LENGTH = 10.0
 """Half-length (m) of the axial segment through a tangent point that OpenSim cuts with the plane."""
@@ -196,3 +196,11 @@ def wrap_cylinder(
         r2 = ca.vertcat(r2[0], r2[1], ca.if_else(adjust, z2, r2[2]))
         arc = safe_sqrt((radius * theta) ** 2 + (r2[2] - r1[2]) ** 2)
     return SegmentWrap(code=code, r1=r1, r2=r2, arc_length=arc, long_wrap=long_wrap)
+
+
+def cylinder_may_wrap(p1, p2, *, radius: float, length: float, quadrant: str) -> ca.SX:
+    """0/1: whether :func:`wrap_cylinder` wraps segment p1->p2 (cylinder frame, m): its code
+    alone, without the arc and the multi-wrap tangency (which do not change it)."""
+    code = wrap_cylinder(p1, p2, radius=radius, length=length, quadrant=quadrant,
+                         single_wrap=True).code
+    return code >= WRAPPED

@@ -46,7 +46,7 @@ from .segment_wrap import (
     unit,
 )
 
-__all__ = ["SegmentWrap", "wrap_sphere"]
+__all__ = ["SegmentWrap", "sphere_may_wrap", "wrap_sphere"]
 
 MANDATORY_MAX_DISTANCE = 1.0
 """OpenSim's mandatory test requires the foot of the centre on the line within this distance (m)
@@ -117,6 +117,14 @@ def _constrained_code(p1, p2, radius, axis, sign):
     straddles = _all((p1[axis] >= 0) != (p2[axis] >= 0), ca.logic_not(on_side(foot[axis], sign)))
     either = ca.if_else(mandatory, MANDATORY_WRAP, ca.if_else(straddles, WRAPPED, NO_WRAP))
     return ca.if_else(ca.logic_or(s1, s2), either, WRAPPED), ca.logic_and(s1, s2)
+
+
+def sphere_may_wrap(p1, p2, *, radius: float) -> ca.SX:
+    """0/1: whether segment p1->p2 (sphere frame, m) may wrap; where 0, :func:`wrap_sphere`
+    gives no wrap."""
+    p1, p2 = ca.SX(p1), ca.SX(p2)
+    outside = ca.logic_and(ca.sumsqr(p1) >= radius**2, ca.sumsqr(p2) >= radius**2)
+    return ca.logic_and(outside, _crosses(p1, p2, radius))
 
 
 def wrap_sphere(p1, p2, *, radius: float, quadrant: str) -> SegmentWrap:
