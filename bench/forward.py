@@ -1,7 +1,11 @@
 """Benchmark: 1 s of arm26 at constant excitation 0.5 from the default pose (fibres in
 equilibrium), brachium's ``simulate`` against OpenSim 4.6's ``Manager`` in the same run
-(OpenSim in bench/opensim_forward_worker.py, from the same initial state), with the ratios and
-the largest coordinate difference. Both at relative accuracy 1e-6, states every 10 ms.
+(OpenSim in bench/opensim_forward_worker.py, from the same initial state), states every 10 ms.
+
+Work against precision: OpenSim at accuracy 1e-3 (the Manager's default), 1e-5 and 1e-6, and
+brachium (``jit=True``) at rtol 1e-4 and its default 1e-6, each with its error: the largest
+coordinate difference from the same tool's own tight run (OpenSim 1e-9, brachium rtol 1e-7). A
+ratio is printed for every pair where brachium is at least as accurate as OpenSim.
 
 Run:  python bench/forward.py [--reference ../shared/reference]
 
@@ -30,14 +34,20 @@ from brachium.motion.forward import _initial_state
 REPO = Path(__file__).resolve().parents[1]
 EXCITATION = 0.5
 TIMEOUT = 120
-OPENSIM_REPEATS = 7
-"""OpenSim's Manager runs this many times from the same state; the bench takes the median."""
 """Seconds OpenSim gets per run (without the ellipsoid wraps it sticks at a path kink)."""
+REPEATS = 7
+"""Each timed setting runs this many times from the same state; the bench takes the median."""
+OPENSIM_ACCURACIES = (1e-3, 1e-5, 1e-6)
+OPENSIM_TIGHT = 1e-9
+OURS = ((1e-4, 1e-6), (1e-6, 1e-8))
+"""brachium's (rtol, atol) settings: a loose one and ``simulate``'s default."""
+OURS_TIGHT = (1e-7, 1e-9)
 
 
-def opensim_run(model_path, model, work: Path, *flags) -> tuple[float, np.ndarray] | None:
-    """OpenSim's wall time (s) and coordinates (K, 2) from brachium's initial state; None if it
-    does not finish within TIMEOUT."""
+def opensim_run(model_path, model, work: Path, *flags, accuracy: float = 1e-6
+                ) -> tuple[float, np.ndarray]:
+    """OpenSim's wall time (s) and coordinates (K, 2) from brachium's initial state (raises
+    TimeoutExpired if it does not finish within TIMEOUT)."""
     names = brachium.dynamics.free_coordinates(model)
     x0 = _initial_state(model, np.full(len(model.muscles), EXCITATION), {})
     n, m = len(names), len(model.muscles)
@@ -52,14 +62,18 @@ def opensim_run(model_path, model, work: Path, *flags) -> tuple[float, np.ndarra
     write_storage(controls, work / "controls.sto", name="controls")
     done = subprocess.run([sys.executable, str(Path(__file__).with_name(
         "opensim_forward_worker.py")), str(model_path), str(work / "controls.sto"),
-        str(work / "initial.json"), "0", "1", "0.01", str(work / "os.npz"), "--accuracy=1e-6",
-        *flags], capture_output=True, text=True, cwd=Path(__file__).parent, timeout=TIMEOUT)
+        str(work / "initial.json"), "0", "1", "0.01", str(work / "os.npz"),
+        f"--accuracy={accuracy:g}", *flags], capture_output=True, text=True,
+        cwd=Path(__file__).parent, timeout=TIMEOUT)
     if done.returncode != 0:
         sys.exit(f"OpenSim worker failed: {done.stderr.strip()[-500:]}")
     out = np.load(work / "os.npz")
     columns = [list(out["names"]).index(f"/jointset/{j}/{c}/value")
                for j, c in (("r_shoulder", "r_shoulder_elev"), ("r_elbow", "r_elbow_flex"))]
     return float(out["wall"]), out["states"][:, columns]
+
+
+COORDINATES = ["r_shoulder_elev", "r_elbow_flex"]
 
 
 def main():
@@ -69,39 +83,61 @@ def main():
     model_path = args.reference / "models" / "arm26.osim"
     model = brachium.load_model(model_path)
     excite = lambda t: np.full(len(model.muscles), EXCITATION)  # noqa: E731
-    rows = {}
     t_first, _ = timed(lambda: brachium.simulate(model, excite, t_end=1.0))
-    rows["brachium (VM)"], run = timed(lambda: brachium.simulate(model, excite, t_end=1.0))
+    t_vm, run = timed(lambda: brachium.simulate(model, excite, t_end=1.0))
     t_jit_first, _ = timed(lambda: brachium.simulate(model, excite, t_end=1.0, jit=True))
-    rows["brachium jit=True"] = median_time(                  # median of 7 runs
-        lambda: brachium.simulate(model, excite, t_end=1.0, jit=True), 7)
+
+    def ours(rtol, atol):
+        go = lambda: brachium.simulate(model, excite, t_end=1.0, jit=True,  # noqa: E731
+                                       rtol=rtol, atol=atol)
+        return median_time(go, REPEATS), go().states[COORDINATES].to_numpy()
+
+    q_ours_tight = ours(*OURS_TIGHT)[1]
+    mine = {setting: ours(*setting) for setting in OURS}
     plain = model.without_wraps(WrapEllipsoid)
     run_plain = brachium.simulate(plain, excite, t_end=1.0)
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
-        theirs, q_os = opensim_run(model_path, model, work, f"--repeats={OPENSIM_REPEATS}")
+        theirs = {a: opensim_run(model_path, model, work, f"--repeats={REPEATS}", accuracy=a)
+                  for a in OPENSIM_ACCURACIES}
+        q_os_tight = opensim_run(model_path, model, work, accuracy=OPENSIM_TIGHT)[1]
         try:
-            _, q_os_plain = opensim_run(model_path, plain, work, "--without-ellipsoids")
+            q_os_plain = opensim_run(model_path, plain, work, "--without-ellipsoids")[1]
         except subprocess.TimeoutExpired:
             q_os_plain = None
-    coordinates = ["r_shoulder_elev", "r_elbow_flex"]
-    gap = np.degrees(np.abs(run.states[coordinates].to_numpy() - q_os).max())
+    error = lambda q, tight: np.degrees(np.abs(q - tight).max())  # noqa: E731
+    print("arm26, 1 s at constant excitation 0.5 from the default pose; times are medians of "
+          f"{REPEATS} runs; error: largest coordinate difference from the tool's own tight run")
+    print(f"  OpenSim Manager, RK-Merson (tight run: accuracy {OPENSIM_TIGHT:g})")
+    for accuracy, (seconds, q) in theirs.items():
+        note = " (its default)" if accuracy == 1e-3 else ""
+        print(f"    accuracy {accuracy:g}{note:14s} {seconds:7.3f} s  error "
+              f"{error(q, q_os_tight):.1e} deg")
+    print(f"  brachium jit=True, CVODES Adams (tight run: rtol {OURS_TIGHT[0]:g})")
+    for (rtol, atol), (seconds, q) in mine.items():
+        note = " (default)" if rtol == 1e-6 else ""
+        print(f"    rtol {rtol:g}, atol {atol:g}{note:10s} {seconds:7.3f} s  error "
+              f"{error(q, q_ours_tight):.1e} deg")
+    print("  ratios where brachium is at least as accurate:")
+    for (rtol, _), (seconds, q) in mine.items():
+        for accuracy, (their_seconds, q_os) in theirs.items():
+            if error(q, q_ours_tight) <= error(q_os, q_os_tight):
+                print(f"    brachium rtol {rtol:g} vs OpenSim accuracy {accuracy:g}: "
+                      f"{their_seconds / seconds:6.2f}x")
+    print(f"  brachium (VM, rtol 1e-6): {t_vm:.3f} s, {theirs[1e-6][0] / t_vm:.2f}x against "
+          "OpenSim at 1e-6")
+    print(f"first call: {t_first:.1f} s (builds the ODE functions, once per model); jit=True "
+          f"first call {t_jit_first:.1f} s (compiles once, then loads the cached library)")
+    gap = np.degrees(np.abs(run.states[COORDINATES].to_numpy() - theirs[1e-6][1]).max())
+    print(f"largest coordinate difference from OpenSim: {gap:.2f} deg ({run.message})")
     reached = len(run_plain.states)
     plain_note = f"brachium stops at t = {run_plain.states.index[-1]:g} s ({run_plain.message})"
     if q_os_plain is None:
         plain_note += f"; OpenSim did not finish in {TIMEOUT} s"
     else:
-        gap_plain = np.degrees(np.abs(run_plain.states[coordinates].to_numpy()
+        gap_plain = np.degrees(np.abs(run_plain.states[COORDINATES].to_numpy()
                                       - q_os_plain[:reached]).max())
         plain_note += f"; {gap_plain:.3f} deg from OpenSim up to there"
-    print("arm26, 1 s at constant excitation 0.5 from the default pose, rtol 1e-6")
-    print(f"{'':22s}{'time':>9s}  ratio (OpenSim Manager {theirs:.3f} s, median of "
-          f"{OPENSIM_REPEATS})")
-    for name, seconds in rows.items():
-        print(f"{name:22s}{seconds:8.3f}s  {theirs / seconds:6.2f}x")
-    print(f"first call: {t_first:.1f} s (builds the ODE functions, once per model); jit=True "
-          f"first call {t_jit_first:.1f} s (compiles once, then loads the cached library)")
-    print(f"largest coordinate difference from OpenSim: {gap:.2f} deg ({run.message})")
     print(f"with the ellipsoid wraps removed from both: {plain_note}")
 
 

@@ -2,12 +2,12 @@
 and muscle-driven forward simulation.
 
 IK and ID are checked against OpenSim's reference outputs in ../shared/reference/arm26 (OpenSim
-4.6 reproduces them to all printed digits). The forward-dynamics references there come from an
-older OpenSim whose muscle activation dynamics differ (no (0.5 + 1.5 a) factor in the time
-constants, no activation floor): OpenSim 4.6 itself, driven by the same controls from the same
-initial state, ends 7.8 deg (shoulder) and 24 deg (elbow) away from them. So forward simulation
-is checked against OpenSim 4.6 run live (bench/opensim_forward_worker.py) on the same controls;
-the distance of both from the old reference is printed. At equal states our tendon forces and
+4.6 reproduces them to all printed digits). The forward-dynamics references there come from
+OpenSim 2.x, whose Thelen muscle differs from 4.6's (``muscle.thelen2003_deprecated``): OpenSim
+4.6 itself, driven by the same controls from the same initial state, ends 7.8 deg (shoulder) and
+24 deg (elbow) away from them. So forward simulation is checked twice: with the OpenSim 2.x
+muscles against the reference states, and with arm26 as it is against OpenSim 4.6 run live
+(bench/opensim_forward_worker.py) on the same controls. At equal states our tendon forces and
 fibre velocities equal OpenSim's to 1e-11 N and 1e-12 m/s; the accelerations differ where an
 ellipsoid wrap is active, because OpenSim applies path tension there with its
 ``computeMomentArm``-like geometry, which is not -dL/dq (see README, 'Where OpenSim is wrong').
@@ -30,6 +30,7 @@ from brachium.model import WrapEllipsoid
 from brachium.motion.forward import simulate
 from brachium.motion.inverse_dynamics import inverse_dynamics
 from brachium.motion.inverse_kinematics import inverse_kinematics
+from brachium.muscle.replace import deprecated_thelen_muscles
 
 WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_forward_worker.py"
 COORDINATES = ["r_shoulder_elev", "r_elbow_flex"]
@@ -136,3 +137,38 @@ def test_forward_simulation_matches_opensim(arm26, tutorial, opensim_python, tmp
               f"{drift[1]:.2f} deg")
         assert gap < tolerance
         assert np.ptp(np.degrees(opensim)) > 1.0      # it moves
+
+
+@pytest.mark.parametrize("variant, tolerance", [
+    ("Physiological", 0.5),            # measured 0.29 (shoulder), 0.48 deg (elbow)
+    ("Nonphysiological", 0.5),         # 0.28, 0.46
+    ("ModifiedPhysiological", 0.65),   # 0.38, 0.62: OpenSim's ellipsoid path forces, see below
+])
+def test_forward_with_opensim2_muscles_reproduces_the_reference_states(arm26, tutorial, variant,
+                                                                       tolerance):
+    """arm26 with OpenSim 2.x's Thelen muscles, from the reference's first state and driven by
+    its controls, against the reference states over the whole run. What remains is geometry:
+    with OpenSim 4.6's ``computeMomentArm`` in place of -dl/dq (where arm26's ellipsoid wraps
+    act) the elbow gap falls to 0.05 deg (measured, README 'Where OpenSim is wrong'); and in the
+    Physiological and Modified runs the reference's TRIlong fibre length jumps by 8 mm for
+    10 ms, at postures where OpenSim 4.6 too puts TRIlong 8.5 mm longer than we do (its
+    implausible TRIlongglen wrap, README)."""
+    model = deprecated_thelen_muscles(arm26)
+    folder = tutorial / "OutputReference" / "ForwardDynamics" / f"{variant}Results"
+    old = read_storage(folder / "arm26_states.sto")
+    start = _initial(old, arm26.muscle_names)
+    result = simulate(model, folder / "arm26_controls.sto", t_start=old.index[0],
+                      t_end=old.index[-1], step=0.01, rtol=1e-8, atol=1e-10,
+                      initial=dict(q=[start["coordinates"][c] for c in COORDINATES],
+                                   qdot=[start["speeds"][c] for c in COORDINATES],
+                                   activation=list(start["activation"].values()),
+                                   fiber_length=list(start["fiber_length"].values())))
+    assert result.success, result.message
+    times = result.states.index
+    for c in COORDINATES:
+        gap = np.degrees(np.abs(result.states[c] - np.interp(times, old.index, old[c]))).max()
+        print(f"{variant} {c}: {gap:.3f} deg from the reference")
+        assert gap < tolerance
+    for m in arm26.muscle_names:
+        reference = np.interp(times, old.index, old[f"{m}.activation"])
+        assert np.abs(result.states[f"{m}.activation"] - reference).max() < 1e-3  # 4e-5-3.5e-4

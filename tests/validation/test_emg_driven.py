@@ -1,7 +1,8 @@
-"""EMG-driven muscle forces along a measured motion against the coupled forward simulation:
-the same excitations, replayed along the motion that ``simulate`` produced, give back
-``simulate``'s tendon forces (two code paths: prescribed l^MT(t) per muscle vs. the coupled
-musculoskeletal ODE, which is itself checked against OpenSim 4.6)."""
+"""EMG-driven muscle forces along a measured motion: against the coupled forward simulation (the
+same excitations, replayed along the motion that ``simulate`` produced, give back ``simulate``'s
+tendon forces: prescribed l^MT(t) per muscle vs. the coupled musculoskeletal ODE, which is itself
+checked against OpenSim 4.6), and against OpenSim 2.x's computed muscle control (its
+excitations along its kinematics give back its actuator forces)."""
 
 import numpy as np
 import pandas as pd
@@ -9,8 +10,10 @@ import pytest
 
 from brachium import simulate
 from brachium.errors import InputError
+from brachium.io import read_storage
 from brachium.muscle.driven import emg_driven_forces
 from brachium.muscle.equilibrium import solve_isometric_equilibrium
+from brachium.muscle.replace import deprecated_thelen_muscles
 
 
 def test_replayed_excitations_give_the_simulated_tendon_forces(arm26, reference):
@@ -52,3 +55,26 @@ def test_bad_input(arm26):
         emg_driven_forces(arm26, motion, pd.DataFrame({"BIC": 0.5}, index=times))
     with pytest.raises(InputError, match="motion's frames"):
         emg_driven_forces(arm26, motion, pd.DataFrame({"BRA": 0.5}, index=times + 0.001))
+
+
+def test_cmc_excitations_along_cmc_kinematics_give_cmc_forces(arm26, reference):
+    """The reference CMC run (OpenSim 2.x): its excitations (controls) along its kinematics give
+    its actuator forces within 3 % of each muscle's peak with OpenSim 2.x's Thelen muscles
+    (measured 0.8-2.0 %, BRA most: the old cylinder wrap leaves BRA up to 22 um shorter).
+    OpenSim 4.6's Thelen muscle gives other forces (BICshort and BRA off by 30-36 %)."""
+    cmc = reference / "arm26" / "OutputReference" / "ComputedMuscleControl" / "Results"
+    motion = read_storage(cmc / "arm26_Kinematics_q.sto")[["r_shoulder_elev", "r_elbow_flex"]]
+    controls, actuation = (read_storage(cmc / f"arm26_{n}.sto")
+                           for n in ("controls", "Actuation_force"))
+    names = arm26.muscle_names
+    excitations = pd.DataFrame({n: np.interp(motion.index, controls.index, controls[n])
+                                for n in names}, index=motion.index)
+    reported = pd.DataFrame({n: np.interp(motion.index, actuation.index, actuation[n])
+                             for n in names}, index=motion.index)
+
+    def error(model):
+        forces = emg_driven_forces(model, motion, excitations, rtol=1e-8, atol=1e-10)
+        return ((forces - reported).abs().max() / reported.abs().max()).to_numpy()
+
+    assert error(deprecated_thelen_muscles(arm26)).max() < 0.03
+    assert error(arm26).max() > 0.2

@@ -2,8 +2,9 @@
 
 Supported: bodies, ``CustomJoint``/``PinJoint``/``WeldJoint`` with their offset frames,
 coordinates, ``LinearFunction``/``Constant``/spline transform functions, coordinate couplers,
-``Thelen2003Muscle``, ``Millard2012EquilibriumMuscle`` (with its four curve objects) and
-``Schutte1993Muscle_Deprecated`` (with its curve functions), ``PathPoint``,
+``Thelen2003Muscle``, ``Millard2012EquilibriumMuscle`` (with its four curve objects),
+``Schutte1993Muscle_Deprecated`` (with its curve functions) and ``Thelen2003Muscle_Deprecated``
+(OpenSim 3.x's name for OpenSim 2.x's Thelen muscle: ``Vmax``, ``Vmax0``, ``damping``), ``PathPoint``,
 ``ConditionalPathPoint``, ``MovingPathPoint``, ``PathWrap`` over cylinders, ellipsoids, spheres
 and tori, markers and gravity. Properties a file leaves out take OpenSim 4.6's defaults.
 Anything else is skipped with a warning that names it; an element that a kept component depends
@@ -49,6 +50,7 @@ from ..model import (
     Schutte1993Curves,
     TendonForceLengthCurve,
     Thelen2003Curves,
+    Thelen2003DeprecatedCurves,
     TransformAxis,
     WrapCylinder,
     WrapEllipsoid,
@@ -64,7 +66,10 @@ LIGAMENT_CURVE = SimmSpline(
     (0.0, 0.0, 0.0, 0.0, 0.035, 0.12, 0.26, 0.55, 1.17, 2.0, 2.0, 2.0, 2.0))
 """OpenSim 4.6's default ``Ligament`` force-length curve (normalised length -> force / pcsa)."""
 SUPPORTED_JOINTS = ("CustomJoint", "PinJoint", "WeldJoint")
-MUSCLES = ("Thelen2003Muscle", "Millard2012EquilibriumMuscle", "Schutte1993Muscle_Deprecated")
+MUSCLES = ("Thelen2003Muscle", "Millard2012EquilibriumMuscle", "Schutte1993Muscle_Deprecated",
+           "Thelen2003Muscle_Deprecated")
+DEPRECATED = ("Schutte1993Muscle_Deprecated", "Thelen2003Muscle_Deprecated")
+"""OpenSim 3.x muscles: pennation up to 90°; Thelen's without an activation floor."""
 MILLARD_CURVES = {"active_force_length_curve": ActiveForceLengthCurve,
                   "force_velocity_curve": ForceVelocityCurve,
                   "fiber_force_length_curve": FiberForceLengthCurve,
@@ -320,18 +325,20 @@ class _Reader:
         get = lambda tag, default=None: self.number(node, tag, default)  # noqa: E731
         try:
             curves = self.curves(node)
-            max_pennation = (math.pi / 2 if node.tag == "Schutte1993Muscle_Deprecated"
+            max_pennation = (math.pi / 2 if node.tag in DEPRECATED
                              else get("maximum_pennation_angle", math.acos(0.1)))
+            legacy = isinstance(curves, Thelen2003DeprecatedCurves)
             muscle = Muscle(
                 name=node.name, path=path,
                 max_isometric_force=get("max_isometric_force"),
                 optimal_fiber_length=get("optimal_fiber_length"),
                 tendon_slack_length=get("tendon_slack_length"),
                 pennation_angle_at_optimal=get("pennation_angle_at_optimal", 0.0),
-                max_contraction_velocity=get("max_contraction_velocity", 10.0),
+                max_contraction_velocity=(curves.Vmax if legacy
+                                          else get("max_contraction_velocity", 10.0)),
                 activation_time_constant=get("activation_time_constant", 0.01),
                 deactivation_time_constant=get("deactivation_time_constant", 0.04),
-                minimum_activation=get("minimum_activation", 0.01),
+                minimum_activation=0.0 if legacy else get("minimum_activation", 0.01),
                 maximum_pennation_angle=max_pennation,
                 ignore_tendon_compliance=self.flag(node, "ignore_tendon_compliance", False),
                 default_activation=get("default_activation", 0.05),
@@ -384,6 +391,8 @@ class _Reader:
         """The curve parameters of a muscle element, OpenSim's defaults where absent."""
         if node.tag == "Thelen2003Muscle":
             return self.properties(node, Thelen2003Curves)
+        if node.tag == "Thelen2003Muscle_Deprecated":
+            return self.properties(node, Thelen2003DeprecatedCurves)
         if node.tag == "Millard2012EquilibriumMuscle":
             objects = {}
             for key, cls in MILLARD_CURVES.items():

@@ -12,6 +12,7 @@ from .muscle import (
     Schutte1993Curves,
     TendonForceLengthCurve,
     Thelen2003Curves,
+    Thelen2003DeprecatedCurves,
     UnsupportedCurves,
 )
 from .path import ConditionalPathPoint, GeometryPath, MovingPathPoint, PathPoint, PathWrap
@@ -33,6 +34,6 @@ __all__ = [
     "CoordinateCoupler", "DeGrooteFregly2016Curves", "FiberForceLengthCurve", "ForceVelocityCurve",
     "Millard2012Curves", "MovingPathPoint", "Schutte1993Curves", "TendonForceLengthCurve",
     "GeometryPath", "Joint", "Marker", "Model", "Muscle", "OffsetFrame", "PathPoint", "PathWrap",
-    "Thelen2003Curves", "TransformAxis", "UnsupportedCurves", "WrapCylinder", "WrapEllipsoid",
-    "WrapObject", "WrapSphere", "WrapTorus",
+    "Thelen2003Curves", "Thelen2003DeprecatedCurves", "TransformAxis", "UnsupportedCurves",
+    "WrapCylinder", "WrapEllipsoid", "WrapObject", "WrapSphere", "WrapTorus",
 ]

@@ -268,6 +268,37 @@ class Schutte1993Curves:
 
 
 @dataclass(frozen=True)
+class Thelen2003DeprecatedCurves:
+    """Curve parameters of OpenSim 2.x's ``Thelen2003Muscle`` (OpenSim 3.x:
+    ``Thelen2003Muscle_Deprecated``), named as there: the Thelen (2003) curves of
+    :class:`Thelen2003Curves` with that implementation's constants (rounded toe-region
+    constants, a 0.001 tendon force floor, a passive curve not shifted to zero), a normalised
+    fibre ``damping`` in its force-velocity inversion, and the maximum contraction velocity
+    (optimal fibre lengths per s) interpolated with activation from ``Vmax0`` (a = 0) to
+    ``Vmax`` (a = 1). Defaults are OpenSim 3.x's."""
+
+    FmaxTendonStrain: float = 0.033
+    FmaxMuscleStrain: float = 0.6
+    KshapeActive: float = 0.5
+    KshapePassive: float = 4.0
+    Af: float = 0.3
+    Flen: float = 1.8
+    damping: float = 0.05
+    Vmax: float = 10.0
+    Vmax0: float = 5.0
+
+    def __post_init__(self):
+        for name in ("FmaxTendonStrain", "FmaxMuscleStrain", "KshapeActive", "Af", "Vmax",
+                     "Vmax0"):
+            value = getattr(self, name)
+            _check("Thelen2003Muscle_Deprecated", value > 0 and math.isfinite(value),
+                   f"{name} must be > 0, got {value}")
+        _check("Thelen2003Muscle_Deprecated", self.Flen > 1, f"Flen must be > 1, got {self.Flen}")
+        _check("Thelen2003Muscle_Deprecated", self.damping >= 0,
+               f"damping must be >= 0, got {self.damping}")
+
+
+@dataclass(frozen=True)
 class UnsupportedCurves:
     """Stands for a muscle model whose force curves brachium does not evaluate yet (``kind``,
     the OpenSim class name): its path (lengths, moment arms) works; force analyses raise."""
@@ -295,7 +326,7 @@ class Muscle:
     maximum_pennation_angle: float = math.acos(0.1)
     ignore_tendon_compliance: bool = False
     curves: (Thelen2003Curves | DeGrooteFregly2016Curves | Millard2012Curves | Schutte1993Curves
-             | UnsupportedCurves) = field(default_factory=Thelen2003Curves)
+             | Thelen2003DeprecatedCurves | UnsupportedCurves) = field(default_factory=Thelen2003Curves)
     default_activation: float = 0.05
 
     __hash__ = cached_hash

@@ -21,7 +21,7 @@ import pandas as pd
 from scipy.integrate import solve_ivp
 from scipy.interpolate import interp1d
 
-from ..batch import machine_code, map_frames
+from ..batch import map_frames
 from ..compile import compile_model
 from ..dynamics import compile_dynamics, free_coordinates, full_coordinate_vector
 from ..errors import InputError, ModelError
@@ -34,7 +34,7 @@ from ..muscle.families import curve_family
 from ..staged_geometry import staged_geometry
 
 Excitations = Callable[[float], np.ndarray] | pd.DataFrame | str | Path
-FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012", "degroote2016")
+FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012", "degroote2016", "thelen2003_deprecated")
 
 
 @dataclass(frozen=True)
@@ -100,9 +100,11 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     else:
         y, success, message = _scipy(run, method, excite, x0, times)
     states = pd.DataFrame(y, index=pd.Index(times[:len(y)], name="time"), columns=system.names)
-    native = (_native_tendon(model, excitation_floor, actuators)
-              if jit and len(y) and model.muscles else None)
-    tendon = native(y)[0] if native is not None else map_frames(system.tendon, y)[0][:, :, 0]
+    if jit and len(y) and model.muscles:
+        compiled = _native(model, excitation_floor, actuators).map(len(y))
+        tendon = np.array(compiled(y.T, np.zeros((compiled.size1_in(1), len(y))))[1]).T
+    else:
+        tendon = map_frames(system.tendon, y)[0][:, :, 0]
     muscles = pd.DataFrame(tendon.reshape(len(y), -1), index=states.index,
                            columns=[f"{m.name}.tendon_force" for m in model.muscles])
     return SimulationResult(states, muscles, success, message)
@@ -213,8 +215,9 @@ def _system(model: Model, excitation_floor: bool = True, actuators: tuple = (),
     balance (:func:`fiber_force_residual`), to be held at zero."""
     for muscle in model.muscles:
         if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in FIRST_ORDER_ACTIVATION:
-            raise ModelError(f"muscle '{muscle.name}': forward simulation supports Thelen2003, "
-                             "Millard2012 and DeGrooteFregly2016 muscles only")
+            raise ModelError(f"muscle '{muscle.name}': forward simulation supports Thelen2003 "
+                             "(also OpenSim 2.x's), Millard2012 and DeGrooteFregly2016 muscles "
+                             "only")
     names = free_coordinates(model)
     n, m, c = len(names), len(model.muscles), len(_compliant(model))
     x, u = ca.SX.sym("x", 2 * n + m + c), ca.SX.sym("u", _controls(model, actuators, implicit))
@@ -271,13 +274,6 @@ def _equations(model, excitation_floor, actuators, implicit, x, u, lengths, jaco
 
 
 @functools.lru_cache(maxsize=8)
-def _native_tendon(model: Model, excitation_floor: bool, actuators: tuple):
-    """The tendon forces of the states as four-lane machine code (the output table of a
-    ``jit=True`` run; the VM took 18 ms for arm26's 101 output times), None without AVX2."""
-    return machine_code(_system(model, excitation_floor, actuators).tendon)
-
-
-@functools.lru_cache(maxsize=8)
 def _jacobian(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Function:
     """d rhs / dx for SciPy's implicit methods (CVODES derives its own)."""
     rhs = _system(model, excitation_floor, actuators).rhs
@@ -290,24 +286,34 @@ def _compliant(model: Model) -> list[int]:
     return [i for i, mu in enumerate(model.muscles) if not mu.ignore_tendon_compliance]
 
 
+def _native_rhs(model: Model, excitation_floor: bool, actuators: tuple):
+    """(x, u) -> ẋ, compiled (:func:`_native`)."""
+    compiled = _native(model, excitation_floor, actuators)
+    return lambda x, u: compiled(x, u)[0]
+
+
 @functools.lru_cache(maxsize=8)
-def _native_rhs(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Function:
-    """The right-hand side as compiled C, its later wrap passes behind a branch
-    (:mod:`..staged_geometry`)."""
+def _native(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Function:
+    """(x, u) -> (ẋ, tendon forces (N)) as compiled C, wraps and later wrap passes behind
+    branches (:mod:`..staged_geometry`); the tendon forces give a ``jit=True`` run's output
+    table (they do not depend on u)."""
     from ..native import native
 
-    rhs = _system(model, excitation_floor, actuators).rhs
+    system = _system(model, excitation_floor, actuators)
+    x_mx, u_mx = ca.MX.sym("x", system.rhs.nnz_in(0)), ca.MX.sym("u", system.rhs.nnz_in(1))
     if not model.muscles:
-        return native(rhs, {"enable_fd": True})
+        return native(ca.Function("rhs", [x_mx, u_mx], [system.rhs(x_mx, u_mx), ca.MX(0, 1)]),
+                      {"enable_fd": True})
     names = free_coordinates(model)
     shape = (len(model.muscles), len(names))
-    x, u = ca.SX.sym("x", rhs.nnz_in(0)), ca.SX.sym("u", rhs.nnz_in(1))
+    x, u = ca.SX.sym("x", x_mx.shape[0]), ca.SX.sym("u", u_mx.shape[0])
     lengths, jacobian = ca.SX.sym("l", shape[0]), ca.SX.sym("dl_dq", *shape)
-    xdot = _equations(model, excitation_floor, actuators, False, x, u, lengths, jacobian)[0]
-    given = ca.Function("rhs_of_geometry", [x, u, lengths, jacobian], [xdot], {"cse": True})
-    x_mx, u_mx = ca.MX.sym("x", rhs.nnz_in(0)), ca.MX.sym("u", rhs.nnz_in(1))
+    xdot, tendon, _ = _equations(model, excitation_floor, actuators, False, x, u, lengths,
+                                 jacobian)
+    given = ca.Function("rhs_of_geometry", [x, u, lengths, jacobian], [xdot, tendon],
+                        {"cse": True})
     geometry = staged_geometry(model, names)(x_mx[:len(names)])
-    return native(ca.Function("rhs", [x_mx, u_mx], [given(x_mx, u_mx, *geometry)]),
+    return native(ca.Function("rhs", [x_mx, u_mx], given(x_mx, u_mx, *geometry)),
                   {"enable_fd": True})
 
 

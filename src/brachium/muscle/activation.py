@@ -1,5 +1,5 @@
-"""Activation dynamics: excitation u in [0, 1] -> activation a, in the two published forms and
-De Groote's smooth one; :func:`activation_rate` picks a muscle's.
+"""Activation dynamics: excitation u in [0, 1] -> activation a, in the two published forms,
+De Groote's smooth one and OpenSim 2.x's Thelen form; :func:`activation_rate` picks a muscle's.
 
 Both return da/dt (1/s) and work on floats, arrays and CasADi symbols.
 """
@@ -7,7 +7,7 @@ Both return da/dt (1/s) and work on floats, arrays and CasADi symbols.
 from __future__ import annotations
 
 from .. import mathops as mo
-from . import degroote2016
+from . import degroote2016, thelen2003_deprecated
 from .families import curve_family
 
 
@@ -49,11 +49,24 @@ def activation_rate_degroote(excitation, activation, tau_activation, tau_deactiv
     return ((f + 0.5) / (tau_activation * z) + (0.5 - f) * z / tau_deactivation) * (u - a)
 
 
+def activation_rate_thelen_deprecated(excitation, activation, tau_activation, tau_deactivation):
+    """OpenSim 2.x's ``Thelen2003Muscle``: da/dt = (u - a)/τ, τ = τ_act if u >= a else τ_deact;
+    no activation-dependent factor and no floor. τ in s."""
+    tau = mo.where(excitation >= activation, tau_activation, tau_deactivation)
+    return (excitation - activation) / tau
+
+
 def activation_rate(muscle, excitation, activation, excitation_floor: bool = True):
     """da/dt of ``muscle`` as OpenSim integrates it: De Groote's smooth form for
     DeGrooteFregly2016 muscles, the Thelen form for Thelen and Millard muscles
-    (``excitation_floor``: see :func:`activation_rate_thelen`)."""
-    if curve_family(muscle) is degroote2016:
+    (``excitation_floor``: see :func:`activation_rate_thelen`), OpenSim 2.x's for
+    Thelen2003Muscle_Deprecated ones."""
+    family = curve_family(muscle)
+    if family is thelen2003_deprecated:
+        return activation_rate_thelen_deprecated(excitation, activation,
+                                                 muscle.activation_time_constant,
+                                                 muscle.deactivation_time_constant)
+    if family is degroote2016:
         return activation_rate_degroote(excitation, activation, muscle.activation_time_constant,
                                         muscle.deactivation_time_constant,
                                         muscle.curves.activation_smoothing)

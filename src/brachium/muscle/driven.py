@@ -74,9 +74,10 @@ def _driven(muscles: tuple[Muscle, ...], times, mt_length, excitation, rtol, ato
 def _functions(muscles: tuple[Muscle, ...]) -> tuple[ca.Function, ca.Function]:
     """rhs(x = (activations, fibre lengths), e, l^MT) and tendon forces(x, l^MT) (CasADi)."""
     for muscle in muscles:
-        if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in ("thelen2003", "millard2012"):
+        family = curve_family(muscle).__name__.rsplit(".", 1)[-1]
+        if family not in ("thelen2003", "thelen2003_deprecated", "millard2012"):
             raise ModelError(f"muscle '{muscle.name}': EMG-driven forces support Thelen2003 "
-                             "and Millard2012 muscles only")
+                             "(also OpenSim 2.x's) and Millard2012 muscles only")
         if muscle.ignore_tendon_compliance:
             raise ModelError(f"muscle '{muscle.name}': EMG-driven forces need a compliant tendon")
     k = len(muscles)

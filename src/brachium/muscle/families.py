@@ -24,14 +24,23 @@ from ..model import (
     Muscle,
     Schutte1993Curves,
     Thelen2003Curves,
+    Thelen2003DeprecatedCurves,
 )
-from . import degroote2016, millard2012, pennation, schutte1993, thelen2003
+from . import (
+    degroote2016,
+    millard2012,
+    pennation,
+    schutte1993,
+    thelen2003,
+    thelen2003_deprecated,
+)
 
 FAMILIES: dict[type, ModuleType] = {
     Thelen2003Curves: thelen2003,
     DeGrooteFregly2016Curves: degroote2016,
     Millard2012Curves: millard2012,
     Schutte1993Curves: schutte1993,
+    Thelen2003DeprecatedCurves: thelen2003_deprecated,
 }
 
 

@@ -1,15 +1,27 @@
-"""Replace a model's muscles by De Groote-Fregly 2016 muscles with the same parameters, as OpenSim
-Moco's ``DeGrooteFregly2016Muscle::replaceMuscles`` does before optimal control: smooth curves
-(C∞), the same F_o, l_o, l_s, pennation, v_max and time constants; Thelen's FmaxMuscleStrain and
-FmaxTendonStrain (Millard's strains at one normalised force, and its damping) carry over.
+"""Replace a model's muscles by another muscle model with the same parameters.
+
+* :func:`degroote_muscles`: De Groote-Fregly 2016 muscles, as OpenSim Moco's
+  ``DeGrooteFregly2016Muscle::replaceMuscles`` does before optimal control: smooth curves (C∞),
+  the same F_o, l_o, l_s, pennation, v_max and time constants; Thelen's FmaxMuscleStrain and
+  FmaxTendonStrain (Millard's strains at one normalised force, and its damping) carry over.
+* :func:`deprecated_thelen_muscles`: OpenSim 2.x's Thelen muscles (3.x's
+  ``Thelen2003Muscle_Deprecated``), to reproduce results made with OpenSim 2.x or 3.x from a
+  model in today's format.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 from ..errors import ModelError
-from ..model import DeGrooteFregly2016Curves, Millard2012Curves, Model, Thelen2003Curves
+from ..model import (
+    DeGrooteFregly2016Curves,
+    Millard2012Curves,
+    Model,
+    Thelen2003Curves,
+    Thelen2003DeprecatedCurves,
+)
 
 
 def degroote_muscles(model: Model, *, rigid_tendon: bool = True,
@@ -40,3 +52,24 @@ def _curves(muscle, smoothing) -> DeGrooteFregly2016Curves:
                                         smoothing, c.fiber_damping)
     raise ModelError(f"muscle '{muscle.name}': cannot replace {type(c).__name__} muscles by "
                      "De Groote-Fregly ones (Thelen2003 and Millard2012 are supported, as in Moco)")
+
+
+def deprecated_thelen_muscles(model: Model, *, damping: float = 0.05,
+                              vmax0_fraction: float = 0.5) -> Model:
+    """``model`` with every Thelen2003 muscle an OpenSim 2.x Thelen muscle
+    (:mod:`.thelen2003_deprecated`) with the same F_o, l_o, l_s, pennation, time constants
+    and Thelen curve parameters; Vmax = max_contraction_velocity, Vmax0 = ``vmax0_fraction`` x
+    Vmax, normalised fibre ``damping`` (OpenSim 3.x's defaults: 0.05 and 5 of 10), no activation
+    floor, pennation up to 90°. Other muscles are an error."""
+    def replaced(m):
+        c = m.curves
+        if not isinstance(c, Thelen2003Curves):
+            raise ModelError(f"muscle '{m.name}': only Thelen2003 muscles have an OpenSim 2.x "
+                             f"form, not {type(c).__name__}")
+        curves = Thelen2003DeprecatedCurves(
+            c.FmaxTendonStrain, c.FmaxMuscleStrain, c.KshapeActive, c.KshapePassive, c.Af, c.Flen,
+            damping, m.max_contraction_velocity, vmax0_fraction * m.max_contraction_velocity)
+        return dataclasses.replace(m, curves=curves, minimum_activation=0.0,
+                                   maximum_pennation_angle=math.pi / 2)
+
+    return dataclasses.replace(model, muscles=tuple(replaced(m) for m in model.muscles))
