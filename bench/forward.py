@@ -5,7 +5,8 @@ equilibrium), brachium's ``simulate`` against OpenSim 4.6's ``Manager`` in the s
 Work against precision: OpenSim at accuracy 1e-3 (the Manager's default), 1e-5 and 1e-6, and
 brachium (``jit=True``) at rtol 1e-4 and its default 1e-6, each with its error: the largest
 coordinate difference from the same tool's own tight run (OpenSim 1e-9, brachium rtol 1e-7). A
-ratio is printed for every pair where brachium is at least as accurate as OpenSim.
+ratio is printed for every pair where brachium is at least as accurate as OpenSim, and one at
+the same nominal tolerance (1e-6).
 
 Run:  python bench/forward.py [--reference ../shared/reference]
 
@@ -124,8 +125,9 @@ def main():
             if error(q, q_ours_tight) <= error(q_os, q_os_tight):
                 print(f"    brachium rtol {rtol:g} vs OpenSim accuracy {accuracy:g}: "
                       f"{their_seconds / seconds:6.2f}x")
-    print(f"  brachium (VM, rtol 1e-6): {t_vm:.3f} s, {theirs[1e-6][0] / t_vm:.2f}x against "
-          "OpenSim at 1e-6")
+    same = mine[OURS[-1]][0]
+    print(f"  at the same nominal tolerance 1e-6: {theirs[1e-6][0] / same:.2f}x (jit), "
+          f"{theirs[1e-6][0] / t_vm:.2f}x (VM, {t_vm:.3f} s)")
     print(f"first call: {t_first:.1f} s (builds the ODE functions, once per model); jit=True "
           f"first call {t_jit_first:.1f} s (compiles once, then loads the cached library)")
     gap = np.degrees(np.abs(run.states[COORDINATES].to_numpy() - theirs[1e-6][1]).max())
