@@ -227,8 +227,6 @@ def muscle_straight_path(model: Model, m: int, q, rooted: dict | None = None
     takes any of its segments (:func:`~.path.geometry_path.straight_path`), under the segment
     filters :func:`compile_model` uses; None without wraps or where a wrap has no cheap test."""
     muscle = model.muscles[m]
-    if not any(model.wrap_object(w.wrap_object).active for w in muscle.path.wraps):
-        return None
     poses = _root_poses(model, muscle, q, {} if rooted is None else rooted)
     return straight_path(model, muscle.path, poses, q, segment_filters(model)[m])
 

@@ -46,7 +46,7 @@ def staged_geometry(model: Model, names: list[str]) -> ca.Function:
         part = ca.vertcat(*[lengths[m] for m in plain])
         values = _rows(_row_function("unstaged", q, part)(q_mx))
         rows.update(zip(plain, values, strict=True))
-    for m in set(range(len(model.muscles))) - set(plain):
+    for m in (m for m in range(len(model.muscles)) if m not in plain):
         name = model.muscles[m].name
         wrapped = (_staged_function(model, m, q, full_q, lengths[m], rooted) if m in staged
                    else _row_function(f"{name}_wrapped", q, lengths[m]))

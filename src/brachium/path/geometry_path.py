@@ -131,8 +131,7 @@ def runs_in_passes(model: Model, path: GeometryPath, may_wrap: SegmentFilter | N
                    ) -> bool:
     """Whether ``path``'s wraps run in several passes (two or more wraps that may take the
     same segment)."""
-    wraps = [w for w in path.wraps if model.wrap_object(w.wrap_object).active]
-    allowed = may_wrap or (lambda index, end: True)
+    wraps, allowed = _active_wraps(model, path, may_wrap)
     return len(path.wraps) >= 2 and bool(_interacting(path, wraps, allowed))
 
 
@@ -142,8 +141,7 @@ def path_length_passes(model: Model, path: GeometryPath, poses: dict[str, Transf
     """(length (m) after at most ``passes`` passes, 0/1 whether OpenSim's loop has stopped by
     then). Where it has, more passes give the same length: compiled code may branch on it."""
     points = _point_nodes(model, path, poses, q)
-    wraps = [w for w in path.wraps if model.wrap_object(w.wrap_object).active]
-    allowed = may_wrap or (lambda index, end: True)
+    wraps, allowed = _active_wraps(model, path, may_wrap)
     single = len(path.wraps) < 2
     placed: dict[int, tuple[_Node, _Node]] = {}
     memory: dict[int, tuple[_Node, _Node]] = {}
@@ -168,12 +166,12 @@ def straight_path(model: Model, path: GeometryPath, poses: dict[str, Transform],
     """(length (m) through the active path points alone, 0/1 whether no wrap takes any segment
     of that straight path). Where the flag is set, no wrap is placed in OpenSim's first pass, so
     none in any: :func:`path_length_passes` gives this length, and compiled code may branch on
-    it. None where a wrap has no cheap test (a torus: its code needs its searches)."""
-    wraps = [w for w in path.wraps if model.wrap_object(w.wrap_object).active]
-    if any(isinstance(model.wrap_object(w.wrap_object), WrapTorus) for w in wraps):
+    it. None where there is nothing to skip (no active wrap) or a wrap has no cheap test (a
+    torus: its code needs its searches)."""
+    wraps, allowed = _active_wraps(model, path, may_wrap)
+    if not wraps or any(isinstance(model.wrap_object(w.wrap_object), WrapTorus) for w in wraps):
         return None
     points = _point_nodes(model, path, poses, q)
-    allowed = may_wrap or (lambda index, end: True)
     clear = ca.DM(1)
     for index, wrap in enumerate(wraps):
         obj = model.wrap_object(wrap.wrap_object)
@@ -182,6 +180,14 @@ def straight_path(model: Model, path: GeometryPath, poses: dict[str, Transform],
             hit = _may_wrap(obj, X_WG.apply(slot.start.position), X_WG.apply(slot.end))
             clear = clear * (1 - slot.valid * hit)
     return _length(points), clear
+
+
+def _active_wraps(model: Model, path: GeometryPath, may_wrap: SegmentFilter | None
+                  ) -> tuple[list[PathWrap], SegmentFilter]:
+    """The path's wraps over active wrap objects, and the segment filter (all segments if
+    None)."""
+    wraps = [w for w in path.wraps if model.wrap_object(w.wrap_object).active]
+    return wraps, may_wrap or (lambda index, end: True)
 
 
 def _may_wrap(obj: WrapObject, p1: ca.SX, p2: ca.SX) -> ca.SX:
