@@ -6,7 +6,7 @@ Work against precision: OpenSim at accuracy 1e-3 (the Manager's default), 1e-5 a
 brachium (``jit=True``) at rtol 1e-4 and its default 1e-6, each with its error: the largest
 coordinate difference from the same tool's own tight run (OpenSim 1e-9, brachium rtol 1e-7). A
 ratio is printed for every pair where brachium is at least as accurate as OpenSim, and one at
-the same nominal tolerance (1e-6).
+the same nominal tolerance (1e-6). The tools are timed in turn, in rounds (``ROUNDS``).
 
 Run:  python bench/forward.py [--reference ../shared/reference]
 
@@ -38,6 +38,10 @@ TIMEOUT = 120
 """Seconds OpenSim gets per run (without the ellipsoid wraps it sticks at a path kink)."""
 REPEATS = 7
 """Each timed setting runs this many times from the same state; the bench takes the median."""
+ROUNDS = 3
+"""The timings run in this many rounds, brachium's and OpenSim's in turn, so that a slow spell
+of the (shared, 2-core) machine falls on both tools; each setting's time is the median of its
+rounds' medians."""
 OPENSIM_ACCURACIES = (1e-3, 1e-5, 1e-6)
 OPENSIM_TIGHT = 1e-9
 OURS = ((1e-4, 1e-6), (1e-6, 1e-8))
@@ -94,13 +98,15 @@ def main():
         return median_time(go, REPEATS), go().states[COORDINATES].to_numpy()
 
     q_ours_tight = ours(*OURS_TIGHT)[1]
-    mine = {setting: ours(*setting) for setting in OURS}
     plain = model.without_wraps(WrapEllipsoid)
     run_plain = brachium.simulate(plain, excite, t_end=1.0)
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
-        theirs = {a: opensim_run(model_path, model, work, f"--repeats={REPEATS}", accuracy=a)
-                  for a in OPENSIM_ACCURACIES}
+        rounds = [({s: ours(*s) for s in OURS},
+                   {a: opensim_run(model_path, model, work, f"--repeats={REPEATS}", accuracy=a)
+                    for a in OPENSIM_ACCURACIES}) for _ in range(ROUNDS)]
+        mine, theirs = ({key: (float(np.median([r[k][key][0] for r in rounds])),
+                               rounds[0][k][key][1]) for key in rounds[0][k]} for k in (0, 1))
         q_os_tight = opensim_run(model_path, model, work, accuracy=OPENSIM_TIGHT)[1]
         try:
             q_os_plain = opensim_run(model_path, plain, work, "--without-ellipsoids")[1]
@@ -108,7 +114,8 @@ def main():
             q_os_plain = None
     error = lambda q, tight: np.degrees(np.abs(q - tight).max())  # noqa: E731
     print("arm26, 1 s at constant excitation 0.5 from the default pose; times are medians of "
-          f"{REPEATS} runs; error: largest coordinate difference from the tool's own tight run")
+          f"{ROUNDS} rounds (the tools in turn) of the median of {REPEATS} runs; error: largest "
+          "coordinate difference from the tool's own tight run")
     print(f"  OpenSim Manager, RK-Merson (tight run: accuracy {OPENSIM_TIGHT:g})")
     for accuracy, (seconds, q) in theirs.items():
         note = " (its default)" if accuracy == 1e-3 else ""

@@ -62,6 +62,55 @@ def test_mass_matrix_coriolis_and_gravity_are_analytic():
                                    atol=1e-9)
 
 
+def spatial_chain() -> Model:
+    """Three bodies in 3D: a ball-like joint of two skewed rotations, a hinge with a sliding
+    axis, off-axis mass centres and full inertia tensors."""
+    def rotation(axis, coordinate):
+        return TransformAxis("rotation", axis, (coordinate,), LinearFunction())
+    bodies = (Body("upper", 1.9, (0.01, -0.15, 0.02), (0.012, 0.004, 0.011, 0.001, -0.002, 0.0005)),
+              Body("fore", 1.2, (0.005, -0.11, -0.01), (0.008, 0.002, 0.007, -0.0007, 0.0, 0.001)),
+              Body("hand", 0.4, (0.0, -0.05, 0.01), (0.001, 0.0005, 0.0012, 0.0, 0.0001, 0.0)))
+    joints = (Joint("shoulder", OffsetFrame("ground", (0.0, 0.0, 0.0)), OffsetFrame("upper"),
+                    (Coordinate("elevation", range=(-3.0, 3.0)),
+                     Coordinate("rotation", range=(-3.0, 3.0))),
+                    (rotation((0.3, 0.0, 0.95), "elevation"), rotation((0.0, 1.0, 0.2), "rotation"))),
+              Joint("elbow", OffsetFrame("upper", (0.0, -0.3, 0.0)), OffsetFrame("fore"),
+                    (Coordinate("flexion", range=(-3.0, 3.0)),
+                     Coordinate("slide", range=(-0.1, 0.1))),
+                    (rotation((0.1, 0.2, 1.0), "flexion"),
+                     TransformAxis("translation", (0.0, 1.0, 0.0), ("slide",), LinearFunction()))),
+              Joint("wrist", OffsetFrame("fore", (0.0, -0.25, 0.0)), OffsetFrame("hand"),
+                    (Coordinate("deviation", range=(-3.0, 3.0)),),
+                    (rotation((1.0, 0.0, 0.0), "deviation"),)))
+    return Model("chain", bodies, joints, gravity=(0.0, -G, 0.0))
+
+
+def test_body_jacobian_terms_equal_the_lagrangian_in_3d():
+    """M, b and g built from the bodies' velocity Jacobians equal the Euler-Lagrange terms of
+    the kinetic and potential energy (M = d2T/dq̇2, b = d(dT/dq̇)/dq q̇ - dT/dq, g = dV/dq),
+    derived symbolically here, on a 3D chain with skewed axes, a slider and full inertias."""
+    import casadi as ca
+
+    from brachium.dynamics import _energies
+
+    model = spatial_chain()
+    dynamics = compile_dynamics(model)
+    n = len(dynamics.coordinates)
+    q, qdot = ca.SX.sym("q", n), ca.SX.sym("qdot", n)
+    kinetic, potential = _energies(model, list(dynamics.coordinates), q, qdot)
+    momentum = ca.gradient(kinetic, qdot)
+    lagrange = ca.Function("lagrange", [q, qdot], [
+        ca.jacobian(momentum, qdot), ca.mtimes(ca.jacobian(momentum, q), qdot)
+        - ca.gradient(kinetic, q), ca.gradient(potential, q)])
+    rng = np.random.default_rng(3)
+    for q0, qdot0 in zip(rng.uniform(-2, 2, (20, n)), rng.uniform(-4, 4, (20, n)), strict=True):
+        mass, bias, gravity = (np.array(v) for v in lagrange(q0, qdot0))
+        np.testing.assert_allclose(np.array(dynamics.mass_matrix(q0)), mass, atol=1e-12)
+        np.testing.assert_allclose(np.array(dynamics.bias(q0, qdot0)), bias, atol=1e-11)
+        np.testing.assert_allclose(np.array(dynamics.gravity(q0)), gravity, atol=1e-12)
+        assert np.abs(bias).max() > 1e-2                # the velocity products are not trivial
+
+
 def test_free_swing_conserves_energy():
     model = pendulum()
     dynamics = compile_dynamics(model)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import casadi as ca
@@ -40,13 +40,22 @@ FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012", "degroote2016", "thelen20
 @dataclass(frozen=True)
 class SimulationResult:
     """``states`` per output time (OpenSim's column names: coordinates, ``<c>_u``,
-    ``<m>.activation``, ``<m>.fiber_length``); ``muscles``: tendon force (N) per muscle;
-    ``message``: the integrator's report."""
+    ``<m>.activation``, ``<m>.fiber_length``); ``muscles``: tendon force (N) per muscle, computed
+    from the states when first asked for; ``message``: the integrator's report."""
 
     states: pd.DataFrame
-    muscles: pd.DataFrame
     success: bool
     message: str
+    tendon_forces: Callable[[np.ndarray], np.ndarray] = field(repr=False, compare=False)
+    """States (K, S) -> tendon forces (K, M), N."""
+
+    @functools.cached_property
+    def muscles(self) -> pd.DataFrame:
+        columns = [name.replace(".activation", ".tendon_force") for name in self.states.columns
+                   if name.endswith(".activation")]
+        forces = self.tendon_forces(self.states.to_numpy())
+        return pd.DataFrame(forces.reshape(len(self.states), -1), index=self.states.index,
+                            columns=columns)
 
     def to_sto(self, path: str | Path) -> Path:
         """Write the states as an OpenSim ``.sto`` (radians)."""
@@ -100,14 +109,9 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     else:
         y, success, message = _scipy(run, method, excite, x0, times)
     states = pd.DataFrame(y, index=pd.Index(times[:len(y)], name="time"), columns=system.names)
-    if jit and len(y) and model.muscles:
-        compiled = _native(model, excitation_floor, actuators).map(len(y))
-        tendon = np.array(compiled(y.T, np.zeros((compiled.size1_in(1), len(y))))[1]).T
-    else:
-        tendon = map_frames(system.tendon, y)[0][:, :, 0]
-    muscles = pd.DataFrame(tendon.reshape(len(y), -1), index=states.index,
-                           columns=[f"{m.name}.tendon_force" for m in model.muscles])
-    return SimulationResult(states, muscles, success, message)
+    return SimulationResult(states, success, message,
+                            functools.partial(_tendon_forces, model, excitation_floor, actuators,
+                                              jit))
 
 
 CVODES_METHODS = ("adams", "bdf")
@@ -116,8 +120,9 @@ SCIPY_METHODS = ("BDF", "Radau", "LSODA", "RK45", "RK23", "DOP853")
 
 def _cvodes(run, method, excite, knots, x0, times):
     """States at ``times`` by CVODES, excitations piecewise linear on the output times and
-    knots; BDF falls back to Adams where it fails; where Adams fails, the states up to the
-    last output time reached. (states (K, S), success, message)."""
+    knots; BDF falls back to Adams where it fails; where Adams fails, it goes on one interval at
+    a time (restarted at each output time), and where that fails too, the states up to the
+    last output time reached. (states (K, S), success: reached ``times[-1]``, message)."""
     grid = np.union1d(times, knots[(knots > times[0]) & (knots < times[-1])])
     values = np.array([excite(t) for t in grid])
     slope = np.diff(values, axis=0) / np.diff(grid)[:, None]
@@ -130,7 +135,8 @@ def _cvodes(run, method, excite, knots, x0, times):
             y, success, message = _cvodes(run, "adams", excite, knots, x0, times)
             return y, success, f"CVODES BDF failed ({_reason(error)}); Adams: {message}"
         y, message = _cvodes_stepwise(run, grid, pieces, x0)
-        return np.vstack([x0, y[rows[rows <= len(y)] - 1]]), False, message
+        return (np.vstack([x0, y[rows[rows <= len(y)] - 1]]), len(y) == len(grid) - 1,
+                message)
     return np.vstack([x0, out[rows - 1]]), True, f"CVODES {method}: reached t = {times[-1]:g} s"
 
 
@@ -148,7 +154,8 @@ def _cvodes_stepwise(run, grid, pieces, x0):
                     f"({_reason(error)}): the motion may be stuck at a kink of a muscle path "
                     "(wrap onset); results up to there")
         reached.append(x.ravel())
-    return np.array(reached), "CVODES Adams: reached the end one interval at a time"
+    return np.array(reached), (f"CVODES Adams: reached t = {grid[-1]:g} s one interval at a "
+                               "time (restarted at each output time)")
 
 
 def _reason(error: RuntimeError) -> str:
@@ -315,6 +322,16 @@ def _native(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Functi
     geometry = staged_geometry(model, names)(x_mx[:len(names)])
     return native(ca.Function("rhs", [x_mx, u_mx], given(x_mx, u_mx, *geometry)),
                   {"enable_fd": True})
+
+
+def _tendon_forces(model: Model, excitation_floor: bool, actuators: tuple, jit: bool,
+                   y: np.ndarray) -> np.ndarray:
+    """Tendon forces (K, M), N, at the states ``y`` (K, S): by the compiled right-hand side's
+    second output where ``jit``, else by the virtual machine."""
+    if not (jit and len(y) and model.muscles):
+        return map_frames(_system(model, excitation_floor, actuators).tendon, y)[0][:, :, 0]
+    compiled = _native(model, excitation_floor, actuators).map(len(y))
+    return np.array(compiled(y.T, np.zeros((compiled.size1_in(1), len(y))))[1]).T
 
 
 def _column(entries) -> ca.SX:

@@ -387,24 +387,40 @@ def _polyline_length(r1, r2, a0, ar1, vy, a, span, nseg):
     r2 may lie on the other branch of the projection, where OpenSim's polyline jumps); the inner
     chords as the smooth arc minus the chord deficit, each chord falling short of its arc by
     |P' x P''|^2 d^3 / (24 |P'|^3), both integrals by Gauss-Legendre (``ARC_NODES``)."""
-    phi = ca.SX.sym("phi")
-    point = _arc_points(a0, ar1, vy, a, [phi])[0]
-    speed = ca.jacobian(point, phi)
-    turn = ca.jacobian(speed, phi)
-    integrand = ca.vertcat(norm(speed), ca.sumsqr(ca.cross(speed, turn)) / norm(speed) ** 3)
     step = span / nseg
     start, stop = step, span - step
     nodes, weights = np.polynomial.legendre.leggauss(ARC_NODES)
     arc, deficit = 0, 0
     for x, w in zip(nodes, weights, strict=True):
-        value = ca.substitute(integrand, phi, start + (stop - start) * (1 + x) / 2)
-        arc, deficit = arc + w * value[0], deficit + w * value[1]
+        speed, bend = _arc_rates(a0, ar1, vy, a, start + (stop - start) * (1 + x) / 2)
+        arc, deficit = arc + w * speed, deficit + w * bend
     half = ca.fabs(stop - start) / 2
-    first = ca.substitute(point, phi, step)
-    last = ca.substitute(point, phi, span - step)
+    first, last = _arc_points(a0, ar1, vy, a, [step, span - step])
     inner = half * arc - step**2 * half * deficit / 24
     ends = norm(first - r1) + norm(r2 - last)
     return ca.if_else(nseg < 2, norm(r2 - r1), ends + inner)
+
+
+def _arc_rates(a0, ar1, vy, a, phi):
+    """(|P'|, |P' x P''|^2 / |P'|^3) of the central projection P(phi) = a0 + s(phi) d(phi),
+    d = cos(phi) ar1 + sin(phi) vy (ar1, vy orthonormal in the plane).
+
+    With d' = (-sin, cos) and d'' = -d, P' = s' d + s d' and P'' = (s'' - s) d + 2 s' d', so
+    |P'|^2 = s'^2 + s^2 and |P' x P''| = |2 s'^2 - s (s'' - s)|. s, s', s'' follow from the
+    surface equation |X|^2 = 1 of the point X = A + s u in unit-sphere coordinates (A = a0 / a,
+    u = d / a): X.X' = 0 and X.X'' + |X'|^2 = 0."""
+    c, n = ca.cos(phi), ca.sin(phi)
+    big_a = ca.vertcat(*[a0[i] / a[i] for i in range(3)])
+    u = ca.vertcat(*[(c * ar1[i] + n * vy[i]) / a[i] for i in range(3)])
+    du = ca.vertcat(*[(c * vy[i] - n * ar1[i]) / a[i] for i in range(3)])
+    uu, au, udu = ca.dot(u, u), ca.dot(big_a, u), ca.dot(u, du)
+    s = (-au + safe_sqrt(au**2 - uu * (ca.dot(big_a, big_a) - 1))) / uu
+    xu, xdu = au + s * uu, ca.dot(big_a, du) + s * udu
+    s1 = -s * xdu / xu
+    moving = s1**2 * uu + 2 * s1 * s * udu + s**2 * ca.dot(du, du)          # |X'|^2
+    s2 = (s * xu - moving - 2 * s1 * xdu) / xu
+    speed = ca.sqrt(s1**2 + s**2)
+    return speed, (2 * s1**2 - s * (s2 - s)) ** 2 / speed**3
 
 
 def _intersection(p1, p2, a):
