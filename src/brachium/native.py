@@ -1,8 +1,9 @@
 """Compile CasADi functions to native code once, and keep the library on disk.
 
 The C source comes from CasADi's code generator; the system C compiler builds a shared library
-named by a hash of the source and the flags, in ``$BRACHIUM_CACHE`` (default ``~/.cache/brachium``). A later
-process with the same model finds the library and loads it at once.
+named by a hash of the source and the flags, in ``$BRACHIUM_CACHE`` (default
+``~/.cache/brachium``). A later process with the same model finds the library and loads it at
+once.
 """
 
 from __future__ import annotations

@@ -409,10 +409,10 @@ def _arc_rates(a0, ar1, vy, a, phi):
     |P'|^2 = s'^2 + s^2 and |P' x P''| = |2 s'^2 - s (s'' - s)|. s, s', s'' follow from the
     surface equation |X|^2 = 1 of the point X = A + s u in unit-sphere coordinates (A = a0 / a,
     u = d / a): X.X' = 0 and X.X'' + |X'|^2 = 0."""
-    c, n = ca.cos(phi), ca.sin(phi)
+    cos_phi, sin_phi = ca.cos(phi), ca.sin(phi)
     big_a = ca.vertcat(*[a0[i] / a[i] for i in range(3)])
-    u = ca.vertcat(*[(c * ar1[i] + n * vy[i]) / a[i] for i in range(3)])
-    du = ca.vertcat(*[(c * vy[i] - n * ar1[i]) / a[i] for i in range(3)])
+    u = ca.vertcat(*[(cos_phi * ar1[i] + sin_phi * vy[i]) / a[i] for i in range(3)])
+    du = ca.vertcat(*[(cos_phi * vy[i] - sin_phi * ar1[i]) / a[i] for i in range(3)])
     uu, au, udu = ca.dot(u, u), ca.dot(big_a, u), ca.dot(u, du)
     s = (-au + safe_sqrt(au**2 - uu * (ca.dot(big_a, big_a) - 1))) / uu
     xu, xdu = au + s * uu, ca.dot(big_a, du) + s * udu
