@@ -81,6 +81,13 @@ def opensim_run(model_path, model, work: Path, *flags, accuracy: float = 1e-6
 COORDINATES = ["r_shoulder_elev", "r_elbow_flex"]
 
 
+def median_of_rounds(rounds: list[dict]) -> dict:
+    """{setting: (time, coordinates)} per round -> the median time over the rounds, with the
+    first round's coordinates (every run of a setting gives the same ones)."""
+    return {key: (float(np.median([r[key][0] for r in rounds])), rounds[0][key][1])
+            for key in rounds[0]}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reference", type=Path, default=REPO.parent / "shared" / "reference")
@@ -102,11 +109,12 @@ def main():
     run_plain = brachium.simulate(plain, excite, t_end=1.0)
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
-        rounds = [({s: ours(*s) for s in OURS},
-                   {a: opensim_run(model_path, model, work, f"--repeats={REPEATS}", accuracy=a)
-                    for a in OPENSIM_ACCURACIES}) for _ in range(ROUNDS)]
-        mine, theirs = ({key: (float(np.median([r[k][key][0] for r in rounds])),
-                               rounds[0][k][key][1]) for key in rounds[0][k]} for k in (0, 1))
+        mine_rounds, their_rounds = [], []
+        for _ in range(ROUNDS):
+            mine_rounds.append({setting: ours(*setting) for setting in OURS})
+            their_rounds.append({a: opensim_run(model_path, model, work, f"--repeats={REPEATS}",
+                                                accuracy=a) for a in OPENSIM_ACCURACIES})
+        mine, theirs = median_of_rounds(mine_rounds), median_of_rounds(their_rounds)
         q_os_tight = opensim_run(model_path, model, work, accuracy=OPENSIM_TIGHT)[1]
         try:
             q_os_plain = opensim_run(model_path, plain, work, "--without-ellipsoids")[1]
