@@ -1,6 +1,11 @@
 """Benchmark: 1 s of arm26 at constant excitation 0.5 from the default pose (fibres in
 equilibrium), brachium's ``simulate`` against OpenSim 4.6's ``Manager`` in the same run
-(OpenSim in bench/opensim_forward_worker.py, from the same initial state), states every 10 ms.
+(OpenSim in bench/opensim_forward_worker.py), states every 10 ms.
+
+The same work on both sides: each tool integrates from the same given state (coordinates,
+speeds, activations and brachium's equilibrium fibre lengths); and, once more at the loosest
+settings, each starts from the default pose and finds its own fibre equilibrium inside the timed
+run (brachium's ``simulate`` without ``fiber_length``; OpenSim's ``Model.equilibrateMuscles``).
 
 Work against precision: OpenSim at accuracy 1e-3 (the Manager's default), 1e-5 and 1e-6, and
 brachium (``jit=True``) at rtol 1e-4 and its default 1e-6, each with its error: the largest
@@ -42,25 +47,35 @@ ROUNDS = 3
 """The timings run in this many rounds, brachium's and OpenSim's in turn, so that a slow spell
 of the (shared, 2-core) machine falls on both tools; each setting's time is the median of its
 rounds' medians."""
-OPENSIM_ACCURACIES = (1e-3, 1e-5, 1e-6)
+OPENSIM_DEFAULT = 1e-3
+"""The Manager's default accuracy."""
+OPENSIM_ACCURACIES = (OPENSIM_DEFAULT, 1e-5, 1e-6)
 OPENSIM_TIGHT = 1e-9
 OURS = ((1e-4, 1e-6), (1e-6, 1e-8))
 """brachium's (rtol, atol) settings: a loose one and ``simulate``'s default."""
 OURS_TIGHT = (1e-7, 1e-9)
+FROM_POSE = "from the default pose"
+"""The timed setting where each tool also finds the fibre equilibrium (at the loosest
+tolerances)."""
+
+
+def initial_state(model) -> dict[str, np.ndarray]:
+    """brachium's initial state from the default pose, as ``simulate``'s ``initial``."""
+    n, m = len(brachium.dynamics.free_coordinates(model)), len(model.muscles)
+    x0 = _initial_state(model, np.full(m, EXCITATION), {})
+    return {"q": x0[:n], "qdot": x0[n:2 * n], "activation": x0[2 * n:2 * n + m],
+            "fiber_length": x0[2 * n + m:]}
 
 
 def opensim_run(model_path, model, work: Path, *flags, accuracy: float = 1e-6
                 ) -> tuple[float, np.ndarray]:
     """OpenSim's wall time (s) and coordinates (K, 2) from brachium's initial state (raises
     TimeoutExpired if it does not finish within TIMEOUT)."""
-    names = brachium.dynamics.free_coordinates(model)
-    x0 = _initial_state(model, np.full(len(model.muscles), EXCITATION), {})
-    n, m = len(names), len(model.muscles)
-    start = {"coordinates": dict(zip(names, x0[:n].tolist(), strict=True)),
-             "speeds": dict(zip(names, x0[n:2 * n].tolist(), strict=True)),
-             "activation": dict(zip(model.muscle_names, x0[2 * n:2 * n + m].tolist(),
-                                    strict=True)),
-             "fiber_length": dict(zip(model.muscle_names, x0[2 * n + m:].tolist(), strict=True))}
+    names, given = brachium.dynamics.free_coordinates(model), initial_state(model)
+    start = {"coordinates": dict(zip(names, given["q"].tolist(), strict=True)),
+             "speeds": dict(zip(names, given["qdot"].tolist(), strict=True))}
+    start |= {key: dict(zip(model.muscle_names, given[key].tolist(), strict=True))
+              for key in ("activation", "fiber_length")}
     (work / "initial.json").write_text(json.dumps(start))
     controls = pd.DataFrame(EXCITATION, index=pd.Index([0.0, 1.0], name="time"),
                             columns=model.muscle_names)
@@ -99,9 +114,11 @@ def main():
     t_vm, run = timed(lambda: brachium.simulate(model, excite, t_end=1.0))
     t_jit_first, _ = timed(lambda: brachium.simulate(model, excite, t_end=1.0, jit=True))
 
-    def ours(rtol, atol):
+    given = initial_state(model)
+
+    def ours(rtol, atol, initial=given):
         go = lambda: brachium.simulate(model, excite, t_end=1.0, jit=True,  # noqa: E731
-                                       rtol=rtol, atol=atol)
+                                       rtol=rtol, atol=atol, initial=initial)
         return median_time(go, REPEATS), go().states[COORDINATES].to_numpy()
 
     q_ours_tight = ours(*OURS_TIGHT)[1]
@@ -111,22 +128,27 @@ def main():
         work = Path(work)
         mine_rounds, their_rounds = [], []
         for _ in range(ROUNDS):
-            mine_rounds.append({setting: ours(*setting) for setting in OURS})
-            their_rounds.append({a: opensim_run(model_path, model, work, f"--repeats={REPEATS}",
-                                                accuracy=a) for a in OPENSIM_ACCURACIES})
+            mine_rounds.append({setting: ours(*setting) for setting in OURS}
+                               | {FROM_POSE: ours(*OURS[0], initial=None)})
+            repeats = f"--repeats={REPEATS}"
+            their_rounds.append({a: opensim_run(model_path, model, work, repeats, accuracy=a)
+                                 for a in OPENSIM_ACCURACIES} | {FROM_POSE: opensim_run(
+                model_path, model, work, repeats, "--equilibrate", accuracy=OPENSIM_DEFAULT)})
         mine, theirs = median_of_rounds(mine_rounds), median_of_rounds(their_rounds)
+        mine_pose, theirs_pose = mine.pop(FROM_POSE)[0], theirs.pop(FROM_POSE)[0]
         q_os_tight = opensim_run(model_path, model, work, accuracy=OPENSIM_TIGHT)[1]
         try:
             q_os_plain = opensim_run(model_path, plain, work, "--without-ellipsoids")[1]
         except subprocess.TimeoutExpired:
             q_os_plain = None
     error = lambda q, tight: np.degrees(np.abs(q - tight).max())  # noqa: E731
-    print("arm26, 1 s at constant excitation 0.5 from the default pose; times are medians of "
-          f"{ROUNDS} rounds (the tools in turn) of the median of {REPEATS} runs; error: largest "
-          "coordinate difference from the tool's own tight run")
+    print("arm26, 1 s at constant excitation 0.5 from the same state (the default pose, fibres "
+          f"in equilibrium); times are medians of {ROUNDS} rounds (the tools in turn) of the "
+          f"median of {REPEATS} runs; error: largest coordinate difference from the tool's own "
+          "tight run")
     print(f"  OpenSim Manager, RK-Merson (tight run: accuracy {OPENSIM_TIGHT:g})")
     for accuracy, (seconds, q) in theirs.items():
-        note = " (its default)" if accuracy == 1e-3 else ""
+        note = " (its default)" if accuracy == OPENSIM_DEFAULT else ""
         print(f"    accuracy {accuracy:g}{note:14s} {seconds:7.3f} s  error "
               f"{error(q, q_os_tight):.1e} deg")
     print(f"  brachium jit=True, CVODES Adams (tight run: rtol {OURS_TIGHT[0]:g})")
@@ -140,6 +162,9 @@ def main():
             if error(q, q_ours_tight) <= error(q_os, q_os_tight):
                 print(f"    brachium rtol {rtol:g} vs OpenSim accuracy {accuracy:g}: "
                       f"{their_seconds / seconds:6.2f}x")
+    print(f"  {FROM_POSE}, each tool finding its own fibre equilibrium in the timed run: "
+          f"brachium rtol {OURS[0][0]:g} {mine_pose:.3f} s, OpenSim accuracy "
+          f"{OPENSIM_DEFAULT:g} {theirs_pose:.3f} s: {theirs_pose / mine_pose:.2f}x")
     same = mine[OURS[-1]][0]
     print(f"  at the same nominal tolerance 1e-6: {theirs[1e-6][0] / same:.2f}x (jit), "
           f"{theirs[1e-6][0] / t_vm:.2f}x (VM, {t_vm:.3f} s)")

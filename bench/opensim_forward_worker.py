@@ -6,12 +6,14 @@ fibre lengths given in INITIAL.json, integrates with OpenSim's Manager (RungeKut
 accuracy 1e-8) from t0 to t1 and records the states every STEP seconds.
 
     python bench/opensim_forward_worker.py MODEL.osim CONTROLS.sto INITIAL.json t0 t1 STEP out.npz
-        [--without-ellipsoids] [--accuracy=1e-8] [--repeats=1]
+        [--without-ellipsoids] [--accuracy=1e-8] [--repeats=1] [--equilibrate]
         [--reserve=NAME:COORDINATE:OPTIMAL_FORCE ...]
 
 ``--without-ellipsoids`` removes the ellipsoid wraps from every path first (OpenSim's applied
-path forces are not -dL/dq where an ellipsoid wrap is active). ``--reserve`` adds an unbounded
-CoordinateActuator driven by the CONTROLS column of that name.
+path forces are not -dL/dq where an ellipsoid wrap is active). ``--equilibrate`` replaces the
+given fibre lengths by OpenSim's own equilibrium (``Model.equilibrateMuscles``), inside the timed
+part of each run. ``--reserve`` adds an unbounded CoordinateActuator driven by the CONTROLS column
+of that name.
 
 out.npz holds ``time`` (K,), ``states`` (K, S) and ``names`` (S,) in OpenSim's state-variable
 names (e.g. ``/jointset/r_elbow/r_elbow_flex/value``), and ``wall`` (s; with ``--repeats``, the
@@ -80,14 +82,20 @@ def main(model_path, controls_path, initial_path, t0, t1, step, out_path, *flags
     walls = []
     for _ in range(repeats[0] if repeats else 1):
         wall, stamps, rows = integrate(model, osim.State(state), accuracy[0] if accuracy else 1e-8,
-                                       names, t0, t1, step)
+                                       names, t0, t1, step, "--equilibrate" in flags)
         walls.append(wall)
     np.savez(out_path, time=np.array(stamps), states=np.array(rows), names=np.array(names),
              wall=float(np.median(walls)))
 
 
-def integrate(model, state, accuracy, names, t0, t1, step):
-    """(wall time in s, times, state rows) of one Manager run from ``state``."""
+def integrate(model, state, accuracy, names, t0, t1, step, equilibrate=False):
+    """(wall time in s, times, state rows) of one Manager run from ``state`` (``equilibrate``:
+    from OpenSim's fibre equilibrium at its coordinates and activations)."""
+    equilibrium = 0.0
+    if equilibrate:
+        start = time.perf_counter()
+        model.equilibrateMuscles(state)
+        equilibrium = time.perf_counter() - start
     manager = osim.Manager(model)
     manager.setIntegratorAccuracy(accuracy)
     manager.initialize(state)
@@ -98,7 +106,7 @@ def integrate(model, state, accuracy, names, t0, t1, step):
             state = manager.integrate(float(t))
         rows.append([model.getStateVariableValue(state, n) for n in names])
         stamps.append(state.getTime())
-    return time.perf_counter() - start, stamps, rows
+    return equilibrium + time.perf_counter() - start, stamps, rows
 
 
 def remove_ellipsoid_wraps(model):

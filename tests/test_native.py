@@ -60,3 +60,26 @@ def test_staged_batch_matches_vm(tmp_path, monkeypatch):
     slow = brachium.lengths_and_moment_arms(ejc, q)
     np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-13)
     np.testing.assert_allclose(fast[1], slow[1], rtol=0, atol=1e-10)
+
+
+def test_min_max_written_out_keep_c99_rule(tmp_path, monkeypatch):
+    """The compiled min/max (written out, not libm calls) give what the VM's C99 fmax / fmin
+    give, NaN (the other argument) and infinities included."""
+    from brachium.native import INLINE_MIN_MAX, native
+
+    monkeypatch.setenv("BRACHIUM_CACHE", str(tmp_path))
+    x, y = ca.SX.sym("x"), ca.SX.sym("y")
+    vm = ca.Function("min_max", [x, y], [ca.fmax(x, y), ca.fmin(x, y)])
+    generator = ca.CodeGenerator("min_max.c", {"with_header": False})
+    generator.add(vm)
+    generator.generate(str(tmp_path) + "/")
+    source = (tmp_path / "min_max.c").read_text()
+    assert all(call in source for call in INLINE_MIN_MAX)     # the lines replaced are there
+    compiled = native(vm)
+    values = [np.nan, -np.inf, -2.0, -0.5, 0.0, 1.0, 3.0, np.inf]
+    pairs = np.array([(a, b) for a in values for b in values]).T
+    expected = [np.array(out).ravel() for out in vm.map(pairs.shape[1])(*pairs)]
+    got = [np.array(out).ravel() for out in compiled.map(pairs.shape[1])(*pairs)]
+    for want, have in zip(expected, got, strict=True):
+        np.testing.assert_array_equal(have, want)
+    assert np.array_equal(np.fmax(pairs[0], pairs[1]), expected[0], equal_nan=True)

@@ -23,6 +23,12 @@ FLAGS = ("-O2", "-fno-semantic-interposition", "-fno-math-errno", "-shared", "-f
 ``casadi_fmax``...), which the generated code declares with external linkage: on arm26's
 forward right-hand side, 13 % fewer instructions per call. ``-fno-math-errno`` inlines
 ``sqrt`` (errno is never read). Neither changes a result."""
+INLINE_MIN_MAX = {"  return fmax(x, y);": "  return (x > y || y != y) ? x : y;",
+                  "  return fmin(x, y);": "  return (x < y || y != y) ? x : y;"}
+"""CasADi's ``casadi_fmax`` / ``casadi_fmin`` call libm's ``fmax`` / ``fmin``, which gcc does
+not inline (their rule for NaN). The same rule written out (a NaN argument gives the other one),
+inlined: 8 % fewer instructions on arm26's forward right-hand side, the same outputs. Only the
+sign of a zero from fmax(0, -0) may differ, which C99 leaves open."""
 
 
 def compiler() -> str | None:
@@ -48,6 +54,7 @@ def native(fn: ca.Function, options: dict | None = None) -> ca.Function:
         generator.add(fn)
         generator.generate(tmp + os.sep)
         source = Path(tmp) / f"{fn.name()}.c"
+        source.write_text(_inline_min_max(source.read_text()))
         digest = hashlib.sha256(source.read_bytes() + ca.__version__.encode()
                                 + " ".join(FLAGS).encode()).hexdigest()[:20]
         library = cache / f"{fn.name()}_{digest}.so"
@@ -57,3 +64,10 @@ def native(fn: ca.Function, options: dict | None = None) -> ca.Function:
                            capture_output=True)
             os.replace(built, library)
     return ca.external(fn.name(), str(library), options or {})
+
+
+def _inline_min_max(source: str) -> str:
+    """``source`` with CasADi's min/max helpers written out (:data:`INLINE_MIN_MAX`)."""
+    for call, written_out in INLINE_MIN_MAX.items():
+        source = source.replace(call, written_out)
+    return source

@@ -101,7 +101,8 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     first = excite(t_start)                     # checks the excitations before building
     _check_initial(model, initial or {})
     system = _system(model, excitation_floor, actuators)
-    x0 = _initial_state(model, first[:len(model.muscles)], initial or {})
+    compiled = _native(model, excitation_floor, actuators) if jit else None
+    x0 = _initial_state(model, first[:len(model.muscles)], initial or {}, compiled)
     times = np.arange(t_start, t_end + step / 2, step)
     run = (model, excitation_floor, actuators, jit, rtol, atol)
     if method in CVODES_METHODS:
@@ -301,16 +302,17 @@ def _native_rhs(model: Model, excitation_floor: bool, actuators: tuple):
 
 @functools.lru_cache(maxsize=8)
 def _native(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Function:
-    """(x, u) -> (ẋ, tendon forces (N)) as compiled C, wraps and later wrap passes behind
-    branches (:mod:`..staged_geometry`); the tendon forces give a ``jit=True`` run's output
-    table (they do not depend on u)."""
+    """(x, u) -> (ẋ, tendon forces (N), muscle-tendon lengths (m)) as compiled C, wraps and
+    later wrap passes behind branches (:mod:`..staged_geometry`); the tendon forces give a
+    ``jit=True`` run's output table, the lengths its initial equilibrium (neither depends on
+    u)."""
     from ..native import native
 
     system = _system(model, excitation_floor, actuators)
     x_mx, u_mx = ca.MX.sym("x", system.rhs.nnz_in(0)), ca.MX.sym("u", system.rhs.nnz_in(1))
     if not model.muscles:
-        return native(ca.Function("rhs", [x_mx, u_mx], [system.rhs(x_mx, u_mx), ca.MX(0, 1)]),
-                      {"enable_fd": True})
+        return native(ca.Function("rhs", [x_mx, u_mx], [system.rhs(x_mx, u_mx), ca.MX(0, 1),
+                                                         ca.MX(0, 1)]), {"enable_fd": True})
     names = free_coordinates(model)
     shape = (len(model.muscles), len(names))
     x, u = ca.SX.sym("x", x_mx.shape[0]), ca.SX.sym("u", u_mx.shape[0])
@@ -320,7 +322,7 @@ def _native(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Functi
     given = ca.Function("rhs_of_geometry", [x, u, lengths, jacobian], [xdot, tendon],
                         {"cse": True})
     geometry = staged_geometry(model, names)(x_mx[:len(names)])
-    return native(ca.Function("rhs", [x_mx, u_mx], given(x_mx, u_mx, *geometry)),
+    return native(ca.Function("rhs", [x_mx, u_mx], [*given(x_mx, u_mx, *geometry), geometry[0]]),
                   {"enable_fd": True})
 
 
@@ -360,7 +362,11 @@ def _excitation_function(model: Model, excitations: Excitations, reserves=()
                     fill_value=(values[0], values[-1]), assume_sorted=True), knots
 
 
-def _initial_state(model, excitation, initial) -> np.ndarray:
+def _initial_state(model, excitation, initial, compiled: ca.Function | None = None
+                   ) -> np.ndarray:
+    """x0 of ``simulate``: ``initial``'s values, defaults for the rest (fibre lengths by
+    isometric equilibrium, with the muscle-tendon lengths from ``compiled``, :func:`_native`,
+    where given)."""
     names = free_coordinates(model)
     muscles = model.muscles
     q = np.asarray(initial.get("q", [model.coordinate(c).default_value for c in names]), float)
@@ -371,13 +377,23 @@ def _initial_state(model, excitation, initial) -> np.ndarray:
     if "fiber_length" in initial or not compliant:
         lm = np.asarray(initial.get("fiber_length", []), float)
     else:
-        full = compile_dynamics(model).full_coordinates(model, q)
-        lengths = np.array(compile_model(model).lengths(full[0])).reshape(1, -1)
+        lengths = _muscle_lengths(model, q, a, compiled)
         state = solve_isometric_equilibrium(list(muscles), lengths, a.reshape(1, -1))
         if not state.converged.all():
             raise InputError("initial state: " + "; ".join(state.failures(model.muscle_names)))
         lm = state.fiber_length.ravel()[compliant]
     return np.concatenate([q, qdot, a, lm])
+
+
+def _muscle_lengths(model, q, activation, compiled: ca.Function | None) -> np.ndarray:
+    """Muscle-tendon lengths (1, M), m, at free coordinates ``q``: by ``compiled``'s third
+    output (at any fibre lengths) where given, else by the virtual machine."""
+    if compiled is None:
+        full = compile_dynamics(model).full_coordinates(model, q)
+        return np.array(compile_model(model).lengths(full[0])).reshape(1, -1)
+    fibres = [model.muscles[i].optimal_fiber_length for i in _compliant(model)]
+    x = np.concatenate([q, np.zeros_like(q), activation, fibres])
+    return compiled(x, np.zeros(compiled.size1_in(1)))[2].full().reshape(1, -1)
 
 
 def _check_initial(model: Model, initial: dict) -> None:

@@ -8,6 +8,7 @@ the bracket and never returns NaN. Frames whose residual stays above tolerance a
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,7 +66,9 @@ class _Stack:
     rigid: np.ndarray
 
     @staticmethod
-    def of(muscles: list[Muscle]) -> _Stack:
+    @functools.lru_cache(maxsize=64)
+    def of(muscles: tuple[Muscle, ...]) -> _Stack:
+        """The stack of ``muscles`` (cached per muscle set; nothing writes to its arrays)."""
         family = curve_family(muscles[0])
         column = lambda name: np.array([getattr(m, name) for m in muscles], float)  # noqa: E731
         return _Stack(family, stack_curves(family, muscles), column("max_isometric_force"),
@@ -139,7 +142,7 @@ def _solve(stack: _Stack, mt_length, activation):
 
 
 def _equilibrate_group(muscles: list[Muscle], mt_length, activation) -> list[np.ndarray]:
-    stack = _Stack.of(muscles)
+    stack = _Stack.of(tuple(muscles))
     a = clamp_activation(stack.family, stack.minimum_activation, activation)
     lce, ok, at_bound = _solve(stack, mt_length, a)
     alpha, tl, strain, act, pas, ten = _fiber_state(stack, mt_length, lce, a)
