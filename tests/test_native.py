@@ -76,7 +76,7 @@ def test_min_max_written_out_keep_c99_rule(tmp_path, monkeypatch):
     source = (tmp_path / "min_max.c").read_text()
     assert all(call in source for call in INLINE_MIN_MAX)     # the lines replaced are there
     compiled = native(vm)
-    values = [np.nan, -np.inf, -2.0, -0.5, 0.0, 1.0, 3.0, np.inf]
+    values = [np.nan, -np.inf, -2.0, -0.5, -0.0, 0.0, 1.0, 3.0, np.inf]
     pairs = np.array([(a, b) for a in values for b in values]).T
     expected = [np.array(out).ravel() for out in vm.map(pairs.shape[1])(*pairs)]
     got = [np.array(out).ravel() for out in compiled.map(pairs.shape[1])(*pairs)]
