@@ -93,11 +93,13 @@ def test_bdf_falls_back_to_adams_at_a_path_kink(arm26):
 
 
 def test_compiled_simulation_gives_the_same_states_and_tendon_forces(arm26):
-    """jit=True: the right-hand side and the output table's tendon forces as machine code."""
+    """jit=True: the right-hand side, the output table's tendon forces and the lengths of the
+    initial equilibrium as machine code."""
     excite = lambda t: np.full(6, 0.3 + 0.4 * t)  # noqa: E731
     plain = brachium.simulate(arm26, excite, t_end=0.2)
     fast = brachium.simulate(arm26, excite, t_end=0.2, jit=True)
     assert plain.success and fast.success
+    np.testing.assert_allclose(fast.states.iloc[0], plain.states.iloc[0], rtol=1e-12)
     np.testing.assert_allclose(fast.states.to_numpy(), plain.states.to_numpy(), atol=1e-6)
     forces = plain.muscles.to_numpy()
     assert forces.min() > 1.0                              # muscles that pull
