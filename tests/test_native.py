@@ -83,3 +83,4 @@ def test_min_max_written_out_keep_c99_rule(tmp_path, monkeypatch):
     for want, have in zip(expected, got, strict=True):
         np.testing.assert_array_equal(have, want)
     assert np.array_equal(np.fmax(pairs[0], pairs[1]), expected[0], equal_nan=True)
+    assert np.array_equal(np.fmin(pairs[0], pairs[1]), expected[1], equal_nan=True)

@@ -349,14 +349,20 @@ def _tangent_point(p, pe, n, h, a, seed):
 
 def _arc_points(a0, ar1, vy, a, phis):
     """Central projections from a0 onto the ellipsoid in directions cos(phi) ar1 + sin(phi) vy."""
-    pts = []
     a0s = ca.vertcat(*[a0[i] / a[i] for i in range(3)])
+    pts = []
     for phi in phis:
         d = ca.cos(phi) * ar1 + ca.sin(phi) * vy
-        ds = ca.vertcat(*[d[i] / a[i] for i in range(3)])
-        qa, qb, qc = ca.dot(ds, ds), 2 * ca.dot(ds, a0s), ca.dot(a0s, a0s) - 1
-        pts.append(a0 + ((-qb + safe_sqrt(qb**2 - 4 * qa * qc)) / (2 * qa)) * d)
+        pts.append(a0 + _projection_distance(a0s, ca.vertcat(*[d[i] / a[i] for i in range(3)]))
+                   * d)
     return pts
+
+
+def _projection_distance(big_a, u):
+    """s with |big_a + s u| = 1, the far root (unit-sphere coordinates): how far along u the
+    central projection from big_a meets the surface."""
+    uu, au = ca.dot(u, u), ca.dot(big_a, u)
+    return (-au + safe_sqrt(au**2 - uu * (ca.dot(big_a, big_a) - 1))) / uu
 
 
 def _arc(r1, r2, n, h, p1, p2, a, factor, constrained):
@@ -414,7 +420,7 @@ def _arc_rates(a0, ar1, vy, a, phi):
     u = ca.vertcat(*[(cos_phi * ar1[i] + sin_phi * vy[i]) / a[i] for i in range(3)])
     du = ca.vertcat(*[(cos_phi * vy[i] - sin_phi * ar1[i]) / a[i] for i in range(3)])
     uu, au, udu = ca.dot(u, u), ca.dot(big_a, u), ca.dot(u, du)
-    s = (-au + safe_sqrt(au**2 - uu * (ca.dot(big_a, big_a) - 1))) / uu
+    s = _projection_distance(big_a, u)
     xu, xdu = au + s * uu, ca.dot(big_a, du) + s * udu
     s1 = -s * xdu / xu
     moving = s1**2 * uu + 2 * s1 * s * udu + s**2 * ca.dot(du, du)          # |X'|^2
