@@ -8,10 +8,12 @@ settings, each starts from the default pose and finds its own fibre equilibrium 
 run (brachium's ``simulate`` without ``fiber_length``; OpenSim's ``Model.equilibrateMuscles``).
 
 Work against precision: OpenSim at accuracy 1e-3 (the Manager's default), 1e-5 and 1e-6, and
-brachium (``jit=True``) at rtol 1e-4 and its default 1e-6, each with its error: the largest
-coordinate difference from the same tool's own tight run (OpenSim 1e-9, brachium rtol 1e-7). A
-ratio is printed for every pair where brachium is at least as accurate as OpenSim, and one at
-the same nominal tolerance (1e-6). The tools are timed in turn, in rounds (``ROUNDS``).
+brachium (``jit=True``) with its compiled Dormand-Prince (``method="RK45"``) at rtol 2e-5 and
+1e-4 and with CVODES Adams at rtol 1e-4 and its default 1e-6, each with its error: the largest
+coordinate difference from the same tool's own tight run (OpenSim 1e-9, brachium CVODES rtol
+1e-7), the worst over the tolerance and a band around it (``BAND``). A ratio is printed for every
+pair where brachium is at least as accurate as OpenSim, and one at the same nominal tolerance
+(1e-6). The tools are timed in turn, in rounds (``ROUNDS``).
 
 Run:  python bench/forward.py [--reference ../shared/reference]
 
@@ -26,6 +28,7 @@ import json
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -51,12 +54,18 @@ OPENSIM_DEFAULT = 1e-3
 """The Manager's default accuracy."""
 OPENSIM_ACCURACIES = (OPENSIM_DEFAULT, 1e-5, 1e-6)
 OPENSIM_TIGHT = 1e-9
-OURS = ((1e-4, 1e-6), (1e-6, 1e-8))
-"""brachium's (rtol, atol) settings: a loose one and ``simulate``'s default."""
-OURS_TIGHT = (1e-7, 1e-9)
+OURS = (("RK45", 2e-5, 2e-7), ("RK45", 1e-4, 1e-6), ("adams", 1e-4, 1e-6), ("adams", 1e-6, 1e-8))
+"""brachium's (method, rtol, atol) settings: the compiled Dormand-Prince and CVODES Adams at
+loose tolerances, and ``simulate``'s default. The first (also timed from the default pose) is the
+fastest that was at least as accurate as OpenSim's default in the bench runs of 2026-12-13."""
+OURS_TIGHT = ("adams", 1e-7, 1e-9)
 FROM_POSE = "from the default pose"
-"""The timed setting where each tool also finds the fibre equilibrium (at the loosest
-tolerances)."""
+"""The timed setting where each tool also finds the fibre equilibrium (brachium: the first of
+OURS; OpenSim: its default accuracy)."""
+BAND = (0.8, 0.9, 1.1, 1.25)
+"""A setting's error is the worst over its tolerance and these multiples of it (each tool's error
+jumps with the tolerance, by where its steps cross arm26's path kink near t = 0.076 s: a single
+tolerance can be lucky)."""
 
 
 def initial_state(model) -> dict[str, np.ndarray]:
@@ -94,6 +103,16 @@ def opensim_run(model_path, model, work: Path, *flags, accuracy: float = 1e-6
 
 
 COORDINATES = ["r_shoulder_elev", "r_elbow_flex"]
+WARM_UP = 0.5
+"""Seconds of untimed brachium runs before each round's timings: its process sat idle while
+OpenSim's worker ran, and without them the round's first setting came out up to 30 % slower than
+the same work later in the round (OpenSim's worker warms up by loading its model)."""
+
+
+def warm_up(fn, seconds: float = WARM_UP) -> None:
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        fn()
 
 
 def median_of_rounds(rounds: list[dict]) -> dict:
@@ -116,18 +135,25 @@ def main():
 
     given = initial_state(model)
 
-    def ours(rtol, atol, initial=given):
+    def ours(method, rtol, atol, initial=given):
         go = lambda: brachium.simulate(model, excite, t_end=1.0, jit=True,  # noqa: E731
-                                       rtol=rtol, atol=atol, initial=initial)
+                                       method=method, rtol=rtol, atol=atol, initial=initial)
         return median_time(go, REPEATS), go().states[COORDINATES].to_numpy()
 
-    q_ours_tight = ours(*OURS_TIGHT)[1]
+    def coordinates(method, rtol, atol):
+        return brachium.simulate(model, excite, t_end=1.0, jit=True, method=method, rtol=rtol,
+                                 atol=atol, initial=given).states[COORDINATES].to_numpy()
+
+    q_ours_tight = coordinates(*OURS_TIGHT)
+    ours_band = {(method, rtol, atol): [coordinates(method, f * rtol, f * atol) for f in BAND]
+                 for method, rtol, atol in OURS}
     plain = model.without_wraps(WrapEllipsoid)
     run_plain = brachium.simulate(plain, excite, t_end=1.0)
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
         mine_rounds, their_rounds = [], []
         for _ in range(ROUNDS):
+            warm_up(lambda: ours(*OURS[0]))
             mine_rounds.append({setting: ours(*setting) for setting in OURS}
                                | {FROM_POSE: ours(*OURS[0], initial=None)})
             repeats = f"--repeats={REPEATS}"
@@ -137,33 +163,42 @@ def main():
         mine, theirs = median_of_rounds(mine_rounds), median_of_rounds(their_rounds)
         mine_pose, theirs_pose = mine.pop(FROM_POSE)[0], theirs.pop(FROM_POSE)[0]
         q_os_tight = opensim_run(model_path, model, work, accuracy=OPENSIM_TIGHT)[1]
+        their_band = {a: [opensim_run(model_path, model, work, accuracy=f * a)[1] for f in BAND]
+                      for a in OPENSIM_ACCURACIES}
         try:
             q_os_plain = opensim_run(model_path, plain, work, "--without-ellipsoids")[1]
         except subprocess.TimeoutExpired:
             q_os_plain = None
-    error = lambda q, tight: np.degrees(np.abs(q - tight).max())  # noqa: E731
+    def error(q, tight, band=()):
+        return max(np.degrees(np.abs(r - tight).max()) for r in (q, *band))
+
     print("arm26, 1 s at constant excitation 0.5 from the same state (the default pose, fibres "
           f"in equilibrium); times are medians of {ROUNDS} rounds (the tools in turn) of the "
           f"median of {REPEATS} runs; error: largest coordinate difference from the tool's own "
-          "tight run")
+          f"tight run, worst over the tolerance times (1, {', '.join(map(str, BAND))}) (at the "
+          "tolerance alone in brackets)")
     print(f"  OpenSim Manager, RK-Merson (tight run: accuracy {OPENSIM_TIGHT:g})")
     for accuracy, (seconds, q) in theirs.items():
         note = " (its default)" if accuracy == OPENSIM_DEFAULT else ""
         print(f"    accuracy {accuracy:g}{note:14s} {seconds:7.3f} s  error "
-              f"{error(q, q_os_tight):.1e} deg")
-    print(f"  brachium jit=True, CVODES Adams (tight run: rtol {OURS_TIGHT[0]:g})")
-    for (rtol, atol), (seconds, q) in mine.items():
-        note = " (default)" if rtol == 1e-6 else ""
-        print(f"    rtol {rtol:g}, atol {atol:g}{note:10s} {seconds:7.3f} s  error "
-              f"{error(q, q_ours_tight):.1e} deg")
-    print("  ratios where brachium is at least as accurate:")
-    for (rtol, _), (seconds, q) in mine.items():
+              f"{error(q, q_os_tight, their_band[accuracy]):.1e} deg "
+              f"({error(q, q_os_tight):.1e})")
+    print(f"  brachium jit=True (tight run: CVODES Adams rtol {OURS_TIGHT[1]:g})")
+    for (method, rtol, atol), (seconds, q) in mine.items():
+        note = " (default)" if (method, rtol) == ("adams", 1e-6) else ""
+        print(f"    {method:5s} rtol {rtol:g}, atol {atol:g}{note:10s} {seconds:7.4f} s  error "
+              f"{error(q, q_ours_tight, ours_band[method, rtol, atol]):.1e} deg "
+              f"({error(q, q_ours_tight):.1e})")
+    print("  ratios where brachium is at least as accurate (worst errors):")
+    for setting, (seconds, q) in mine.items():
+        method, rtol, _ = setting
         for accuracy, (their_seconds, q_os) in theirs.items():
-            if error(q, q_ours_tight) <= error(q_os, q_os_tight):
-                print(f"    brachium rtol {rtol:g} vs OpenSim accuracy {accuracy:g}: "
+            if (error(q, q_ours_tight, ours_band[setting])
+                    <= error(q_os, q_os_tight, their_band[accuracy])):
+                print(f"    brachium {method} rtol {rtol:g} vs OpenSim accuracy {accuracy:g}: "
                       f"{their_seconds / seconds:6.2f}x")
     print(f"  {FROM_POSE}, each tool finding its own fibre equilibrium in the timed run: "
-          f"brachium rtol {OURS[0][0]:g} {mine_pose:.3f} s, OpenSim accuracy "
+          f"brachium {OURS[0][0]} rtol {OURS[0][1]:g} {mine_pose:.4f} s, OpenSim accuracy "
           f"{OPENSIM_DEFAULT:g} {theirs_pose:.3f} s: {theirs_pose / mine_pose:.2f}x")
     same = mine[OURS[-1]][0]
     print(f"  at the same nominal tolerance 1e-6: {theirs[1e-6][0] / same:.2f}x (jit), "

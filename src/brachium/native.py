@@ -3,7 +3,7 @@
 The C source comes from CasADi's code generator; the system C compiler builds a shared library
 named by a hash of the source and the flags, in ``$BRACHIUM_CACHE`` (default
 ``~/.cache/brachium``). A later process with the same model finds the library and loads it at
-once.
+once. Our own C sources (the compiled RK45 stepper) are built the same way (:func:`c_library`).
 """
 
 from __future__ import annotations
@@ -44,26 +44,38 @@ def native(fn: ca.Function, options: dict | None = None) -> ca.Function:
     """``fn`` as a function loaded from a compiled shared library (built if not cached);
     ``options`` go to ``casadi.external`` (e.g. ``{"enable_fd": True}``: derivatives by finite
     differences, where a caller such as an integrator asks for them)."""
+    return ca.external(fn.name(), str(native_library(fn)), options or {})
+
+
+def native_library(fn: ca.Function) -> Path:
+    """The shared library of ``fn``'s generated C (exporting ``<name>`` and ``<name>_work``),
+    built if not cached."""
+    with tempfile.TemporaryDirectory() as tmp:
+        generator = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
+        generator.add(fn)
+        generator.generate(tmp + os.sep)
+        source = (Path(tmp) / f"{fn.name()}.c").read_text()
+    return c_library(fn.name(), _inline_min_max(source), ca.__version__)
+
+
+def c_library(name: str, source: str, salt: str = "") -> Path:
+    """C ``source`` built into ``<cache>/<name>_<hash>.so`` (once: the hash covers the source,
+    ``salt`` and the flags)."""
     cc = compiler()
     if cc is None:
         raise RuntimeError("no C compiler (gcc, cc or clang) on PATH; use jit=False")
     cache = cache_dir()
     cache.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=cache) as tmp:
-        generator = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
-        generator.add(fn)
-        generator.generate(tmp + os.sep)
-        source = Path(tmp) / f"{fn.name()}.c"
-        source.write_text(_inline_min_max(source.read_text()))
-        digest = hashlib.sha256(source.read_bytes() + ca.__version__.encode()
-                                + " ".join(FLAGS).encode()).hexdigest()[:20]
-        library = cache / f"{fn.name()}_{digest}.so"
-        if not library.exists():
-            built = Path(tmp) / "lib.so"
-            subprocess.run([cc, *FLAGS, str(source), "-o", str(built), "-lm"], check=True,
+    digest = hashlib.sha256((source + salt + " ".join(FLAGS)).encode()).hexdigest()[:20]
+    library = cache / f"{name}_{digest}.so"
+    if not library.exists():
+        with tempfile.TemporaryDirectory(dir=cache) as tmp:
+            written, built = Path(tmp) / f"{name}.c", Path(tmp) / "lib.so"
+            written.write_text(source)
+            subprocess.run([cc, *FLAGS, str(written), "-o", str(built), "-lm"], check=True,
                            capture_output=True)
             os.replace(built, library)
-    return ca.external(fn.name(), str(library), options or {})
+    return library
 
 
 def _inline_min_max(source: str) -> str:

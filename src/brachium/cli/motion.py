@@ -82,7 +82,7 @@ def forward(
     t_start: float = typer.Option(None, help="Start time (s); default: the first control time."),
     step: float = typer.Option(0.01, help="Output interval (s)."),
     method: str = typer.Option("adams", help="adams or bdf (CVODES), or a SciPy solve_ivp "
-                               "method (BDF, LSODA, ...)."),
+                               "method (BDF, LSODA, RK45, ...; RK45 with --jit runs compiled)."),
     jit: bool = typer.Option(False, help="Compile the right-hand side to machine code (once; "
                              "cached)."),
     output: Path = typer.Option(Path("forward"), help="Folder for states.sto and muscles.sto."),

@@ -32,6 +32,7 @@ from ..muscle.contraction import fiber_force_residual, fiber_velocity, rigid_ten
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family
 from ..staged_geometry import staged_geometry
+from . import dormand_prince
 
 Excitations = Callable[[float], np.ndarray] | pd.DataFrame | str | Path
 FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012", "degroote2016", "thelen2003_deprecated")
@@ -83,10 +84,13 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     ``method``: ``"adams"`` (CVODES, variable-order Adams with fixed-point iteration: no
     Jacobian, so it steps through the kinks that wrap onsets put in moment arms), ``"bdf"``
     (CVODES BDF with the exact Jacobian, for stiff models; where it fails the run is repeated
-    with ``"adams"``), or a SciPy ``solve_ivp`` method (``"BDF"``, ``"LSODA"``, ``"RK45"``...).
-    With CVODES, excitations are exactly piecewise linear between the output times and a
-    table's samples; a callable is sampled at the output times (SciPy methods call it at every
-    step). ``excitation_floor=False`` integrates activation as OpenSim 4.6 does (excitation not
+    with ``"adams"``), or a SciPy ``solve_ivp`` method (``"BDF"``, ``"LSODA"``, ``"RK45"``...);
+    ``"RK45"`` with ``jit=True`` takes SciPy's Dormand–Prince steps in machine code
+    (:mod:`.dormand_prince`: explicit, for non-stiff runs; where the right-hand side fails at a
+    trial stage the step is shortened). With CVODES and the compiled RK45, excitations are
+    exactly piecewise linear between the output times and a table's samples; a callable is
+    sampled at the output times (SciPy methods call it at every step).
+    ``excitation_floor=False`` integrates activation as OpenSim 4.6 does (excitation not
     clamped at the minimum activation; see ``activation_rate_thelen``). ``jit=True`` compiles
     the right-hand side to machine code (about a minute for arm26, once; cached on disk).
     ``reserves``: coordinate actuators, ``{name: (coordinate, optimal force)}``, each adding
@@ -107,6 +111,8 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     run = (model, excitation_floor, actuators, jit, rtol, atol)
     if method in CVODES_METHODS:
         y, success, message = _cvodes(run, method, excite, knots, x0, times)
+    elif method == "RK45" and jit:
+        y, success, message = _compiled_rk45(run, excite, knots, x0, times)
     else:
         y, success, message = _scipy(run, method, excite, x0, times)
     states = pd.DataFrame(y, index=pd.Index(times[:len(y)], name="time"), columns=system.names)
@@ -124,10 +130,7 @@ def _cvodes(run, method, excite, knots, x0, times):
     knots; BDF falls back to Adams where it fails; where Adams fails, it goes on one interval at
     a time (restarted at each output time), and where that fails too, the states up to the
     last output time reached. (states (K, S), success: reached ``times[-1]``, message)."""
-    grid = np.union1d(times, knots[(knots > times[0]) & (knots < times[-1])])
-    values = np.array([excite(t) for t in grid])
-    slope = np.diff(values, axis=0) / np.diff(grid)[:, None]
-    pieces = np.hstack([values[:-1] - slope * grid[:-1, None], slope]).T
+    grid, pieces = _control_pieces(excite, knots, times)
     rows = np.searchsorted(grid, times[1:])
     try:
         out = np.array(_integrator(run, method, tuple(grid))(x0=x0, u=pieces)["xf"]).T
@@ -139,6 +142,23 @@ def _cvodes(run, method, excite, knots, x0, times):
         return (np.vstack([x0, y[rows[rows <= len(y)] - 1]]), len(y) == len(grid) - 1,
                 message)
     return np.vstack([x0, out[rows - 1]]), True, f"CVODES {method}: reached t = {times[-1]:g} s"
+
+
+def _control_pieces(excite, knots, times) -> tuple[np.ndarray, np.ndarray]:
+    """The output times and knots within them (s), and the excitations as u = c0 + c1 t on
+    each interval between them, linear between their samples: (grid, (c0; c1) per interval)."""
+    grid = np.union1d(times, knots[(knots > times[0]) & (knots < times[-1])])
+    values = np.array([excite(t) for t in grid])
+    slope = np.diff(values, axis=0) / np.diff(grid)[:, None]
+    return grid, np.hstack([values[:-1] - slope * grid[:-1, None], slope]).T
+
+
+def _compiled_rk45(run, excite, knots, x0, times):
+    """Compiled Dormand–Prince (:mod:`.dormand_prince`): (states, success, message)."""
+    model, floor, actuators, _, rtol, atol = run
+    grid, pieces = _control_pieces(excite, knots, times)
+    return dormand_prince.integrate(_native_library(model, floor, actuators), grid, pieces, x0,
+                                    times, rtol, atol)
 
 
 def _cvodes_stepwise(run, grid, pieces, x0):
@@ -194,13 +214,13 @@ def _scipy(run, method, excite, x0, times):
     model, floor, actuators, jit, rtol, atol = run
     system = _system(model, floor, actuators)
     rhs = _native_rhs(model, floor, actuators) if jit else system.rhs
-    jacobian = None
+    options = {}
     if method in ("BDF", "Radau", "LSODA") and not jit:
         exact = _jacobian(model, floor, actuators)
-        jacobian = lambda t, x: np.array(exact(x, excite(t)))  # noqa: E731
+        options["jac"] = lambda t, x: np.array(exact(x, excite(t)))
     solution = solve_ivp(lambda t, x: np.array(rhs(x, excite(t))).ravel(),
                          (times[0], times[-1]), x0, method=method, t_eval=times, rtol=rtol,
-                         atol=atol, jac=jacobian)
+                         atol=atol, **options)
     return solution.y.T, bool(solution.success), solution.message
 
 
@@ -306,13 +326,20 @@ def _native(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Functi
     later wrap passes behind branches (:mod:`..staged_geometry`); the tendon forces give a
     ``jit=True`` run's output table, the lengths its initial equilibrium (neither depends on
     u)."""
-    from ..native import native
+    library = _native_library(model, excitation_floor, actuators)
+    return ca.external("rhs", str(library), {"enable_fd": True})
+
+
+@functools.lru_cache(maxsize=8)
+def _native_library(model: Model, excitation_floor: bool, actuators: tuple) -> Path:
+    """The shared library of :func:`_native`'s function ``rhs``."""
+    from ..native import native_library
 
     system = _system(model, excitation_floor, actuators)
     x_mx, u_mx = ca.MX.sym("x", system.rhs.nnz_in(0)), ca.MX.sym("u", system.rhs.nnz_in(1))
     if not model.muscles:
-        return native(ca.Function("rhs", [x_mx, u_mx], [system.rhs(x_mx, u_mx), ca.MX(0, 1),
-                                                         ca.MX(0, 1)]), {"enable_fd": True})
+        return native_library(ca.Function("rhs", [x_mx, u_mx], [system.rhs(x_mx, u_mx),
+                                                                 ca.MX(0, 1), ca.MX(0, 1)]))
     names = free_coordinates(model)
     shape = (len(model.muscles), len(names))
     x, u = ca.SX.sym("x", x_mx.shape[0]), ca.SX.sym("u", u_mx.shape[0])
@@ -322,8 +349,8 @@ def _native(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Functi
     given = ca.Function("rhs_of_geometry", [x, u, lengths, jacobian], [xdot, tendon],
                         {"cse": True})
     geometry = staged_geometry(model, names)(x_mx[:len(names)])
-    return native(ca.Function("rhs", [x_mx, u_mx], [*given(x_mx, u_mx, *geometry), geometry[0]]),
-                  {"enable_fd": True})
+    return native_library(ca.Function("rhs", [x_mx, u_mx],
+                                      [*given(x_mx, u_mx, *geometry), geometry[0]]))
 
 
 def _tendon_forces(model: Model, excitation_floor: bool, actuators: tuple, jit: bool,
