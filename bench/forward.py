@@ -116,10 +116,8 @@ def warm_up(fn, seconds: float = WARM_UP) -> None:
 
 
 def median_of_rounds(rounds: list[dict]) -> dict:
-    """{setting: (time, coordinates)} per round -> the median time over the rounds, with the
-    first round's coordinates (every run of a setting gives the same ones)."""
-    return {key: (float(np.median([r[key][0] for r in rounds])), rounds[0][key][1])
-            for key in rounds[0]}
+    """{setting: time} per round -> {setting: the median time over the rounds}."""
+    return {key: float(np.median([r[key] for r in rounds])) for key in rounds[0]}
 
 
 def main():
@@ -136,15 +134,17 @@ def main():
     given = initial_state(model)
 
     def ours(method, rtol, atol, initial=given):
-        go = lambda: brachium.simulate(model, excite, t_end=1.0, jit=True,  # noqa: E731
-                                       method=method, rtol=rtol, atol=atol, initial=initial)
-        return median_time(go, REPEATS), go().states[COORDINATES].to_numpy()
+        """Median wall time (s) of REPEATS runs."""
+        return median_time(lambda: brachium.simulate(
+            model, excite, t_end=1.0, jit=True, method=method, rtol=rtol, atol=atol,
+            initial=initial), REPEATS)
 
     def coordinates(method, rtol, atol):
         return brachium.simulate(model, excite, t_end=1.0, jit=True, method=method, rtol=rtol,
                                  atol=atol, initial=given).states[COORDINATES].to_numpy()
 
     q_ours_tight = coordinates(*OURS_TIGHT)
+    q_ours = {setting: coordinates(*setting) for setting in OURS}
     ours_band = {(method, rtol, atol): [coordinates(method, f * rtol, f * atol) for f in BAND]
                  for method, rtol, atol in OURS}
     plain = model.without_wraps(WrapEllipsoid)
@@ -160,8 +160,10 @@ def main():
             their_rounds.append({a: opensim_run(model_path, model, work, repeats, accuracy=a)
                                  for a in OPENSIM_ACCURACIES} | {FROM_POSE: opensim_run(
                 model_path, model, work, repeats, "--equilibrate", accuracy=OPENSIM_DEFAULT)})
-        mine, theirs = median_of_rounds(mine_rounds), median_of_rounds(their_rounds)
-        mine_pose, theirs_pose = mine.pop(FROM_POSE)[0], theirs.pop(FROM_POSE)[0]
+        q_theirs = {a: their_rounds[0][a][1] for a in OPENSIM_ACCURACIES}
+        mine = median_of_rounds(mine_rounds)
+        theirs = median_of_rounds([{a: r[a][0] for a in r} for r in their_rounds])
+        mine_pose, theirs_pose = mine.pop(FROM_POSE), theirs.pop(FROM_POSE)
         q_os_tight = opensim_run(model_path, model, work, accuracy=OPENSIM_TIGHT)[1]
         their_band = {a: [opensim_run(model_path, model, work, accuracy=f * a)[1] for f in BAND]
                       for a in OPENSIM_ACCURACIES}
@@ -178,34 +180,35 @@ def main():
           f"tight run, worst over the tolerance times (1, {', '.join(map(str, BAND))}) (at the "
           "tolerance alone in brackets)")
     print(f"  OpenSim Manager, RK-Merson (tight run: accuracy {OPENSIM_TIGHT:g})")
-    for accuracy, (seconds, q) in theirs.items():
+    for accuracy, seconds in theirs.items():
+        q = q_theirs[accuracy]
         note = " (its default)" if accuracy == OPENSIM_DEFAULT else ""
         print(f"    accuracy {accuracy:g}{note:14s} {seconds:7.3f} s  error "
               f"{error(q, q_os_tight, their_band[accuracy]):.1e} deg "
               f"({error(q, q_os_tight):.1e})")
     print(f"  brachium jit=True (tight run: CVODES Adams rtol {OURS_TIGHT[1]:g})")
-    for (method, rtol, atol), (seconds, q) in mine.items():
+    for (method, rtol, atol), seconds in mine.items():
+        q = q_ours[method, rtol, atol]
         note = " (default)" if (method, rtol) == ("adams", 1e-6) else ""
         print(f"    {method:5s} rtol {rtol:g}, atol {atol:g}{note:10s} {seconds:7.4f} s  error "
               f"{error(q, q_ours_tight, ours_band[method, rtol, atol]):.1e} deg "
               f"({error(q, q_ours_tight):.1e})")
     print("  ratios where brachium is at least as accurate (worst errors):")
-    for setting, (seconds, q) in mine.items():
+    for setting, seconds in mine.items():
         method, rtol, _ = setting
-        for accuracy, (their_seconds, q_os) in theirs.items():
-            if (error(q, q_ours_tight, ours_band[setting])
-                    <= error(q_os, q_os_tight, their_band[accuracy])):
+        for accuracy, their_seconds in theirs.items():
+            if (error(q_ours[setting], q_ours_tight, ours_band[setting])
+                    <= error(q_theirs[accuracy], q_os_tight, their_band[accuracy])):
                 print(f"    brachium {method} rtol {rtol:g} vs OpenSim accuracy {accuracy:g}: "
                       f"{their_seconds / seconds:6.2f}x")
     print(f"  {FROM_POSE}, each tool finding its own fibre equilibrium in the timed run: "
           f"brachium {OURS[0][0]} rtol {OURS[0][1]:g} {mine_pose:.4f} s, OpenSim accuracy "
           f"{OPENSIM_DEFAULT:g} {theirs_pose:.3f} s: {theirs_pose / mine_pose:.2f}x")
-    same = mine[OURS[-1]][0]
-    print(f"  at the same nominal tolerance 1e-6: {theirs[1e-6][0] / same:.2f}x (jit), "
-          f"{theirs[1e-6][0] / t_vm:.2f}x (VM, {t_vm:.3f} s)")
+    print(f"  at the same nominal tolerance 1e-6: {theirs[1e-6] / mine[OURS[-1]]:.2f}x (jit), "
+          f"{theirs[1e-6] / t_vm:.2f}x (VM, {t_vm:.3f} s)")
     print(f"first call: {t_first:.1f} s (builds the ODE functions, once per model); jit=True "
           f"first call {t_jit_first:.1f} s (compiles once, then loads the cached library)")
-    gap = np.degrees(np.abs(run.states[COORDINATES].to_numpy() - theirs[1e-6][1]).max())
+    gap = np.degrees(np.abs(run.states[COORDINATES].to_numpy() - q_theirs[1e-6]).max())
     print(f"largest coordinate difference from OpenSim: {gap:.2f} deg ({run.message})")
     reached = len(run_plain.states)
     plain_note = f"brachium stops at t = {run_plain.states.index[-1]:g} s ({run_plain.message})"

@@ -65,15 +65,12 @@ def test_staged_batch_matches_vm(tmp_path, monkeypatch):
 def test_min_max_written_out_keep_c99_rule(tmp_path, monkeypatch):
     """The compiled min/max (written out, not libm calls) give what the VM's C99 fmax / fmin
     give, NaN (the other argument) and infinities included."""
-    from brachium.native import INLINE_MIN_MAX, native
+    from brachium.native import INLINE_MIN_MAX, generated_source, native
 
     monkeypatch.setenv("BRACHIUM_CACHE", str(tmp_path))
     x, y = ca.SX.sym("x"), ca.SX.sym("y")
     vm = ca.Function("min_max", [x, y], [ca.fmax(x, y), ca.fmin(x, y)])
-    generator = ca.CodeGenerator("min_max.c", {"with_header": False})
-    generator.add(vm)
-    generator.generate(str(tmp_path) + "/")
-    source = (tmp_path / "min_max.c").read_text()
+    source = generated_source(vm)
     assert all(call in source for call in INLINE_MIN_MAX)     # the lines replaced are there
     compiled = native(vm)
     values = [np.nan, -np.inf, -2.0, -0.5, -0.0, 0.0, 1.0, 3.0, np.inf]

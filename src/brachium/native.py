@@ -50,12 +50,16 @@ def native(fn: ca.Function, options: dict | None = None) -> ca.Function:
 def native_library(fn: ca.Function) -> Path:
     """The shared library of ``fn``'s generated C (exporting ``<name>`` and ``<name>_work``),
     built if not cached."""
+    return c_library(fn.name(), _inline_min_max(generated_source(fn)), ca.__version__)
+
+
+def generated_source(fn: ca.Function) -> str:
+    """CasADi's C for ``fn`` (no header), as its code generator writes it."""
     with tempfile.TemporaryDirectory() as tmp:
         generator = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
         generator.add(fn)
         generator.generate(tmp + os.sep)
-        source = (Path(tmp) / f"{fn.name()}.c").read_text()
-    return c_library(fn.name(), _inline_min_max(source), ca.__version__)
+        return (Path(tmp) / f"{fn.name()}.c").read_text()
 
 
 def c_library(name: str, source: str, salt: str = "") -> Path:

@@ -148,7 +148,8 @@ def _control_pieces(excite, knots, times) -> tuple[np.ndarray, np.ndarray]:
     """The output times and knots within them (s), and the excitations as u = c0 + c1 t on
     each interval between them, linear between their samples: (grid, (c0; c1) per interval)."""
     grid = np.union1d(times, knots[(knots > times[0]) & (knots < times[-1])])
-    values = np.array([excite(t) for t in grid])
+    values = (excite(grid) if isinstance(excite, interp1d)     # a table: all times at once
+              else np.array([excite(t) for t in grid]))
     slope = np.diff(values, axis=0) / np.diff(grid)[:, None]
     return grid, np.hstack([values[:-1] - slope * grid[:-1, None], slope]).T
 
