@@ -8,12 +8,13 @@ settings, each starts from the default pose and finds its own fibre equilibrium 
 run (brachium's ``simulate`` without ``fiber_length``; OpenSim's ``Model.equilibrateMuscles``).
 
 Work against precision: OpenSim at accuracy 1e-3 (the Manager's default), 1e-5 and 1e-6, and
-brachium (``jit=True``) with its compiled Dormand-Prince (``method="RK45"``) at rtol 2e-5 and
-1e-4 and with CVODES Adams at rtol 1e-4 and its default 1e-6, each with its error: the largest
-coordinate difference from the same tool's own tight run (OpenSim 1e-9, brachium CVODES rtol
-1e-7), the worst over the tolerance and a band around it (``BAND``). A ratio is printed for every
-pair where brachium is at least as accurate as OpenSim, and one at the same nominal tolerance
-(1e-6). The tools are timed in turn, in rounds (``ROUNDS``).
+brachium (``jit=True``) with CVODES Adams (driven from C on the compiled right-hand side) at
+rtol 1e-4 and its default 1e-6 and with its compiled Dormand-Prince (``method="RK45"``) at rtol
+2e-5, each with its error: the largest coordinate difference from the same tool's own tight run
+(OpenSim 1e-9, brachium Adams rtol 1e-7), over a band of tolerances around the setting's
+(``BAND``), as the largest and the median. A ratio is printed for every pair where brachium is at
+least as accurate as OpenSim by both, and one at the same nominal tolerance (1e-6). The tools are
+timed in turn, in rounds (``ROUNDS``); ratios come with their range over the rounds.
 
 Run:  python bench/forward.py [--reference ../shared/reference]
 
@@ -46,7 +47,7 @@ TIMEOUT = 120
 """Seconds OpenSim gets per run (without the ellipsoid wraps it sticks at a path kink)."""
 REPEATS = 7
 """Each timed setting runs this many times from the same state; the bench takes the median."""
-ROUNDS = 3
+ROUNDS = 5
 """The timings run in this many rounds, brachium's and OpenSim's in turn, so that a slow spell
 of the (shared, 2-core) machine falls on both tools; each setting's time is the median of its
 rounds' medians."""
@@ -54,18 +55,19 @@ OPENSIM_DEFAULT = 1e-3
 """The Manager's default accuracy."""
 OPENSIM_ACCURACIES = (OPENSIM_DEFAULT, 1e-5, 1e-6)
 OPENSIM_TIGHT = 1e-9
-OURS = (("RK45", 2e-5, 2e-7), ("RK45", 1e-4, 1e-6), ("adams", 1e-4, 1e-6), ("adams", 1e-6, 1e-8))
-"""brachium's (method, rtol, atol) settings: the compiled Dormand-Prince and CVODES Adams at
-loose tolerances, and ``simulate``'s default. The first (also timed from the default pose) is the
-fastest that was at least as accurate as OpenSim's default in the bench runs of 2026-12-13."""
+OURS = (("adams", 1e-4, 1e-6), ("RK45", 2e-5, 2e-7), ("adams", 1e-6, 1e-8))
+"""brachium's (method, rtol, atol) settings: CVODES Adams and the compiled Dormand-Prince at
+loose tolerances, each at least as accurate as OpenSim's default over the band (2026-12-13), and
+``simulate``'s default. The first is also timed from the default pose."""
 OURS_TIGHT = ("adams", 1e-7, 1e-9)
 FROM_POSE = "from the default pose"
 """The timed setting where each tool also finds the fibre equilibrium (brachium: the first of
 OURS; OpenSim: its default accuracy)."""
-BAND = (0.8, 0.9, 1.1, 1.25)
-"""A setting's error is the worst over its tolerance and these multiples of it (each tool's error
-jumps with the tolerance, by where its steps cross arm26's path kink near t = 0.076 s: a single
-tolerance can be lucky)."""
+BAND = tuple(1.25 ** (k / 4) for k in range(-4, 5))
+"""A setting's error is taken over its tolerance times these factors (1 among them), as the
+largest and the median: each tool's error jumps with the tolerance, by where its steps cross
+arm26's path kink near t = 0.076 s, so a single tolerance can be lucky (brachium Adams at rtol
+1e-4: 9.5e-4 deg; at 1.007e-4: 1.2e-2 deg)."""
 
 
 def initial_state(model) -> dict[str, np.ndarray]:
@@ -144,7 +146,6 @@ def main():
                                  atol=atol, initial=given).states[COORDINATES].to_numpy()
 
     q_ours_tight = coordinates(*OURS_TIGHT)
-    q_ours = {setting: coordinates(*setting) for setting in OURS}
     ours_band = {(method, rtol, atol): [coordinates(method, f * rtol, f * atol) for f in BAND]
                  for method, rtol, atol in OURS}
     plain = model.without_wraps(WrapEllipsoid)
@@ -161,49 +162,58 @@ def main():
                                  for a in OPENSIM_ACCURACIES} | {FROM_POSE: opensim_run(
                 model_path, model, work, repeats, "--equilibrate", accuracy=OPENSIM_DEFAULT)})
         q_theirs = {a: their_rounds[0][a][1] for a in OPENSIM_ACCURACIES}
+        their_times = [{a: r[a][0] for a in r} for r in their_rounds]
         mine = median_of_rounds(mine_rounds)
-        theirs = median_of_rounds([{a: r[a][0] for a in r} for r in their_rounds])
+        theirs = median_of_rounds(their_times)
         mine_pose, theirs_pose = mine.pop(FROM_POSE), theirs.pop(FROM_POSE)
         q_os_tight = opensim_run(model_path, model, work, accuracy=OPENSIM_TIGHT)[1]
-        their_band = {a: [opensim_run(model_path, model, work, accuracy=f * a)[1] for f in BAND]
+        their_band = {a: [q_theirs[a] if f == 1 else
+                          opensim_run(model_path, model, work, accuracy=f * a)[1] for f in BAND]
                       for a in OPENSIM_ACCURACIES}
         try:
             q_os_plain = opensim_run(model_path, plain, work, "--without-ellipsoids")[1]
         except subprocess.TimeoutExpired:
             q_os_plain = None
-    def error(q, tight, band=()):
-        return max(np.degrees(np.abs(r - tight).max()) for r in (q, *band))
+    def errors(band, tight):
+        """(largest, median, at the tolerance) coordinate error over the band, degrees."""
+        values = [np.degrees(np.abs(q - tight).max()) for q in band]
+        return max(values), float(np.median(values)), values[BAND.index(1.0)]
 
+    ours_err = {setting: errors(band, q_ours_tight) for setting, band in ours_band.items()}
+    their_err = {a: errors(band, q_os_tight) for a, band in their_band.items()}
     print("arm26, 1 s at constant excitation 0.5 from the same state (the default pose, fibres "
           f"in equilibrium); times are medians of {ROUNDS} rounds (the tools in turn) of the "
           f"median of {REPEATS} runs; error: largest coordinate difference from the tool's own "
-          f"tight run, worst over the tolerance times (1, {', '.join(map(str, BAND))}) (at the "
-          "tolerance alone in brackets)")
+          f"tight run, over the tolerance times {len(BAND)} factors from {BAND[0]:g} to "
+          f"{BAND[-1]:g}: largest / median (at the tolerance alone)")
     print(f"  OpenSim Manager, RK-Merson (tight run: accuracy {OPENSIM_TIGHT:g})")
     for accuracy, seconds in theirs.items():
-        q = q_theirs[accuracy]
         note = " (its default)" if accuracy == OPENSIM_DEFAULT else ""
         print(f"    accuracy {accuracy:g}{note:14s} {seconds:7.3f} s  error "
-              f"{error(q, q_os_tight, their_band[accuracy]):.1e} deg "
-              f"({error(q, q_os_tight):.1e})")
+              "{:.1e} / {:.1e} deg ({:.1e})".format(*their_err[accuracy]))
     print(f"  brachium jit=True (tight run: CVODES Adams rtol {OURS_TIGHT[1]:g})")
     for (method, rtol, atol), seconds in mine.items():
-        q = q_ours[method, rtol, atol]
         note = " (default)" if (method, rtol) == ("adams", 1e-6) else ""
         print(f"    {method:5s} rtol {rtol:g}, atol {atol:g}{note:10s} {seconds:7.4f} s  error "
-              f"{error(q, q_ours_tight, ours_band[method, rtol, atol]):.1e} deg "
-              f"({error(q, q_ours_tight):.1e})")
-    print("  ratios where brachium is at least as accurate (worst errors):")
+              "{:.1e} / {:.1e} deg ({:.1e})".format(*ours_err[method, rtol, atol]))
+    print("  ratios where brachium is at least as accurate (largest and median error), median "
+          "of the rounds [each round's]:")
     for setting, seconds in mine.items():
         method, rtol, _ = setting
         for accuracy, their_seconds in theirs.items():
-            if (error(q_ours[setting], q_ours_tight, ours_band[setting])
-                    <= error(q_theirs[accuracy], q_os_tight, their_band[accuracy])):
+            if all(o <= t for o, t in zip(ours_err[setting][:2], their_err[accuracy][:2],
+                                          strict=True)):
+                per_round = [t[accuracy] / m[setting]
+                             for m, t in zip(mine_rounds, their_times, strict=True)]
                 print(f"    brachium {method} rtol {rtol:g} vs OpenSim accuracy {accuracy:g}: "
-                      f"{their_seconds / seconds:6.2f}x")
+                      f"{their_seconds / seconds:6.2f}x  [{min(per_round):.1f}-"
+                      f"{max(per_round):.1f}x]")
+    per_round = [t[FROM_POSE] / m[FROM_POSE] for m, t in zip(mine_rounds, their_times,
+                                                             strict=True)]
     print(f"  {FROM_POSE}, each tool finding its own fibre equilibrium in the timed run: "
           f"brachium {OURS[0][0]} rtol {OURS[0][1]:g} {mine_pose:.4f} s, OpenSim accuracy "
-          f"{OPENSIM_DEFAULT:g} {theirs_pose:.3f} s: {theirs_pose / mine_pose:.2f}x")
+          f"{OPENSIM_DEFAULT:g} {theirs_pose:.3f} s: {theirs_pose / mine_pose:.2f}x  "
+          f"[{min(per_round):.1f}-{max(per_round):.1f}x]")
     print(f"  at the same nominal tolerance 1e-6: {theirs[1e-6] / mine[OURS[-1]]:.2f}x (jit), "
           f"{theirs[1e-6] / t_vm:.2f}x (VM, {t_vm:.3f} s)")
     print(f"first call: {t_first:.1f} s (builds the ODE functions, once per model); jit=True "

@@ -103,3 +103,28 @@ def test_families_mixed_in_one_call_match_separate_calls():
     for j, m in enumerate(muscles):
         alone = solve_isometric_equilibrium([m], lmt[:, [j]], 0.8)
         np.testing.assert_array_equal(together.tendon_force[:, j], alone.tendon_force[:, 0])
+
+
+def test_compiled_single_frame_solve_equals_numpy():
+    """``compiled=True``: one frame's force balance by a CasADi function (Thelen, De Groote,
+    OpenSim 3.x Thelen), the same fibre lengths and flags as NumPy's, also at the lower bound and
+    with a rigid tendon; Millard (not FAST_SYMBOLIC) stays with NumPy."""
+    from brachium.model import DeGrooteFregly2016Curves, Thelen2003DeprecatedCurves
+
+    degroote = dataclasses.replace(PENNATED, name="dg", curves=DeGrooteFregly2016Curves())
+    old = dataclasses.replace(PARALLEL, name="old", curves=Thelen2003DeprecatedCurves(),
+                              minimum_activation=0.0)
+    rigid = dataclasses.replace(PARALLEL, name="rigid", ignore_tendon_compliance=True)
+    groups = [[PENNATED, PARALLEL, rigid], [degroote], [old], [MILLARD, PENNATED]]
+    rng = np.random.default_rng(5)
+    for muscles in groups:
+        rest = np.array([m.tendon_slack_length + m.optimal_fiber_length for m in muscles])
+        for scale in (0.3, 0.95, 1.0, 1.2, 1.6):          # 0.3: slack, at the lower bound
+            lmt, a = scale * rest[None, :], rng.uniform(0, 1, (1, len(muscles)))
+            numpy = solve_isometric_equilibrium(muscles, lmt, a)
+            compiled = solve_isometric_equilibrium(muscles, lmt, a, compiled=True)
+            np.testing.assert_allclose(compiled.fiber_length, numpy.fiber_length, rtol=1e-12,
+                                       atol=1e-15)
+            np.testing.assert_array_equal(compiled.converged, numpy.converged)
+            np.testing.assert_array_equal(compiled.at_lower_bound, numpy.at_lower_bound)
+            assert compiled.converged.all()

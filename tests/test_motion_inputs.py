@@ -72,17 +72,22 @@ def test_inverse_kinematics_continues_over_missing_markers(arm26, reference):
     assert gap[:10].max() < 1e-9 and gap[10:20].max() < np.radians(2.0)
 
 
-def test_simulation_stuck_at_a_path_kink_keeps_the_states_reached(arm26):
-    """arm26 without its ellipsoid wraps, every muscle at 0.5 from the default pose: the elbow
-    sticks at BRA's wrap onset (-0.034 rad), where OpenSim 4.6's Manager also stalls."""
-    from brachium.model import WrapEllipsoid
+@pytest.mark.parametrize("jit", [False, True])
+def test_failed_simulation_keeps_the_states_reached(jit):
+    """A right-hand side that is NaN from t = 0.165 s (a reserve torque's control): CVODES
+    fails, the run goes on one output interval at a time and stops in the one that holds the
+    NaN, keeping the states up to its start (those of a run that ends there)."""
+    def control(t):
+        return np.array([np.nan if t > 0.165 else 1.0])
 
-    plain = arm26.without_wraps(WrapEllipsoid)
-    run = brachium.simulate(plain, lambda t: np.full(6, 0.5), t_end=0.3)
-    assert not run.success
-    assert "between t = 0.16 and 0.17 s" in run.message
-    assert run.states.index[-1] == pytest.approx(0.16)
-    assert run.states["r_elbow_flex"].iloc[-1] == pytest.approx(-0.0329, abs=1e-3)
+    run = lambda t_end, excite: brachium.simulate(  # noqa: E731
+        pendulum(), excite, t_end=t_end, initial=dict(q=[0.8, 0.3], qdot=[0.0, 0.0]), jit=jit,
+        reserves={"motor": ("theta1", 2.0)}, rtol=1e-10, atol=1e-12)
+    failed, clean = run(0.3, control), run(0.16, lambda t: np.ones(1))
+    assert not failed.success
+    assert "between t = 0.16 and 0.17 s" in failed.message
+    assert failed.states.index[-1] == pytest.approx(0.16)
+    np.testing.assert_allclose(failed.states.to_numpy(), clean.states.to_numpy(), atol=1e-6)
 
 
 def test_bdf_falls_back_to_adams_at_a_path_kink(arm26):

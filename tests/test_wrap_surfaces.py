@@ -118,3 +118,27 @@ def test_cheap_wrap_tests_never_miss_a_wrap(quadrant):
             ends[:3], ends[3:])).ravel() for v in (may, code))
         assert 0 < may_wrap.mean() < 1, name
         assert np.all(codes[may_wrap == 0] < 2), f"{name}: a wrap the cheap test missed"
+
+
+def test_ellipsoid_tangent_search_emulation_pieces():
+    """The emulated Levenberg-Marquardt step's pieces against their direct forms: the residual
+    along the step from its polynomial (``_ray_ssq``) equals the residual evaluated at each
+    trial point, and the Cholesky solve equals NumPy's."""
+    from brachium.path import wrap_ellipsoid as we
+
+    a = [1.2, 0.96, 0.84]
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        r, dr, p, n = (rng.normal(size=3) for _ in range(4))
+        d, dd, h = rng.normal(size=3)
+        _, e = we._residual_ssq(ca.DM(r), d, ca.DM(p), ca.DM(n), h, a)
+        distances = [1, 3, 7, 255]
+        along = we._ray_ssq(e, ca.DM(r), ca.DM(dr), dd, ca.DM(p), ca.DM(n), a, distances)
+        for s, value in zip(distances, along, strict=True):
+            direct = we._residual_ssq(ca.DM(r + s * dr), d + s * dd, ca.DM(p), ca.DM(n), h, a)[0]
+            assert float(value) == pytest.approx(float(direct), rel=1e-12)
+        m = rng.normal(size=(4, 4))
+        m = m @ m.T + 0.1 * np.eye(4)
+        b = rng.normal(size=4)
+        np.testing.assert_allclose(np.array(we._spd_solve(ca.DM(m), ca.DM(b))).ravel(),
+                                   np.linalg.solve(m, b), rtol=1e-10)

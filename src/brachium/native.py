@@ -62,22 +62,30 @@ def generated_source(fn: ca.Function) -> str:
         return (Path(tmp) / f"{fn.name()}.c").read_text()
 
 
-def c_library(name: str, source: str, salt: str = "") -> Path:
+def c_library(name: str, source: str, salt: str = "", *, headers: dict[str, str] | None = None,
+              link: tuple[Path, ...] = ()) -> Path:
     """C ``source`` built into ``<cache>/<name>_<hash>.so`` (once: the hash covers the source,
-    ``salt`` and the flags)."""
+    the ``headers`` it includes ({file name: text}), ``salt``, the flags and the shared
+    libraries it is linked with (``link``: paths, found again at run time by their folder)."""
     cc = compiler()
     if cc is None:
         raise RuntimeError("no C compiler (gcc, cc or clang) on PATH; use jit=False")
+    headers = headers or {}
+    libraries = [str(Path(path)) for path in link]
     cache = cache_dir()
     cache.mkdir(parents=True, exist_ok=True)
-    digest = hashlib.sha256((source + salt + " ".join(FLAGS)).encode()).hexdigest()[:20]
-    library = cache / f"{name}_{digest}.so"
+    key = "".join([source, *headers.values(), salt, " ".join(FLAGS), *libraries])
+    library = cache / f"{name}_{hashlib.sha256(key.encode()).hexdigest()[:20]}.so"
     if not library.exists():
         with tempfile.TemporaryDirectory(dir=cache) as tmp:
             written, built = Path(tmp) / f"{name}.c", Path(tmp) / "lib.so"
             written.write_text(source)
-            subprocess.run([cc, *FLAGS, str(written), "-o", str(built), "-lm"], check=True,
-                           capture_output=True)
+            for header, text in headers.items():
+                (Path(tmp) / header).write_text(text)
+            run_paths = [f"-Wl,-rpath,{folder}" for folder in
+                         dict.fromkeys(str(Path(path).parent) for path in libraries)]
+            subprocess.run([cc, *FLAGS, str(written), "-o", str(built), *libraries, *run_paths,
+                            "-lm"], check=True, capture_output=True)
             os.replace(built, library)
     return library
 

@@ -7,12 +7,10 @@
  * end exactly at segment ends (where u bends) and never cross them. States at the output times
  * come from the continuous extension (the step's end where an output falls on it). */
 
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-typedef long long cint;                     /* casadi_int */
-typedef int (*rhs_t)(const double **arg, double **res, cint *iw, double *w, int mem);
+#include "compiled_rhs.h"
 
 enum { SUCCESS = 0, TOO_MANY_STEPS = 1, STEP_TOO_SMALL = 2, RHS_FAILED = 3, NO_MEMORY = 4 };
 /* RHS_FAILED: at the initial state only (elsewhere a failed stage shortens the step). */
@@ -40,33 +38,6 @@ static const double P[7][4] = {
     {0, 40617522.0 / 29380423, -110615467.0 / 29380423, 69997945.0 / 29380423}};
 
 static const double SAFETY = 0.9, MIN_FACTOR = 0.2, MAX_FACTOR = 10.0, EXPONENT = -0.2;
-
-typedef struct {
-  rhs_t f;
-  const double **arg;
-  double **res;
-  cint *iw;
-  double *w;
-  int n_res, nx, nu;
-  const double *piece;                      /* c0 (nu), c1 (nu) of the current segment */
-  double *u;
-  long n_eval;
-} System;
-
-/* xdot = f(x, u(t)); nonzero where the compiled function fails or gives a non-finite value
- * (a trial step too long, as for SciPy's NaN error norm: the step is shortened). */
-static int evaluate(System *s, double t, const double *x, double *xdot) {
-  for (int i = 0; i < s->nu; i++) s->u[i] = s->piece[i] + s->piece[s->nu + i] * t;
-  s->arg[0] = x;
-  s->arg[1] = s->u;
-  s->res[0] = xdot;
-  for (int k = 1; k < s->n_res; k++) s->res[k] = 0;
-  s->n_eval++;
-  if (s->f(s->arg, s->res, s->iw, s->w, 0)) return 1;
-  for (int i = 0; i < s->nx; i++)
-    if (!isfinite(xdot[i])) return 1;
-  return 0;
-}
 
 static double rms(const double *v, int n) {
   double sum = 0;

@@ -32,7 +32,7 @@ from ..muscle.contraction import fiber_force_residual, fiber_velocity, rigid_ten
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family
 from ..staged_geometry import staged_geometry
-from . import dormand_prince
+from . import cvodes_adams, dormand_prince
 
 Excitations = Callable[[float], np.ndarray] | pd.DataFrame | str | Path
 FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012", "degroote2016", "thelen2003_deprecated")
@@ -127,11 +127,20 @@ SCIPY_METHODS = ("BDF", "Radau", "LSODA", "RK45", "RK23", "DOP853")
 
 def _cvodes(run, method, excite, knots, x0, times):
     """States at ``times`` by CVODES, excitations piecewise linear on the output times and
-    knots; BDF falls back to Adams where it fails; where Adams fails, it goes on one interval at
-    a time (restarted at each output time), and where that fails too, the states up to the
-    last output time reached. (states (K, S), success: reached ``times[-1]``, message)."""
+    knots; Adams on a compiled right-hand side driven from C (:mod:`.cvodes_adams`) where it
+    can be, else by CasADi's integrator; BDF falls back to Adams where it fails; where Adams
+    fails, it goes on one interval at a time (restarted at each output time), and where that
+    fails too, the states up to the last output time reached. (states (K, S), success: reached
+    ``times[-1]``, message)."""
     grid, pieces = _control_pieces(excite, knots, times)
     rows = np.searchsorted(grid, times[1:])
+    model, floor, actuators, jit, rtol, atol = run
+    if jit and method == "adams" and cvodes_adams.available():
+        out, failure = cvodes_adams.integrate(_native_library(model, floor, actuators), grid,
+                                              pieces, x0, rtol, atol, MAX_STEPS)
+        if failure is None:
+            return (np.vstack([x0, out[rows - 1]]), True,
+                    f"CVODES adams: reached t = {times[-1]:g} s (compiled loop)")
     try:
         out = np.array(_integrator(run, method, tuple(grid))(x0=x0, u=pieces)["xf"]).T
     except RuntimeError as error:
@@ -406,7 +415,8 @@ def _initial_state(model, excitation, initial, compiled: ca.Function | None = No
         lm = np.asarray(initial.get("fiber_length", []), float)
     else:
         lengths = _muscle_lengths(model, q, a, compiled)
-        state = solve_isometric_equilibrium(list(muscles), lengths, a.reshape(1, -1))
+        state = solve_isometric_equilibrium(list(muscles), lengths, a.reshape(1, -1),
+                                            compiled=True)
         if not state.converged.all():
             raise InputError("initial state: " + "; ".join(state.failures(model.muscle_names)))
         lm = state.fiber_length.ravel()[compliant]

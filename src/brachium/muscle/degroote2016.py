@@ -16,6 +16,7 @@ from ..model import DeGrooteFregly2016Curves
 
 ACTIVATION_FLOOR = False           # activation used as given (clipped to [0, 1])
 RIGID_TENDON_SLACK_AT_MINIMUM = False  # rigid tendon, fibre at its floor: fibre force
+FAST_SYMBOLIC = True  # one frame's equilibrium by a CasADi function (closed-form curves)
 ACTIVE_GAUSSIANS = (
     (0.8150671134243542, 1.055033428970575, 0.162384573599574, 0.063303448465465),
     (0.433004984392647, 0.716775413397760, -0.029947116970696, 0.200356847296188),

@@ -11,8 +11,10 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
+import casadi as ca
 import numpy as np
 
+from .. import mathops as mo
 from ..model import Muscle
 from .families import clamp_activation, curve_family, minimum_fiber_length, stack_curves
 from .pennation import fiber_length_along_tendon, fiber_length_from_projection, pennation_angle
@@ -78,6 +80,17 @@ class _Stack:
                       np.array([minimum_fiber_length(m) for m in muscles]),
                       np.array([m.ignore_tendon_compliance for m in muscles]))
 
+    @staticmethod
+    def of_one(muscle: Muscle) -> _Stack:
+        """One muscle with its own (unstacked) curves and scalar parameters: the form the
+        families evaluate symbolically (as the forward dynamics do)."""
+        stack = _Stack.of((muscle,))
+        scalars = {name: float(getattr(stack, name)[0]) for name in (
+            "max_isometric_force", "optimal_fiber_length", "tendon_slack_length",
+            "pennation_angle_at_optimal", "maximum_pennation_angle", "minimum_activation",
+            "minimum_fiber_length")}
+        return _Stack(stack.family, muscle.curves, rigid=stack.rigid, **scalars)
+
     @property
     def fiber_width(self) -> np.ndarray:
         return self.optimal_fiber_length * np.sin(self.pennation_angle_at_optimal)
@@ -86,7 +99,7 @@ class _Stack:
 def _fiber_state(stack: _Stack, mt_length, fiber_length, activation):
     """Pennation, tendon strain and normalised forces for given fibre lengths (N, K)."""
     alpha = pennation_angle(fiber_length, stack.fiber_width, stack.maximum_pennation_angle)
-    tendon_length = mt_length - fiber_length * np.cos(alpha)
+    tendon_length = mt_length - fiber_length * mo.cos(alpha)
     strain = tendon_length / stack.tendon_slack_length - 1.0
     lceN = fiber_length / stack.optimal_fiber_length
     with np.errstate(over="ignore", invalid="ignore"):
@@ -98,7 +111,33 @@ def _fiber_state(stack: _Stack, mt_length, fiber_length, activation):
 
 def _residual(stack, mt_length, fiber_length, activation):
     alpha, _, _, active, passive, tendon = _fiber_state(stack, mt_length, fiber_length, activation)
-    return (active + passive) * np.cos(alpha) - tendon
+    return (active + passive) * mo.cos(alpha) - tendon
+
+
+@functools.lru_cache(maxsize=64)
+def _frame_balance(muscles: tuple[Muscle, ...]) -> ca.Function:
+    """:func:`_residual` of one frame as a CasADi function (muscle-tendon lengths, fibre
+    lengths, activations; K each) -> K, built once per muscle set."""
+    lmt, x, a = (ca.SX.sym(name, len(muscles)) for name in ("lmt", "x", "a"))
+    return ca.Function("force_balance", [lmt, x, a], [ca.vertcat(*[
+        _residual(_Stack.of_one(mu), lmt[k], x[k], a[k]) for k, mu in enumerate(muscles)])])
+
+
+def _frame_residual(muscles: tuple[Muscle, ...], mt_length, activation):
+    """fibre lengths (1, K) -> :func:`_residual` (1, K) at one frame's ``mt_length`` and
+    ``activation`` (1, K), by :func:`_frame_balance` through a buffer (no conversions)."""
+    inputs = [np.array(v, float).ravel() for v in (mt_length, mt_length, activation)]  # copies
+    out = np.empty(len(muscles))
+    buffer, evaluate = _frame_balance(muscles).buffer()
+    for k, value in enumerate(inputs):
+        buffer.set_arg(k, memoryview(value))
+    buffer.set_res(0, memoryview(out))
+
+    def residual(fiber_length, buffer=buffer):      # the buffer must outlive evaluate
+        inputs[1][:] = fiber_length.ravel()
+        evaluate()
+        return out.reshape(1, -1).copy()
+    return residual
 
 
 def _bracket(stack: _Stack, mt_length):
@@ -111,12 +150,13 @@ def _bracket(stack: _Stack, mt_length):
     return np.broadcast_to(l_min, mt_length.shape).copy(), np.maximum(hi, l_min)
 
 
-def _solve(stack: _Stack, mt_length, activation):
-    """Fibre lengths (m) and convergence / lower-bound flags, (N, K)."""
+def _solve(stack: _Stack, mt_length, activation, residual=None):
+    """Fibre lengths (m) and convergence / lower-bound flags, (N, K); ``residual``: fibre
+    lengths -> :func:`_residual` at these lengths and activations, if not by NumPy."""
+    residual = residual or (lambda x: _residual(stack, mt_length, x, activation))
     lo, hi = _bracket(stack, mt_length)
     rigid = np.broadcast_to(stack.rigid, lo.shape)
-    f_lo = _residual(stack, mt_length, lo, activation)
-    f_hi = _residual(stack, mt_length, hi, activation)
+    f_lo, f_hi = residual(lo), residual(hi)
     at_bound = (f_lo >= 0.0) & ~rigid
     x = np.where(at_bound, lo, hi)
     fx = np.where(at_bound | rigid, 0.0, f_hi)
@@ -127,7 +167,7 @@ def _solve(stack: _Stack, mt_length, activation):
             break
         x_new = np.where(active, (lo * f_hi - hi * f_lo) / np.where(f_hi != f_lo, f_hi - f_lo, 1), x)
         x_new = np.where(np.isfinite(x_new) & (x_new > lo) & (x_new < hi), x_new, 0.5 * (lo + hi))
-        f_new = _residual(stack, mt_length, x_new, activation)
+        f_new = residual(x_new)
         upper = f_new > 0.0
         keep_lo, keep_hi = active & upper, active & ~upper
         f_lo = np.where(keep_lo & (side == -1), 0.5 * f_lo, f_lo)
@@ -141,10 +181,13 @@ def _solve(stack: _Stack, mt_length, activation):
     return x, converged, at_bound | (rigid & (hi <= lo))
 
 
-def _equilibrate_group(muscles: list[Muscle], mt_length, activation) -> list[np.ndarray]:
+def _equilibrate_group(muscles: list[Muscle], mt_length, activation, compiled: bool
+                       ) -> list[np.ndarray]:
     stack = _Stack.of(tuple(muscles))
     a = clamp_activation(stack.family, stack.minimum_activation, activation)
-    lce, ok, at_bound = _solve(stack, mt_length, a)
+    fast = compiled and len(mt_length) == 1 and stack.family.FAST_SYMBOLIC
+    residual = _frame_residual(tuple(muscles), mt_length, a) if fast else None
+    lce, ok, at_bound = _solve(stack, mt_length, a, residual)
     alpha, tl, strain, act, pas, ten = _fiber_state(stack, mt_length, lce, a)
     fo = stack.max_isometric_force
     rigid_force = (act + pas) * np.cos(alpha)
@@ -155,14 +198,19 @@ def _equilibrate_group(muscles: list[Muscle], mt_length, activation) -> list[np.
             pas * fo, ok, at_bound]
 
 
-def solve_isometric_equilibrium(muscles: list[Muscle], mt_length, activation) -> MuscleState:
+def solve_isometric_equilibrium(muscles: list[Muscle], mt_length, activation, *,
+                                compiled: bool = False) -> MuscleState:
     """Equilibrate M muscles at N frames.
 
     mt_length: (N, M) muscle-tendon lengths (m); activation: broadcastable to (N, M), in [0, 1]
     (Thelen and Millard muscles use max(a, minimum_activation), as OpenSim). Muscles with
     ``ignore_tendon_compliance`` use a rigid tendon of slack length (a Millard fibre that the
     rigid tendon would push below its minimum length carries no force, as OpenSim). Muscles of
-    one curve family are solved together."""
+    one curve family are solved together. ``compiled``: a single frame's force balance is
+    evaluated by a CasADi function (built once per muscle set), not by NumPy, whose overhead
+    dominates for a handful of muscles (arm26: 0.45 instead of 0.99 ms); for the families with
+    closed-form curves (``FAST_SYMBOLIC``: Thelen, De Groote-Fregly; Millard's splines take
+    seconds to build for MoBL-ARMS and evaluate no faster)."""
     mt_length = np.atleast_2d(np.asarray(mt_length, float))
     activation = np.broadcast_to(np.asarray(activation, float), mt_length.shape)
     fields = [np.zeros(mt_length.shape) for _ in range(8)] + [
@@ -172,7 +220,7 @@ def solve_isometric_equilibrium(muscles: list[Muscle], mt_length, activation) ->
         groups.setdefault(type(muscle.curves), []).append(j)
     for columns in groups.values():
         values = _equilibrate_group([muscles[j] for j in columns], mt_length[:, columns],
-                                    activation[:, columns])
+                                    activation[:, columns], compiled)
         for field_array, value in zip(fields, values, strict=True):
             field_array[:, columns] = value
     return MuscleState(*fields)

@@ -49,6 +49,7 @@ from .smooth_segmented import SmoothSegmentedFunction, corner
 
 ACTIVATION_FLOOR = True      # activation used as max(a, minimum_activation), as OpenSim
 RIGID_TENDON_SLACK_AT_MINIMUM = True   # rigid tendon, fibre at its floor: no force (as OpenSim)
+FAST_SYMBOLIC = False  # one frame's equilibrium by NumPy (splines: slow to build in CasADi, no faster)
 FV_NEWTON_STEPS = 20         # damped fibre velocity, symbolic evaluation (OpenSim: at most 20)
 FV_MAX_ITERATIONS = 100      # damped fibre velocity, numeric evaluation (safeguarded Newton)
 

@@ -33,6 +33,7 @@ from ..model import Muscle, Schutte1993Curves
 
 ACTIVATION_FLOOR = False
 RIGID_TENDON_SLACK_AT_MINIMUM = False
+FAST_SYMBOLIC = False  # one frame's equilibrium by NumPy (not built symbolically)
 FV_KV, FV_SLOPE, FV_FMAX = 0.15, 0.13, 1.4     # Schutte's force-velocity constants
 PASSIVE_SHAPE, PASSIVE_OFFSET = 8.0, 4.0       # exp(8 (l - 1)) / exp(4)
 

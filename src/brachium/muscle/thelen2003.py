@@ -23,6 +23,7 @@ from ..model import Thelen2003Curves
 
 ACTIVATION_FLOOR = True  # activation is used as max(a, minimum_activation), as in OpenSim
 RIGID_TENDON_SLACK_AT_MINIMUM = False  # rigid tendon, fibre at its floor: fibre force
+FAST_SYMBOLIC = True  # one frame's equilibrium by a CasADi function (closed-form curves)
 TOE_SHAPE = 3.0          # kToe
 TOE_FORCE = 0.33         # normalised force at the end of the toe region
 

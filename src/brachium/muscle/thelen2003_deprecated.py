@@ -30,6 +30,7 @@ from ..model import Thelen2003DeprecatedCurves
 
 ACTIVATION_FLOOR = False         # activation is used as it is (within [0, 1])
 RIGID_TENDON_SLACK_AT_MINIMUM = False
+FAST_SYMBOLIC = True  # one frame's equilibrium by a CasADi function (closed-form curves)
 TOE_SHAPE = 3.0
 TOE_FORCE = 0.333333
 TOE_STRAIN = 0.609               # x FmaxTendonStrain

@@ -298,6 +298,35 @@ def _residual_ssq(r, d, p, n, h, a):
     return ca.sumsqr(e), e
 
 
+def _ray_ssq(e, r, dr, dd, p, n, a, distances):
+    """:func:`_residual_ssq` at (r + s dr, d + s dd) for each s in ``distances``, ``e`` its
+    residual at s = 0: each residual is a polynomial of degree <= 2 in s (the same values in
+    less than half the instructions)."""
+    wide = _scaled(dr, a)
+    along, across, toward = ca.dot(wide, r), ca.dot(wide, dr), ca.dot(wide, p)
+    terms = [(e[0], ca.dot(n, dr), 0), (e[1], 2 * along, across),
+             (e[2], 4 * along + dd, 2 * across), (e[3], 2 * toward + dd, 0)]
+    return [sum((c0 + s * (c1 + s * c2)) ** 2 for c0, c1, c2 in terms) for s in distances]
+
+
+def _spd_solve(m, b):
+    """x with m x = b, m symmetric positive definite (SX), by Cholesky (CasADi's symbolic
+    solve, a QR, takes 222 instructions for a 4 x 4 system, this 96)."""
+    size = m.shape[0]
+    low = [[None] * size for _ in range(size)]
+    for j in range(size):
+        low[j][j] = ca.sqrt(m[j, j] - sum(low[j][k] ** 2 for k in range(j)))
+        for i in range(j + 1, size):
+            low[i][j] = (m[i, j] - sum(low[i][k] * low[j][k] for k in range(j))) / low[j][j]
+    y = []
+    for i in range(size):
+        y.append((b[i] - sum(low[i][k] * y[k] for k in range(i))) / low[i][i])
+    x = [None] * size
+    for i in reversed(range(size)):
+        x[i] = (y[i] - sum(low[k][i] * x[k] for k in range(i + 1, size))) / low[i][i]
+    return ca.vertcat(*x)
+
+
 def _descend(p, n, h, a, seed):
     """Where OpenSim's damped least-squares tangent search has got to after LM_STEPS steps from
     ``seed``: the same Levenberg-Marquardt step (damping 0.01, divided by 8 each step; step / 16,
@@ -315,9 +344,9 @@ def _descend(p, n, h, a, seed):
         normal = normal + ca.diag(ca.diag(normal)) * damping
         pcos = ca.dot(unit(p - r), unit(p))
         scale = ca.if_else(pcos > 0.1, 1 - pcos**100, 1)
-        step = scale * ca.solve(normal, -jac_t @ e) / 16
-        ssq = [_residual_ssq(r + (2**k - 1) * step[:3], d + (2**k - 1) * step[3], p, n, h, a)[0]
-               for k in range(1, LM_DOUBLINGS + 1)]
+        step = scale * _spd_solve(normal, -jac_t @ e) / 16
+        ssq = _ray_ssq(e, r, step[:3], step[3], p, n, a,
+                       [2**k - 1 for k in range(1, LM_DOUBLINGS + 1)])
         factor, going = ca.DM(1), ca.DM(1)
         for k in range(1, LM_DOUBLINGS):
             going = going * (ssq[k] <= ssq[k - 1])
