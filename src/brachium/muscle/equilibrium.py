@@ -89,7 +89,7 @@ class _Stack:
             "max_isometric_force", "optimal_fiber_length", "tendon_slack_length",
             "pennation_angle_at_optimal", "maximum_pennation_angle", "minimum_activation",
             "minimum_fiber_length")}
-        return _Stack(stack.family, muscle.curves, rigid=stack.rigid, **scalars)
+        return _Stack(stack.family, muscle.curves, rigid=bool(stack.rigid[0]), **scalars)
 
     @property
     def fiber_width(self) -> np.ndarray:
@@ -126,15 +126,15 @@ def _frame_balance(muscles: tuple[Muscle, ...]) -> ca.Function:
 def _frame_residual(muscles: tuple[Muscle, ...], mt_length, activation):
     """fibre lengths (1, K) -> :func:`_residual` (1, K) at one frame's ``mt_length`` and
     ``activation`` (1, K), by :func:`_frame_balance` through a buffer (no conversions)."""
-    inputs = [np.array(v, float).ravel() for v in (mt_length, mt_length, activation)]  # copies
-    out = np.empty(len(muscles))
+    lmt, fibre, a = (np.array(v, float).ravel() for v in (mt_length, mt_length, activation))
+    out = np.empty(len(muscles))          # own copies above: ``fibre`` is rewritten per call
     buffer, evaluate = _frame_balance(muscles).buffer()
-    for k, value in enumerate(inputs):
+    for k, value in enumerate((lmt, fibre, a)):
         buffer.set_arg(k, memoryview(value))
     buffer.set_res(0, memoryview(out))
 
-    def residual(fiber_length, buffer=buffer):      # the buffer must outlive evaluate
-        inputs[1][:] = fiber_length.ravel()
+    def residual(fiber_length, kept=(buffer, lmt, a)):   # evaluate reads them: keep them
+        fibre[:] = fiber_length.ravel()
         evaluate()
         return out.reshape(1, -1).copy()
     return residual
