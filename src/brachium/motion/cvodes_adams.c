@@ -1,6 +1,6 @@
 /* CVODES's Adams method with fixed-point (functional) iteration on a right-hand side compiled by
  * CasADi's code generator, driven from C: the same calls, in the same order, as CasADi's
- * integrator makes (CasADi's integrator.cpp and cvodes_interface.cpp, 3.6-3.8), but the
+ * integrator makes (as read in CasADi's integrator.cpp and cvodes_interface.cpp), but the
  * right-hand side is called directly, not through CasADi's function interface (which times
  * every call with two system calls).
  *
