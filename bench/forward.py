@@ -179,6 +179,12 @@ def main():
         values = [np.degrees(np.abs(q - tight).max()) for q in band]
         return max(values), float(np.median(values)), values[BAND.index(1.0)]
 
+    def round_range(mine_key, their_key) -> str:
+        """The ratio's range over the rounds, as '[low-high x]'."""
+        ratios = [t[their_key] / m[mine_key] for m, t in zip(mine_rounds, their_times,
+                                                             strict=True)]
+        return f"[{min(ratios):.1f}-{max(ratios):.1f}x]"
+
     ours_err = {setting: errors(band, q_ours_tight) for setting, band in ours_band.items()}
     their_err = {a: errors(band, q_os_tight) for a, band in their_band.items()}
     print("arm26, 1 s at constant excitation 0.5 from the same state (the default pose, fibres "
@@ -203,17 +209,12 @@ def main():
         for accuracy, their_seconds in theirs.items():
             if all(o <= t for o, t in zip(ours_err[setting][:2], their_err[accuracy][:2],
                                           strict=True)):
-                per_round = [t[accuracy] / m[setting]
-                             for m, t in zip(mine_rounds, their_times, strict=True)]
                 print(f"    brachium {method} rtol {rtol:g} vs OpenSim accuracy {accuracy:g}: "
-                      f"{their_seconds / seconds:6.2f}x  [{min(per_round):.1f}-"
-                      f"{max(per_round):.1f}x]")
-    per_round = [t[FROM_POSE] / m[FROM_POSE] for m, t in zip(mine_rounds, their_times,
-                                                             strict=True)]
+                      f"{their_seconds / seconds:6.2f}x  {round_range(setting, accuracy)}")
     print(f"  {FROM_POSE}, each tool finding its own fibre equilibrium in the timed run: "
           f"brachium {OURS[0][0]} rtol {OURS[0][1]:g} {mine_pose:.4f} s, OpenSim accuracy "
           f"{OPENSIM_DEFAULT:g} {theirs_pose:.3f} s: {theirs_pose / mine_pose:.2f}x  "
-          f"[{min(per_round):.1f}-{max(per_round):.1f}x]")
+          f"{round_range(FROM_POSE, FROM_POSE)}")
     print(f"  at the same nominal tolerance 1e-6: {theirs[1e-6] / mine[OURS[-1]]:.2f}x (jit), "
           f"{theirs[1e-6] / t_vm:.2f}x (VM, {t_vm:.3f} s)")
     print(f"first call: {t_first:.1f} s (builds the ODE functions, once per model); jit=True "

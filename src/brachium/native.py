@@ -3,7 +3,8 @@
 The C source comes from CasADi's code generator; the system C compiler builds a shared library
 named by a hash of the source and the flags, in ``$BRACHIUM_CACHE`` (default
 ``~/.cache/brachium``). A later process with the same model finds the library and loads it at
-once. Our own C sources (the compiled RK45 stepper) are built the same way (:func:`c_library`).
+once. Our own C sources (the integrators in ``motion/``) are built the same way
+(:func:`c_library`).
 """
 
 from __future__ import annotations

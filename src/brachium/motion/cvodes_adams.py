@@ -17,7 +17,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from .compiled_rhs import DOUBLES, RHS_ARGUMENTS, c_function, rhs_arguments
+from . import compiled_rhs
 
 PLUGIN = ("libcasadi_integrator_cvodes.so", "libcasadi_sundials_common.so")
 """CasADi's CVODES plugin and the SUNDIALS vectors it uses (Linux wheels)."""
@@ -35,14 +35,11 @@ def integrate(library: Path, grid: np.ndarray, pieces: np.ndarray, x0: np.ndarra
     ``library``, u = c0 + c1 t on each ``grid`` interval (``pieces``: (2 U, intervals)), at most
     ``max_steps`` steps per interval: (states (K', S) up to the last time reached, None, or
     CVODES's error where it stopped early)."""
-    t_out = np.ascontiguousarray(grid[1:], float)
-    x_out = np.zeros((len(t_out), len(x0)))
-    stats, message = np.zeros(4), ctypes.create_string_buffer(MESSAGE_SIZE)
+    message = ctypes.create_string_buffer(MESSAGE_SIZE)
     scratch = np.zeros(len(x0) + pieces.shape[0] // 2)
-    flag = _driver()(*rhs_arguments(library, grid, pieces, len(x0)), len(t_out), t_out,
-                     np.ascontiguousarray(x0, float), rtol, atol, max_steps, x_out, stats,
-                     message, MESSAGE_SIZE, scratch)
-    states = x_out[:int(stats[2])]
+    flag, states, stats = compiled_rhs.integrate(_driver(), library, grid, pieces, x0, grid[1:],
+                                                 rtol, atol, max_steps, message, MESSAGE_SIZE,
+                                                 scratch)
     if flag:
         return states, (f"CVODES Adams (compiled loop) stopped at t = {stats[3]:g} s, flag "
                         f"{flag}: {message.value.decode(errors='replace').strip()}")
@@ -70,7 +67,7 @@ def _plugin() -> tuple[Path, ...] | None:
 
 @functools.lru_cache(maxsize=1)
 def _driver():
-    return c_function("cvodes_adams.c", "brachium_cvodes_adams", RHS_ARGUMENTS + [
-        ctypes.c_int, DOUBLES, DOUBLES, ctypes.c_double, ctypes.c_double, ctypes.c_long,
-        DOUBLES, DOUBLES, ctypes.c_char_p, ctypes.c_int, DOUBLES], link=_plugin(),
-        salt=ca.__version__)
+    return compiled_rhs.c_function(
+        "cvodes_adams.c", "brachium_cvodes_adams",
+        compiled_rhs.ARGUMENTS + [ctypes.c_char_p, ctypes.c_int, compiled_rhs.DOUBLES],
+        link=_plugin(), salt=ca.__version__)

@@ -9,44 +9,38 @@ they bend.
 
 from __future__ import annotations
 
-import ctypes
 import functools
 from pathlib import Path
 
 import numpy as np
 
-from .compiled_rhs import DOUBLES, RHS_ARGUMENTS, c_function, rhs_arguments
+from . import compiled_rhs
 
-MAX_STEPS = 2000
-"""Steps allowed between two output times."""
-FAILURES = {1: f"more than {MAX_STEPS} steps between two output times",
+FAILURES = {1: "more than {} steps between two output times",
             2: "step size too small (a step is shortened where the right-hand side fails)",
             3: "the right-hand side failed or was not finite at the initial state",
             4: "out of memory"}
 
 
 def integrate(library: Path, grid: np.ndarray, pieces: np.ndarray, x0: np.ndarray,
-              times: np.ndarray, rtol: float, atol: float) -> tuple[np.ndarray, bool, str]:
+              times: np.ndarray, rtol: float, atol: float, max_steps: int
+              ) -> tuple[np.ndarray, bool, str]:
     """States at ``times`` (from ``x0`` at ``times[0]``) of the compiled ``rhs(x, u)`` in
-    ``library``, u = c0 + c1 t on each ``grid`` interval (``pieces``: (2 U, intervals)).
-    (states (K', S) up to the last output time reached, success, message)."""
-    t_out = np.ascontiguousarray(times[1:], float)
-    x_out = np.zeros((len(t_out), len(x0)))
-    stats = np.zeros(4)
-    status = _stepper()(*rhs_arguments(library, grid, pieces, len(x0)), len(t_out), t_out,
-                        np.ascontiguousarray(x0, float), rtol, atol, MAX_STEPS, x_out, stats)
-    evaluations, steps, written, reached = int(stats[0]), int(stats[1]), int(stats[2]), stats[3]
-    states = np.vstack([x0, x_out[:written]])
-    work = f"{steps} steps, {evaluations} right-hand sides"
+    ``library``, u = c0 + c1 t on each ``grid`` interval (``pieces``: (2 U, intervals)), at most
+    ``max_steps`` steps between two output times. (states (K', S) up to the last output time
+    reached, success, message)."""
+    status, reached_states, stats = compiled_rhs.integrate(
+        _stepper(), library, grid, pieces, x0, times[1:], rtol, atol, max_steps)
+    states = np.vstack([x0, reached_states])
+    work = f"{int(stats[1])} steps, {int(stats[0])} right-hand sides"
     if status:
-        return states, False, (f"RK45 (compiled) stopped at t = {reached:g} s: "
-                               f"{FAILURES.get(status, f'code {status}')} ({work}); results up "
-                               "to there")
+        reason = FAILURES.get(status, f"code {status}").format(max_steps)
+        return states, False, (f"RK45 (compiled) stopped at t = {stats[3]:g} s: {reason} "
+                               f"({work}); results up to there")
     return states, True, f"RK45 (compiled): reached t = {times[-1]:g} s ({work})"
 
 
 @functools.lru_cache(maxsize=1)
 def _stepper():
-    return c_function("dormand_prince.c", "brachium_dormand_prince", RHS_ARGUMENTS + [
-        ctypes.c_int, DOUBLES, DOUBLES, ctypes.c_double, ctypes.c_double, ctypes.c_long,
-        DOUBLES, DOUBLES])
+    return compiled_rhs.c_function("dormand_prince.c", "brachium_dormand_prince",
+                                   compiled_rhs.ARGUMENTS)

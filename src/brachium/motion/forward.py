@@ -141,15 +141,14 @@ def _cvodes(run, method, excite, knots, x0, times):
         if failure is None:
             return (np.vstack([x0, out[rows - 1]]), True,
                     f"CVODES adams: reached t = {times[-1]:g} s (compiled loop)")
+        return _restarted(run, grid, pieces, x0, rows)   # CasADi's run would fail the same way
     try:
         out = np.array(_integrator(run, method, tuple(grid))(x0=x0, u=pieces)["xf"]).T
     except RuntimeError as error:
         if method == "bdf":
             y, success, message = _cvodes(run, "adams", excite, knots, x0, times)
             return y, success, f"CVODES BDF failed ({_reason(error)}); Adams: {message}"
-        y, message = _cvodes_stepwise(run, grid, pieces, x0)
-        return (np.vstack([x0, y[rows[rows <= len(y)] - 1]]), len(y) == len(grid) - 1,
-                message)
+        return _restarted(run, grid, pieces, x0, rows)
     return np.vstack([x0, out[rows - 1]]), True, f"CVODES {method}: reached t = {times[-1]:g} s"
 
 
@@ -168,7 +167,14 @@ def _compiled_rk45(run, excite, knots, x0, times):
     model, floor, actuators, _, rtol, atol = run
     grid, pieces = _control_pieces(excite, knots, times)
     return dormand_prince.integrate(_native_library(model, floor, actuators), grid, pieces, x0,
-                                    times, rtol, atol)
+                                    times, rtol, atol, MAX_STEPS)
+
+
+def _restarted(run, grid, pieces, x0, rows):
+    """:func:`_cvodes_stepwise` as (states at the output times ``grid[rows]`` reached, success,
+    message)."""
+    y, message = _cvodes_stepwise(run, grid, pieces, x0)
+    return np.vstack([x0, y[rows[rows <= len(y)] - 1]]), len(y) == len(grid) - 1, message
 
 
 def _cvodes_stepwise(run, grid, pieces, x0):
@@ -194,7 +200,7 @@ def _reason(error: RuntimeError) -> str:
 
 
 MAX_STEPS = 2000
-"""CVODES steps allowed per output interval."""
+"""Steps allowed per output interval (CVODES, the compiled RK45)."""
 
 
 @functools.lru_cache(maxsize=16)
