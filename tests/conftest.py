@@ -2,7 +2,11 @@
 
 Tests that need ``../shared/reference`` (OpenSim models and outputs) skip on a user's machine
 when it is absent; with BRACHIUM_REQUIRE_REFERENCE=1 (set by .ci/run) they fail instead.
-Likewise tests that need the ``opensim`` package and BRACHIUM_REQUIRE_OPENSIM=1.
+Likewise tests that need the ``opensim`` package and BRACHIUM_REQUIRE_OPENSIM=1, and tests of
+native code (a C compiler, four-lane AVX2 code, CasADi's CVODES plugin) and
+BRACHIUM_REQUIRE_JIT=1, which also makes the library raise where ``jit=True`` would fall back
+to the virtual machine (``native.jit_fallback``); the session then starts by saying which of
+the three is missing.
 """
 
 from __future__ import annotations
@@ -20,6 +24,63 @@ REFERENCE = Path(os.environ.get("BRACHIUM_REFERENCE", REPO.parent / "shared" / "
 
 def _require(flag: str) -> bool:
     return os.environ.get(flag, "") not in ("", "0")
+
+
+def _skip_or_fail(flag: str, message: str):
+    if _require(flag):
+        pytest.fail(f"{message} ({flag} is set)")
+    pytest.skip(message)
+
+
+def missing_native_code() -> list[str]:
+    """What ``jit=True`` needs that this machine lacks (empty where it has it all)."""
+    from brachium.motion import cvodes_adams
+    from brachium.native import compiler
+    from brachium.simd import simd_available
+
+    missing = []
+    if compiler() is None:
+        missing.append("a C compiler (gcc, cc or clang) on PATH")
+    if not simd_available():
+        missing.append("four-lane machine code (x86-64 with AVX2, a C compiler, glibc's libmvec)")
+    if not cvodes_adams.available():
+        missing.append("CasADi's CVODES plugin libraries with the SUNDIALS 2.x interface")
+    return missing
+
+
+def pytest_sessionstart(session):
+    if _require("BRACHIUM_REQUIRE_JIT") and (missing := missing_native_code()):
+        pytest.exit("BRACHIUM_REQUIRE_JIT is set but this machine lacks: " + "; ".join(missing),
+                    returncode=3)
+
+
+@pytest.fixture(scope="session")
+def c_compiler():
+    """Skip (fail under BRACHIUM_REQUIRE_JIT) without a C compiler."""
+    from brachium.native import compiler
+
+    if compiler() is None:
+        _skip_or_fail("BRACHIUM_REQUIRE_JIT", "no C compiler (gcc, cc or clang) on PATH")
+
+
+@pytest.fixture(scope="session")
+def simd(c_compiler):
+    """Skip (fail under BRACHIUM_REQUIRE_JIT) where four-lane AVX2 code cannot be built."""
+    from brachium.simd import simd_available
+
+    if not simd_available():
+        _skip_or_fail("BRACHIUM_REQUIRE_JIT", "no four-lane machine code (x86-64 with AVX2 and "
+                      "glibc's libmvec needed)")
+
+
+@pytest.fixture(scope="session")
+def cvodes_plugin(c_compiler):
+    """Skip (fail under BRACHIUM_REQUIRE_JIT) without CasADi's CVODES plugin libraries."""
+    from brachium.motion import cvodes_adams
+
+    if not cvodes_adams.available():
+        _skip_or_fail("BRACHIUM_REQUIRE_JIT", "CasADi's CVODES plugin libraries "
+                      f"{cvodes_adams.PLUGIN} with the SUNDIALS 2.x interface not found")
 
 
 @pytest.fixture(scope="session")

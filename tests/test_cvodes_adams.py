@@ -10,14 +10,14 @@ from brachium.motion import cvodes_adams
 from .test_dormand_prince import SWING
 from .test_dynamics import pendulum
 
-pytestmark = pytest.mark.skipif(not cvodes_adams.available(),
-                                reason="CasADi's CVODES libraries not found")
+pytestmark = pytest.mark.usefixtures("cvodes_plugin")
 
 
 def through_casadi(monkeypatch, run):
     """``run()`` with the compiled loop switched off: CasADi's cvodes integrator."""
     with monkeypatch.context() as patch:
         patch.setattr(cvodes_adams, "available", lambda: False)
+        patch.delenv("BRACHIUM_REQUIRE_JIT", raising=False)   # switched off on purpose
         return run()
 
 
@@ -29,6 +29,7 @@ def test_compiled_loop_takes_casadis_cvodes_steps_on_arm26(arm26, monkeypatch):
                                         jit=True, rtol=rtol, atol=atol)  # noqa: B023
         loop, casadi = run(), through_casadi(monkeypatch, run)
         assert loop.success and loop.message.endswith("(compiled loop)")
+        assert loop.backend == "compiled-loop" and casadi.backend == "native"
         assert casadi.success and "compiled loop" not in casadi.message
         np.testing.assert_allclose(loop.states.to_numpy(), casadi.states.to_numpy(), rtol=0,
                                    atol=1e-12)
@@ -45,6 +46,7 @@ def test_compiled_loop_stops_where_the_controls_bend(monkeypatch):
     loop = run(rtol=1e-10, atol=1e-12)
     casadi = through_casadi(monkeypatch, lambda: run(rtol=1e-10, atol=1e-12))
     assert loop.message.endswith("(compiled loop)") and casadi.success
+    assert loop.backend == "compiled-loop"
     np.testing.assert_allclose(loop.states.to_numpy(), casadi.states.to_numpy(), rtol=0,
                                atol=1e-13)
     tight = run(method="RK45", rtol=1e-12, atol=1e-14)
@@ -52,8 +54,9 @@ def test_compiled_loop_stops_where_the_controls_bend(monkeypatch):
 
 
 def test_compiled_loop_reports_where_cvodes_failed():
-    """A NaN initial state: CVODES's flag and message, no states; ``simulate`` then goes the
-    CasADi way and reports the run as failed at t = 0."""
+    """A NaN initial state: CVODES's flag and message, no states; ``simulate`` (refusing a NaN
+    state, so started where the right-hand side overflows: a speed of 1e200 rad/s) then goes
+    the CasADi way and reports the run as failed at t = 0."""
     from brachium.motion.forward import _control_pieces, _native_library
 
     times = np.linspace(0.0, 0.1, 11)
@@ -64,5 +67,6 @@ def test_compiled_loop_reports_where_cvodes_failed():
     assert failure.startswith("CVODES Adams (compiled loop) stopped at t = 0 s, flag -9")
     assert "right-hand side" in failure or "rhs" in failure.lower()
     result = brachium.simulate(pendulum(), lambda t: np.zeros(0), t_end=0.1, jit=True,
-                               initial=dict(q=[np.nan, 0.0], qdot=[0.0, 0.0]))
+                               initial=dict(q=[0.0, 0.0], qdot=[1e200, 0.0]))
     assert not result.success and len(result.states) == 1
+    assert "between t = 0 and 0.01 s" in result.message

@@ -33,6 +33,7 @@ def test_compiled_rk45_takes_scipys_steps_on_the_pendulum():
     compiled = brachium.simulate(model, none, t_end=1.0, initial=SWING, step=0.03, jit=True,
                                  method="RK45", rtol=1e-6, atol=1e-9)
     assert compiled.success and compiled.message.startswith("RK45 (compiled): reached t = 0.99")
+    assert compiled.backend == "compiled-loop"
     reference = scipy_rk45(_native_rhs(model, True, ()), compiled, np.zeros(0), rtol=1e-6,
                            atol=1e-9)
     assert right_hand_sides(compiled) == reference.nfev
@@ -51,6 +52,7 @@ def test_compiled_rk45_takes_scipys_steps_on_arm26(arm26):
     reference = scipy_rk45(_native_rhs(arm26, True, ()), compiled, np.full(6, 0.5), rtol=1e-4,
                            atol=1e-6)
     assert compiled.success and right_hand_sides(compiled) == reference.nfev
+    assert compiled.backend == "compiled-loop"
     np.testing.assert_allclose(compiled.states.to_numpy(), reference.y.T, rtol=1e-9, atol=1e-12)
 
 
@@ -73,8 +75,10 @@ def test_compiled_rk45_ends_steps_where_the_controls_bend():
 
 
 def test_compiled_rk45_reports_a_state_it_cannot_start_from():
+    """A speed of 1e200 rad/s (a NaN state is refused before the run): the right-hand side
+    overflows at the initial state."""
     result = brachium.simulate(pendulum(), lambda t: np.zeros(0), t_end=0.1, jit=True,
-                               method="RK45", initial=dict(q=[np.nan, 0.0], qdot=[0.0, 0.0]))
+                               method="RK45", initial=dict(q=[0.0, 0.0], qdot=[1e200, 0.0]))
     assert not result.success and len(result.states) == 1
     assert "stopped at t = 0 s: the right-hand side failed or was not finite at the initial" \
         in result.message

@@ -140,6 +140,7 @@ def test_compiled_right_hand_side_gives_the_same_motion():
     plain = simulate(model, lambda t: np.zeros(0), t_end=0.5, initial=start, step=0.05)
     compiled = simulate(model, lambda t: np.zeros(0), t_end=0.5, initial=start, step=0.05,
                         jit=True)
+    assert compiled.backend == "compiled-loop" and plain.backend == "vm"
     np.testing.assert_allclose(compiled.states.to_numpy(), plain.states.to_numpy(), atol=1e-5)
 
 

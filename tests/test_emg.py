@@ -91,13 +91,13 @@ def test_means_and_standard_deviations_over_trials():
 def test_bad_input_names_what_is_wrong():
     irregular = table(sine(50.0))
     irregular.index = np.r_[irregular.index[:10], irregular.index[10:] + 0.01]
-    with pytest.raises(InputError, match=r"EMG sample 10 \(t = 0.0166"):
+    with pytest.raises(InputError, match=r"sample 10 \(t = 0.0166"):
         emg.envelope(irregular)
     with pytest.raises(InputError, match="lowpass cut-off 900 Hz"):
         emg.envelope(table(sine(50.0)), emg.EmgPipeline(band_hz=(20.0, 900.0)))
     with pytest.raises(InputError, match=r"no MVC value for EMG channel\(s\) \['TRI'\]"):
         emg.process_emg(table(sine(50.0), sine(50.0), names=["BIC", "TRI"]), mvc={"BIC": 1.0})
-    with pytest.raises(InputError, match="outside the EMG"):
+    with pytest.raises(InputError, match="the EMG covers 0 to"):
         emg.process_emg(table(sine(50.0)), times=[0.0, 5.0])
     with pytest.raises(InputError, match="at least 2"):
         emg.trial_statistics([table(sine(50.0))], [0.1])

@@ -55,8 +55,8 @@ def test_wrong_shape_names_coordinates():
 
 def test_posture_outside_a_range_is_refused_naming_frame_and_coordinate():
     model = hinge_model()          # flex range is -pi .. pi
-    with pytest.raises(InputError, match=r"frame 1, coordinate 'flex' = 200 deg is outside its "
-                                         r"range -180 .. 180 deg"):
+    with pytest.raises(InputError, match=r"frame 1, coordinate 'flex' = 3.49066 rad \(200°\) is "
+                                         r"outside its range -180 .. 180°"):
         brachium.moment_arms(model, np.radians([[10.0], [200.0]]))
     # speeds are not postures: no range applies
     brachium.lengthening_velocities(model, [[0.0]], [[50.0]])
@@ -66,5 +66,6 @@ def test_protocol_outside_the_range_names_the_protocol():
     from brachium.analysis.protocols import Protocol, run_protocol
 
     protocol = Protocol("too_far", "flex", 1, "flex", (0.0, 90.0, 190.0))
-    with pytest.raises(InputError, match=r"protocol 'too_far': frame 2, coordinate 'flex' = 190 deg"):
+    with pytest.raises(InputError, match=r"protocol 'too_far': frame 2, coordinate 'flex' = "
+                                         r"3.31613 rad \(190°\)"):
         run_protocol(hinge_model(), protocol)

@@ -6,6 +6,7 @@ import pandas as pd
 import pytest
 
 import brachium
+from brachium.io.atomic import MANIFEST
 from brachium.analysis import holzbaur as hz
 from brachium.analysis.holzbaur_report import (
     OpenSimValues,
@@ -27,7 +28,9 @@ def report(tmp_path_factory):
 
 
 def test_every_file_and_nothing_else(report):
-    assert {p.name for p in report.folder.iterdir()} == FILES          # no temporary files
+    listed = {p.name for p in report.folder.iterdir()} - {MANIFEST}  # the run's own file list
+    assert listed == FILES                                             # no temporary files
+    assert (report.folder / MANIFEST).is_file()
     assert {p.name for p in report.files} == FILES
     for png in ("moment_arms.png", "strength.png", "coupling.png"):
         assert (report.folder / png).stat().st_size > 20_000

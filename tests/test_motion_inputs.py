@@ -74,17 +74,19 @@ def test_inverse_kinematics_continues_over_missing_markers(arm26, reference):
 
 @pytest.mark.parametrize("jit", [False, True])
 def test_failed_simulation_keeps_the_states_reached(jit):
-    """A right-hand side that is NaN from t = 0.165 s (a reserve torque's control): CVODES
-    fails, the run goes on one output interval at a time and stops in the one that holds the
-    NaN, keeping the states up to its start (those of a run that ends there)."""
+    """A reserve torque of 2e8 N·m from t = 0.165 s (a NaN control, the earlier trigger, is now
+    refused before the run): CVODES fails, the run goes on one output interval at a time and
+    stops in the one that holds the jump, keeping the states up to its start (those of a run
+    that ends there)."""
     def control(t):
-        return np.array([np.nan if t > 0.165 else 1.0])
+        return np.array([1e8 if t > 0.165 else 1.0])
 
     run = lambda t_end, excite: brachium.simulate(  # noqa: E731
         pendulum(), excite, t_end=t_end, initial=dict(q=[0.8, 0.3], qdot=[0.0, 0.0]), jit=jit,
         reserves={"motor": ("theta1", 2.0)}, rtol=1e-10, atol=1e-12)
     failed, clean = run(0.3, control), run(0.16, lambda t: np.ones(1))
     assert not failed.success
+    assert failed.backend == ("native" if jit else "vm")      # the restarts, through CasADi
     assert "between t = 0.16 and 0.17 s" in failed.message
     assert failed.states.index[-1] == pytest.approx(0.16)
     np.testing.assert_allclose(failed.states.to_numpy(), clean.states.to_numpy(), atol=1e-6)
@@ -104,6 +106,7 @@ def test_compiled_simulation_gives_the_same_states_and_tendon_forces(arm26):
     plain = brachium.simulate(arm26, excite, t_end=0.2)
     fast = brachium.simulate(arm26, excite, t_end=0.2, jit=True)
     assert plain.success and fast.success
+    assert fast.backend != "vm" and plain.backend == "vm"    # the loop, or its restarts
     np.testing.assert_allclose(fast.states.iloc[0], plain.states.iloc[0], rtol=1e-12)
     np.testing.assert_allclose(fast.states.to_numpy(), plain.states.to_numpy(), atol=1e-6)
     forces = plain.muscles.to_numpy()

@@ -6,11 +6,14 @@ import pytest
 
 import brachium
 from brachium.compile import compile_model
-from brachium.native import compiler
+
+from brachium.simd import simd_available
 
 from .test_geometry import hinge_model
 
-pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler on PATH")
+pytestmark = pytest.mark.usefixtures("c_compiler")
+JIT_BACKEND = "simd" if simd_available() else "native"
+"""What jit=True must run here (four-lane code where AVX2 is, else CasADi's C)."""
 
 
 def test_native_matches_vm_and_is_cached(tmp_path, monkeypatch):
@@ -18,6 +21,7 @@ def test_native_matches_vm_and_is_cached(tmp_path, monkeypatch):
     model = hinge_model()
     q = np.linspace(0, 2.5, 50)[:, None]
     native = brachium.moment_arms(model, q, jit=True)
+    assert compile_model(model, jit=True).backend == JIT_BACKEND
     np.testing.assert_allclose(native, brachium.moment_arms(model, q), rtol=1e-13)
     libraries = list(tmp_path.glob("*.so"))
     assert len(libraries) == 1
@@ -34,6 +38,7 @@ def test_arm26_batch_matches_vm(arm26, tmp_path, monkeypatch):
     lo, hi = np.array([c.range for c in arm26.coordinates]).T
     q = lo + (hi - lo) * np.random.default_rng(5).random((1001, 2))
     fast = brachium.lengths_and_moment_arms(arm26, q, jit=True)
+    assert compile_model(arm26, jit=True).backend == JIT_BACKEND
     slow = brachium.lengths_and_moment_arms(arm26, q)
     np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-13)
     np.testing.assert_allclose(fast[1], slow[1], rtol=0, atol=1e-10)   # libmvec: a few ulp
@@ -57,6 +62,7 @@ def test_staged_batch_matches_vm(tmp_path, monkeypatch):
     flags = np.array(stopped.map(len(q))(q.T)).ravel()
     assert 0 < np.count_nonzero(flags == 0) < len(q)           # both stages are exercised
     fast = brachium.lengths_and_moment_arms(ejc, q, jit=True)
+    assert compile_model(ejc, jit=True).backend == JIT_BACKEND
     slow = brachium.lengths_and_moment_arms(ejc, q)
     np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-13)
     np.testing.assert_allclose(fast[1], slow[1], rtol=0, atol=1e-10)

@@ -16,7 +16,6 @@ from brachium.compile import (
 )
 from brachium.dynamics import free_coordinates, full_coordinate_vector
 from brachium.motion.forward import _native_rhs, _system
-from brachium.native import compiler
 from brachium.staged_geometry import FIRST_PASSES, staged_geometry
 
 
@@ -59,7 +58,7 @@ def test_staged_passes_equal_all_passes_arm26(arm26):
     _check_staged(arm26, 300)
 
 
-@pytest.mark.skipif(compiler() is None, reason="no C compiler")
+@pytest.mark.usefixtures("c_compiler")
 def test_native_rhs_with_staged_passes_equals_vm(arm26):
     """The compiled right-hand side (staged) against the VM's (one expression), random states."""
     rhs, native = _system(arm26, True, ()).rhs, _native_rhs(arm26, True, ())

@@ -8,7 +8,8 @@ import pandas as pd
 import pytest
 
 from brachium.errors import InputError
-from brachium.io.storage import motion_coordinates, read_storage, write_storage
+from brachium.io.storage import read_storage, write_storage
+from brachium.validation.motion import motion_coordinates
 from brachium.io.trc import read_trc, write_trc
 
 WORKER = Path(__file__).resolve().parents[1] / "bench" / "opensim_table_worker.py"
@@ -54,7 +55,7 @@ def test_simm_header_and_spaces(tmp_path):
     table = read_storage(path)
     assert table.attrs["name"] == "elbow.mot" and table.attrs["header"]["datarows"] == "2"
     assert table["r_elbow_flex"].tolist() == [5.0, 6.0]
-    assert not table.attrs["in_degrees"]
+    assert table.attrs["in_degrees"]        # OpenSim 4.6: an old-format file is in degrees
 
 
 def test_bad_rows_name_file_and_line(tmp_path):

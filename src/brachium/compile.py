@@ -24,7 +24,7 @@ from .model import (
     WrapEllipsoid,
     WrapSphere,
 )
-from .native import compiler, native
+from .native import jit_fallback, compiler, native
 from .path import implicit
 from .path.geometry_path import (
     FIRST_PASSES,
@@ -44,12 +44,15 @@ NEAR_MARGIN = 0.01          # m added to a surface's size when deciding "near"
 class CompiledModel:
     """CasADi functions of one model. ``geometry``: q (C) -> (lengths (M), moment arms (M x C)).
     ``batch``: the same as four-lane native code for many postures at once (jit=True on x86-64
-    with AVX2), else None."""
+    with AVX2), else None. ``backend``: what evaluates them, ``"simd"`` (four-lane machine
+    code), ``"native"`` (CasADi's generated C, compiled) or ``"vm"`` (CasADi's virtual
+    machine)."""
 
     model: Model
     lengths: ca.Function
     geometry: ca.Function
     batch: BatchFunction | _ByMuscle | None = None
+    backend: str = "vm"
 
 
 def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> CompiledModel:
@@ -76,7 +79,8 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
                             ["lengths", "moment_arms"])
     if jit and simd_available():
         try:
-            return CompiledModel(model, lengths_fn, geometry_fn, _batch(model, geometry_fn, prune))
+            return CompiledModel(model, lengths_fn, geometry_fn, _batch(model, geometry_fn, prune),
+                                 "simd")
         except NotImplementedError:      # an operation without a four-lane form: scalar C
             pass
     if jit and compiler() is not None:
@@ -84,6 +88,9 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
         q_mx = ca.MX.sym("q", q.shape[0])
         lengths_fn = ca.Function("muscle_tendon_lengths", [q_mx], [geometry_fn(q_mx)[0]], ["q"],
                                  ["lengths"])
+        return CompiledModel(model, lengths_fn, geometry_fn, backend="native")
+    if jit:
+        jit_fallback("muscle geometry", "no C compiler (gcc, cc or clang) on PATH")
     return CompiledModel(model=model, lengths=lengths_fn, geometry=geometry_fn)
 
 

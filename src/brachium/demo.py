@@ -18,10 +18,12 @@ import pandas as pd
 from .analysis.geometry import lengths_and_moment_arms
 from .analysis.protocols import run_protocol
 from .builtin import PROTOCOLS
+from .io.atomic import results_folder, write_atomic
 from .io.tables import write_csv_atomic
 from .loading import load_model
 from .model import Model
 from .plots import plot_curves, plot_protocol_grid, plot_ranges
+from .validation.paths import output_folder
 
 FIBER_LIMITS = (0.5, 1.5)
 
@@ -111,20 +113,20 @@ STEPS: list[tuple[str, Callable[[DemoContext], list[Path]]]] = [
 
 
 def run_demo(output: str | Path, progress: Callable[[str], None] = print) -> Path:
-    """Run every step on the built-in ``ejc`` model; returns the summary file's path."""
-    output = Path(output)
-    output.mkdir(parents=True, exist_ok=True)
-    ctx = DemoContext(load_model("ejc"), output)
-    files = []
-    for number, (label, step) in enumerate(STEPS, start=1):
-        start = time.perf_counter()
-        progress(f"[{number}/{len(STEPS)}] {label} ...")
-        files += step(ctx)
-        progress(f"      done in {time.perf_counter() - start:.1f} s")
-    summary = output / "summary.txt"
-    text = ["brachium demo: elbow joint complex (Gonzalez et al.), built-in model 'ejc'",
-            f"coordinates: {', '.join(ctx.model.coordinate_names)}; muscles: "
-            f"{', '.join(ctx.model.muscle_names)}", "", *ctx.summary, "", "files:",
-            *[f"  {f}" for f in files]]
-    summary.write_text("\n".join(text) + "\n")
-    return summary
+    """Run every step on the built-in ``ejc`` model into ``output`` (written whole at the end,
+    :func:`~brachium.io.atomic.results_folder`); returns the summary file's path."""
+    output = output_folder(output)
+    with results_folder(output) as staging:
+        ctx = DemoContext(load_model("ejc"), staging)
+        files = []
+        for number, (label, step) in enumerate(STEPS, start=1):
+            start = time.perf_counter()
+            progress(f"[{number}/{len(STEPS)}] {label} ...")
+            files += step(ctx)
+            progress(f"      done in {time.perf_counter() - start:.1f} s")
+        text = ["brachium demo: elbow joint complex (Gonzalez et al.), built-in model 'ejc'",
+                f"coordinates: {', '.join(ctx.model.coordinate_names)}; muscles: "
+                f"{', '.join(ctx.model.muscle_names)}", "", *ctx.summary, "", "files:",
+                *[f"  {output / Path(f).relative_to(staging)}" for f in files]]
+        write_atomic(staging / "summary.txt", lambda handle: handle.write("\n".join(text) + "\n"))
+    return output / "summary.txt"

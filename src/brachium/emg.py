@@ -16,13 +16,17 @@ An electromechanical delay shifts the result later in time. Inputs are DataFrame
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 from scipy.signal import butter, sosfiltfilt
 
-from .errors import InputError
+from .errors import BrachiumWarning, InputError
+from .validation.emg import check_raw_emg
+from .validation.filters import check_cutoff
+from .validation.sampling import check_covers, check_times
 
 
 @dataclass(frozen=True)
@@ -45,8 +49,8 @@ common choices of Winter 2009, whom it follows)."""
 
 def envelope(raw: pd.DataFrame, pipeline: EmgPipeline | str = "seed001") -> pd.DataFrame:
     """Filtered, rectified (and, with ``envelope_hz``, low-passed) EMG, same units and times."""
-    pipeline = PIPELINES[pipeline] if isinstance(pipeline, str) else pipeline
-    rate = sampling_rate(raw)
+    pipeline = _pipeline(pipeline)
+    rate = check_raw_emg(raw)
     values = raw.to_numpy(float)
     values = values - values.mean(axis=0)
     low, high = pipeline.band_hz
@@ -62,6 +66,8 @@ def envelope(raw: pd.DataFrame, pipeline: EmgPipeline | str = "seed001") -> pd.D
 def mvc_values(trials: Sequence[pd.DataFrame], pipeline: EmgPipeline | str = "seed001"
                ) -> pd.Series:
     """Per channel, the largest processed value over the MVC ``trials`` (units of the raw EMG)."""
+    if not trials:
+        raise InputError("no MVC trials given")
     envelopes = [envelope(trial, pipeline) for trial in trials]
     return pd.concat([e.max() for e in envelopes], axis=1).max(axis=1)
 
@@ -72,24 +78,33 @@ def process_emg(raw: pd.DataFrame, *, pipeline: EmgPipeline | str = "seed001",
     """Normalised EMG (1 = MVC, or the trial's maximum without ``mvc``) per channel, shifted
     ``delay`` s later (electromechanical delay) and, with ``times`` (s), interpolated linearly
     onto them (e.g. the motion's frames)."""
+    if not (np.isfinite(delay) and delay >= 0):
+        raise InputError(f"electromechanical delay must be a finite number of seconds >= 0, "
+                         f"got {delay}")
     processed = envelope(raw, pipeline)
     scale = processed.max() if mvc is None else _mvc_scale(mvc, processed.columns)
     zero = [name for name, value in scale.items() if not value > 0]
     if zero:
-        raise InputError(f"EMG channel(s) {zero}: normalising value is not positive")
+        raise InputError(f"EMG channel(s) {zero}: normalising value is "
+                         f"{'not positive' if mvc is None else 'zero in the MVC trials'} (a "
+                         "flat channel: is the electrode connected?)")
     processed = processed / scale
+    above = processed.max()
+    for name, peak in above[above > 1].items():
+        warnings.warn(f"EMG channel '{name}' reaches {peak:.3g} × MVC at t = "
+                      f"{processed[name].idxmax():.6g} s (a contraction stronger than the MVC "
+                      "trials): load sharing needs values within 0..1", BrachiumWarning,
+                      stacklevel=2)
     processed.index = processed.index + delay
     return processed if times is None else resample(processed, times)
 
 
 def resample(table: pd.DataFrame, times: np.ndarray) -> pd.DataFrame:
     """``table`` interpolated linearly onto ``times`` (s), which must lie within its span."""
-    times = np.asarray(times, float)
-    start, end = table.index[0], table.index[-1]
-    outside = np.flatnonzero((times < start - 1e-9) | (times > end + 1e-9))
-    if outside.size:
-        raise InputError(f"time {times[outside[0]]:g} s is outside the EMG ({start:g} to "
-                         f"{end:g} s)")
+    times = check_times(times, "frames to resample onto")
+    start, end = float(table.index[0]), float(table.index[-1])
+    check_covers((start, end), (times[0], times[-1]), "the EMG", "the frames",
+                 "record EMG over the whole motion, or cut the motion")
     values = np.column_stack([np.interp(times, table.index.to_numpy(float), table[c].to_numpy())
                               for c in table.columns])
     return pd.DataFrame(values, index=pd.Index(times, name="time"), columns=table.columns)
@@ -114,22 +129,19 @@ def trial_statistics(trials: Sequence[pd.DataFrame], times: np.ndarray
 
 def sampling_rate(table: pd.DataFrame) -> float:
     """Samples per second of a uniformly sampled table (error naming the first bad sample)."""
-    t = table.index.to_numpy(float)
-    if len(t) < 16:
-        raise InputError(f"{len(t)} EMG samples: filtering needs at least 16")
-    steps = np.diff(t)
-    bad = np.flatnonzero(np.abs(steps - steps[0]) > 1e-6 * steps[0] + 1e-9)
-    if steps[0] <= 0 or bad.size:
-        k = int(bad[0]) + 1 if bad.size else 1
-        raise InputError(f"EMG sample {k} (t = {t[k]:g} s): samples must be uniformly spaced "
-                         f"({steps[0]:g} s apart)")
-    return 1.0 / float(np.mean(steps))
+    return check_raw_emg(table)
+
+
+def _pipeline(pipeline: EmgPipeline | str) -> EmgPipeline:
+    if isinstance(pipeline, EmgPipeline):
+        return pipeline
+    if pipeline not in PIPELINES:
+        raise InputError(f"pipeline '{pipeline}': expected one of {list(PIPELINES)}")
+    return PIPELINES[pipeline]
 
 
 def _zero_lag(values, kind: str, cutoff: float, rate: float, order: int) -> np.ndarray:
-    if not 0 < cutoff < rate / 2:
-        raise InputError(f"{kind} cut-off {cutoff:g} Hz must be between 0 and the Nyquist "
-                         f"frequency {rate / 2:g} Hz")
+    cutoff = check_cutoff(cutoff, rate, kind, optional=False)
     return sosfiltfilt(butter(order, cutoff, btype=kind, fs=rate, output="sos"), values, axis=0)
 
 

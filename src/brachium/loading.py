@@ -16,6 +16,8 @@ def load_model(path_or_name: str | Path) -> Model:
     if text in MODEL_FILES:
         return builtin_model(text)
     path = Path(text)
+    if path.is_dir():
+        raise ModelError(f"model {path}: is a folder, not an .osim file")
     if path.suffix.lower() == ".osim" or path.exists():
         return read_osim(path)
     raise ModelError(f"'{text}' is neither an .osim file nor a built-in model "

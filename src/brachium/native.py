@@ -14,9 +14,17 @@ import os
 import shutil
 import subprocess
 import tempfile
+import warnings
 from pathlib import Path
 
 import casadi as ca
+
+from .errors import BrachiumWarning, SolverError
+
+REQUIRE_JIT = "BRACHIUM_REQUIRE_JIT"
+"""Environment variable: where set (not 0), ``jit=True`` that cannot build native code is an
+error instead of a warning (CI sets it, so a test can never pass on the virtual machine
+unnoticed)."""
 
 COMPILERS = ("gcc", "cc", "clang")
 FLAGS = ("-O2", "-fno-semantic-interposition", "-fno-math-errno", "-shared", "-fPIC")
@@ -35,6 +43,26 @@ sign of a zero from fmax(0, -0) may differ, which C99 leaves open."""
 def compiler() -> str | None:
     """The first C compiler on PATH, or None."""
     return next((c for c in COMPILERS if shutil.which(c)), None)
+
+
+def jit_fallback(what: str, why: str, instead: str = "CasADi's virtual machine (same numbers, "
+                 "slower)") -> None:
+    """Say that ``jit=True`` for ``what`` runs on ``instead`` because ``why``: a
+    :class:`~brachium.errors.BrachiumWarning`, or a :class:`~brachium.errors.SolverError` where
+    :data:`REQUIRE_JIT` is set."""
+    message = f"jit=True: {why}; {what} runs on {instead}"
+    if os.environ.get(REQUIRE_JIT, "") not in ("", "0"):
+        raise SolverError(f"{message} ({REQUIRE_JIT} is set)")
+    warnings.warn(message, BrachiumWarning, stacklevel=3)
+
+
+def native_or_warn(batch, what: str):
+    """``batch`` (four-lane machine code from ``batch.machine_code``), or None after
+    :func:`jit_fallback` where it could not be built."""
+    if batch is None:
+        jit_fallback(what, "four-lane machine code needs x86-64 with AVX2, a C compiler and "
+                           "glibc's libmvec")
+    return batch
 
 
 def cache_dir() -> Path:

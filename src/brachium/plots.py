@@ -4,8 +4,6 @@ written through a temporary file, so a crash never leaves half a PNG."""
 
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -15,22 +13,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .io.atomic import write_binary_atomic  # noqa: E402
+
 
 def _save(fig, path: str | Path) -> Path:
     """savefig through a temporary file in the same folder, then rename (atomic)."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name, suffix=".tmp", dir=path.parent)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=120, format=path.suffix.lstrip(".") or "png")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        return write_binary_atomic(path, lambda tmp: fig.savefig(
+            tmp, dpi=120, format=path.suffix.lstrip(".") or "png"))
     finally:
         plt.close(fig)
-    return path
 
 
 def plot_curves(x_deg: np.ndarray, curves: dict[str, np.ndarray], *, xlabel: str, ylabel: str,

@@ -42,9 +42,12 @@ def tutorial(reference):
 
 
 @pytest.mark.parametrize("jit", [False, True], ids=["vm", "jit"])
-def test_inverse_kinematics_matches_opensim(arm26, tutorial, jit):
+def test_inverse_kinematics_matches_opensim(arm26, tutorial, jit, request):
+    if jit:
+        request.getfixturevalue("simd")
     markers = read_trc(tutorial / "InverseKinematics" / "arm26_elbow_flex.trc")
     result = inverse_kinematics(arm26, markers, jit=jit)
+    assert result.backend == ("simd" if jit else "vm") and result.success
     theirs = read_storage(tutorial / "OutputReference" / "InverseKinematics"
                           / "arm26_InverseKinematics.mot")
     error = np.degrees(result.coordinates[COORDINATES].to_numpy()) - theirs[COORDINATES].to_numpy()
@@ -61,10 +64,14 @@ def test_inverse_kinematics_matches_opensim(arm26, tutorial, jit):
     ("UnfilteredResults", None, 1e-6),   # same quintic spline, no filter; measured 3e-9
 ])
 @pytest.mark.parametrize("jit", [False, True], ids=["vm", "jit"])
-def test_inverse_dynamics_matches_opensim(arm26, tutorial, folder, lowpass, tolerance, jit):
+def test_inverse_dynamics_matches_opensim(arm26, tutorial, folder, lowpass, tolerance, jit,
+                                          request):
+    if jit:
+        request.getfixturevalue("simd")
     out = tutorial / "OutputReference"
     motion = read_storage(out / "InverseKinematics" / "arm26_InverseKinematics.mot")
     ours = inverse_dynamics(arm26, motion, lowpass_hz=lowpass, jit=jit)
+    assert ours.attrs["backend"] == ("simd" if jit else "vm")
     theirs = read_storage(out / "InverseDynamics" / folder / "arm26_InverseDynamics.sto")
     assert list(ours.columns) == list(theirs.columns)
     rms = np.sqrt(((ours.to_numpy() - theirs.to_numpy()) ** 2).mean(axis=0))

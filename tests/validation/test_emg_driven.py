@@ -50,8 +50,10 @@ def test_constant_length_and_excitation_stay_in_isometric_equilibrium(arm26):
 
 def test_bad_input(arm26):
     times = np.linspace(0.0, 0.1, 11)
-    motion = pd.DataFrame({"r_elbow_flex": 1.0}, index=times)
-    with pytest.raises(InputError, match=r"\['BIC'\] are not muscles"):
+    motion = pd.DataFrame({"r_shoulder_elev": 0.0, "r_elbow_flex": 1.0}, index=times)
+    with pytest.raises(InputError, match=r"no column for coordinate\(s\) \['r_shoulder_elev'\]"):
+        emg_driven_forces(arm26, motion[["r_elbow_flex"]], pd.DataFrame({"BRA": 0.5}, index=times))
+    with pytest.raises(InputError, match=r"\['BIC'\] name no muscle"):
         emg_driven_forces(arm26, motion, pd.DataFrame({"BIC": 0.5}, index=times))
     with pytest.raises(InputError, match="motion's frames"):
         emg_driven_forces(arm26, motion, pd.DataFrame({"BRA": 0.5}, index=times + 0.001))

@@ -59,9 +59,13 @@ def _exact(M, tau, lower, upper=1.0):
 
 
 @pytest.mark.parametrize("jit", [False, True], ids=["vm", "jit"])
-def test_opensim_formulation_gives_the_exact_solution(arm26, ik, reference, opensim_so, jit):
+def test_opensim_formulation_gives_the_exact_solution(arm26, ik, reference, opensim_so, jit,
+                                                      request):
+    if jit:
+        request.getfixturevalue("simd")
     result = static_optimization(arm26, ik, cost="activation", jit=jit)
-    assert not result.failures
+    assert not result.failures and result.success
+    assert result.backend == ("simd" if jit else "vm")
     ours = result.activations[arm26.muscle_names].to_numpy()
     osim_a, osim_f = opensim_so
     strength = osim_f / osim_a
@@ -106,13 +110,16 @@ def test_stress_cost_is_the_non_physiological_problem(arm26, ik):
 
 
 @pytest.mark.parametrize("jit", [False, True], ids=["vm", "jit"])
-def test_rigid_tendon_strength_matches_opensim(arm26, ik, reference, jit):
+def test_rigid_tendon_strength_matches_opensim(arm26, ik, reference, jit, request):
     """F_o f_L f_V cos α at full activation, as OpenSim's calcInextensibleTendonActiveFiberForce.
     BRA wraps over a cylinder; there OpenSim's lengthening speed is not the time derivative of
     its own length (it misses the wrap's share, 0.4-0.8 %), so its strength differs by up to
     7e-4; ours uses the exact speed −r·q̇. ``jit``: geometry, dynamics and strengths as
     machine code."""
+    if jit:
+        request.getfixturevalue("simd")
     result = static_optimization(arm26, ik, cost="activation", jit=jit)
+    assert result.backend == ("simd" if jit else "vm")
     probe = pd.read_csv(reference / "opensim" / "arm26_so_strength_probe.csv")
     times = result.problem.times
     frames = [int(np.argmin(np.abs(times - max(t, 0.0)))) for t in probe.time]

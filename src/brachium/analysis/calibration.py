@@ -22,6 +22,8 @@ from scipy.optimize import least_squares
 from ..compile import compile_model
 from ..errors import InputError
 from ..model import Model
+from ..results import Result
+from ..validation.paths import input_file
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from .geometry import evaluate_geometry
 from .protocols import Protocol
@@ -41,7 +43,7 @@ class TorqueCurve:
 
 
 @dataclass(frozen=True)
-class CalibrationResult:
+class CalibrationResult(Result):
     """The fitted model, a parameter table, RMS errors before/after (N·m) and normalised E per
     protocol, fibre-length range of the fitted muscles after the fit, and solver status."""
 
@@ -52,6 +54,22 @@ class CalibrationResult:
     success: bool
     message: str
     curves: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]  # angle, data, before, after
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """The fitted parameters, one row per muscle."""
+        return self.parameters
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        return {"fitted_parameters": self.parameters, "errors": self.errors}
+
+    def figures(self, folder: Path) -> list[Path]:
+        from ..plots import plot_calibration
+
+        return [plot_calibration(self.curves, folder / "calibration.png")]
+
+    def summary(self) -> dict:
+        low, high = self.fiber_length_range
+        return {"normalized_fiber_length_range": [low, high]}
 
 
 def parse_protocol(text: str, model: Model, known: dict[str, Protocol]) -> Protocol:
@@ -65,8 +83,14 @@ def parse_protocol(text: str, model: Model, known: dict[str, Protocol]) -> Proto
                          "'coordinate+' / 'coordinate-' with an optional '@coord=deg,...'")
     values = {}
     for item in filter(None, fixed.split(",")):
-        name, _, value = item.partition("=")
-        values[name] = float(value)
+        name, sep, value = item.partition("=")
+        try:
+            values[name] = float(value)
+        except ValueError:
+            raise InputError(f"protocol '{text}': '{item}' must be coordinate=degrees") from None
+        if name not in model.coordinate_names:
+            raise InputError(f"protocol '{text}': '{name}' is not a coordinate of model "
+                             f"'{model.name}' ({model.coordinate_names})")
     coordinate = head[:-1]
     return Protocol(text, coordinate, 1 if head[-1] == "+" else -1, coordinate, (), values)
 
@@ -74,11 +98,14 @@ def parse_protocol(text: str, model: Model, known: dict[str, Protocol]) -> Proto
 def read_torque_curves(path: str | Path, model: Model, known: dict[str, Protocol]) -> list[TorqueCurve]:
     """Measured curves from a CSV with columns protocol, angle_deg, torque_Nm; errors name the
     file, row (as a spreadsheet numbers it) and column."""
-    path = Path(path)
+    path = input_file(path, "torque data")
     try:
         table = pd.read_csv(path, dtype=str)
-    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as err:
+    except (OSError, UnicodeDecodeError, pd.errors.ParserError,
+            pd.errors.EmptyDataError) as err:
         raise InputError(f"{path}: cannot read torque data ({err})") from None
+    if table.empty:
+        raise InputError(f"{path}: no rows of torque data")
     missing = [c for c in REQUIRED_COLUMNS if c not in table.columns]
     if missing:
         raise InputError(f"{path}: missing column(s) {missing}; need {list(REQUIRED_COLUMNS)}")
@@ -173,6 +200,11 @@ def calibrate(model: Model, curves: list[TorqueCurve], muscles: list[str], *,
         raise InputError(f"muscles to fit: unknown {unknown} (model has {model.muscle_names})")
     if force not in ("proportional", "free"):
         raise InputError(f"force must be 'proportional' or 'free', got '{force}'")
+    if not 0 < bounds < 1:
+        raise InputError(f"bounds must lie between 0 and 1 (each parameter within 1 ± bounds "
+                         f"of its value), got {bounds:g}")
+    if not curves:
+        raise InputError("no torque curves to fit")
     problem = _Problem(model, curves, muscles, force, fiber_length_limits)
     x0 = np.ones(problem.n_parameters)
     solution = least_squares(problem.residuals, x0, bounds=(1 - bounds, 1 + bounds),

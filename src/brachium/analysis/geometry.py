@@ -5,49 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..compile import CompiledModel, compile_model
-from ..errors import InputError
 from ..model import Model
+from ..validation.postures import as_postures
 
 PARALLEL_THREADS = 2
 PARALLEL_MIN_FRAMES = 64
-
-
-RANGE_TOLERANCE = 1e-6      # rad or m beyond a coordinate's range still accepted
-
-
-def as_postures(model: Model, q, what: str = "q", *, check_range: bool = True) -> np.ndarray:
-    """Check and shape postures: (N, C) radians/metres, frames first; a single posture is (C,).
-
-    A value outside its coordinate's range is refused (not clamped), naming the frame; columns
-    of coupled (dependent) and locked coordinates are not used and not checked."""
-    array = np.atleast_2d(np.asarray(q, dtype=float))
-    n_coords = len(model.coordinates)
-    if array.ndim != 2 or array.shape[1] != n_coords:
-        raise InputError(f"{what} must have shape (N, {n_coords}) for coordinates "
-                         f"{model.coordinate_names}, got {np.shape(q)}")
-    bad = ~np.isfinite(array)
-    if bad.any():
-        frame, col = np.argwhere(bad)[0]
-        raise InputError(f"{what}: frame {frame}, coordinate '{model.coordinate_names[col]}' is "
-                         f"{array[frame, col]} (every value must be finite)")
-    if check_range:
-        _check_ranges(model, array, what)
-    return array
-
-
-def _check_ranges(model: Model, q: np.ndarray, what: str) -> None:
-    used = set(model.independent_coordinate_names)
-    for i, c in enumerate(model.coordinates):
-        if c.name not in used or c.locked:
-            continue
-        outside = np.flatnonzero((q[:, i] < c.range[0] - RANGE_TOLERANCE)
-                                 | (q[:, i] > c.range[1] + RANGE_TOLERANCE))
-        if outside.size:
-            frame = outside[0]
-            unit, scale = ("deg", np.degrees) if c.motion_type == "rotational" else ("m", float)
-            raise InputError(f"{what}: frame {frame}, coordinate '{c.name}' = "
-                             f"{scale(q[frame, i]):.6g} {unit} is outside its range "
-                             f"{scale(c.range[0]):.6g} .. {scale(c.range[1]):.6g} {unit}")
 
 
 def evaluate_geometry(compiled: CompiledModel, q: np.ndarray, *, with_moment_arms: bool = True):

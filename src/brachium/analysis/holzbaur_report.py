@@ -12,8 +12,7 @@ bench/opensim_holzbaur_worker.py), add columns and dashed curves.
 from __future__ import annotations
 
 import dataclasses
-import os
-import tempfile
+import shutil
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,10 +21,13 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ModelError
+from ..io.atomic import results_folder, write_atomic
 from ..io.tables import write_csv_atomic
 from ..loading import load_model
 from ..model import Model
+from ..results import Result
 from ..plots import Panel, plot_panels
+from ..validation.paths import output_folder
 from .holzbaur import (
     CITATION,
     COUPLING,
@@ -62,7 +64,7 @@ class OpenSimValues:
 
 
 @dataclass(frozen=True)
-class HolzbaurReport:
+class HolzbaurReport(Result):
     """What was written, the two comparison tables, the protocols the model cannot run (and
     why), and whether every fibre equilibrated."""
 
@@ -73,6 +75,25 @@ class HolzbaurReport:
     unavailable: dict[str, str]
     success: bool
     message: str
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """The model against the paper's published values, one row per compared quantity."""
+        return self.comparison
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        return {"model_vs_paper": self.comparison, "paper_trends": self.trends}
+
+    def write(self, folder: str | Path) -> list[Path]:
+        """The report's files copied into ``folder`` (all or nothing), or, where ``folder`` is
+        where it was written, the files as they are."""
+        folder = Path(folder)
+        if folder.exists() and folder.resolve() == self.folder.resolve():
+            return list(self.files)
+        target = output_folder(folder)
+        with results_folder(target) as staging:
+            for path in self.files:
+                shutil.copy2(path, staging / path.relative_to(self.folder))
+        return [target / path.relative_to(self.folder) for path in self.files]
 
 
 def without_muscles(model: Model, names: Sequence[str]) -> Model:
@@ -94,10 +115,18 @@ def write_holzbaur_report(model: Model | str, out: str | Path, *,
     and write the report into ``out``. scapula_fixed: also the moment arms with the shoulder
     girdle held (the paper's method for Fig. 2, which then shows them; costs a second compile
     of a model with girdle couplers)."""
+    folder = output_folder(out)
+    with results_folder(folder) as staging:
+        report = _write_report(model, staging, opensim, exclude, scapula_fixed, progress, jit)
+    return dataclasses.replace(report, folder=folder,
+                               files=[folder / p.relative_to(staging) for p in report.files])
+
+
+def _write_report(model, out: Path, opensim, exclude, scapula_fixed, progress, jit
+                  ) -> HolzbaurReport:
     model = load_model(model) if isinstance(model, (str, Path)) else model
     if exclude:
         model = without_muscles(model, exclude)
-    out = Path(out)
     say = progress or (lambda _: None)
     available, unavailable = available_protocols(model)
     say(f"moment arms at the paper's postures ({len(model.muscles)} muscles)")
@@ -304,13 +333,4 @@ def _markdown(label, files, comparison, trends, unavailable, message, available,
 
 
 def _write_text_atomic(path: Path, text: str) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.name, suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as handle:
-            handle.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_atomic(path, lambda handle: handle.write(text))

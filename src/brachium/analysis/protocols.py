@@ -5,12 +5,14 @@ seed 002: shoulder to finger, :mod:`brachium.analysis.holzbaur`)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from ..errors import ModelError
 from ..model import Model
+from ..results import Result
 from .geometry import as_postures
 from .strength import max_isometric_moment
 
@@ -85,7 +87,7 @@ class Protocol:
 
 
 @dataclass(frozen=True)
-class ProtocolResult:
+class ProtocolResult(Result):
     """Per-posture moments (N·m, signed as the coordinate) of the muscles summed by the
     protocol, their sum, and every muscle's normalised fibre length."""
 
@@ -96,6 +98,29 @@ class ProtocolResult:
     moment: np.ndarray                 # (N,)
     normalized_fiber_length: np.ndarray
     converged: bool
+
+    @property
+    def success(self) -> bool:
+        return bool(self.converged)
+
+    @property
+    def message(self) -> str:
+        return ("all fibres equilibrated" if self.converged
+                else f"{self.protocol.name}: not every fibre equilibrated")
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        return {self.protocol.name: self.to_dataframe()}
+
+    def figures(self, folder: Path) -> list[Path]:
+        from ..plots import plot_curves
+
+        curves = {n: self.muscle_moment[:, j] for j, n in enumerate(self.muscle_names)
+                  if np.any(self.muscle_moment[:, j] != 0)}
+        curves["total"] = self.moment
+        return [plot_curves(self.angles_deg, curves, xlabel=f"{self.protocol.sweep} (deg)",
+                            ylabel=f"moment about {self.protocol.coordinate} (N m)",
+                            title=self.protocol.name, path=folder / f"{self.protocol.name}.png",
+                            emphasis=("total",))]
 
     def to_dataframe(self) -> pd.DataFrame:
         columns = {"protocol": self.protocol.name, f"{self.protocol.sweep}_deg": self.angles_deg,

@@ -13,11 +13,12 @@ from ..compile import compile_model
 from ..errors import InputError
 from ..model import Model
 from ..muscle.equilibrium import MuscleState, solve_isometric_equilibrium
+from ..results import Result
 from .geometry import as_postures, evaluate_geometry
 
 
 @dataclass(frozen=True)
-class IsometricStrength:
+class IsometricStrength(Result):
     """Per-muscle and per-group isometric moments about ``coordinate`` at N postures.
 
     q: (N, C) rad; moment_arm, tendon_force (N), moment (N·m): (N, M); groups: name -> muscle
@@ -57,6 +58,14 @@ class IsometricStrength:
             columns[f"{group}_moment"] = values
         return pd.DataFrame(columns)
 
+    def tables(self) -> dict[str, pd.DataFrame]:
+        return {"strength": self.to_dataframe()}
+
+    def summary(self) -> dict:
+        return {"coordinate": self.coordinate, "postures": len(self.q),
+                "peak_group_moment_Nm": {g: float(np.max(np.abs(v)))
+                                         for g, v in self.group_moment.items()}}
+
 
 def _activations(model: Model, activations, n: int) -> np.ndarray:
     names = model.muscle_names
@@ -67,7 +76,12 @@ def _activations(model: Model, activations, n: int) -> np.ndarray:
         if unknown:
             raise InputError(f"activations: unknown muscle(s) {sorted(unknown)}; model has {names}")
         activations = [activations.get(name, 1.0) for name in names]
-    array = np.broadcast_to(np.asarray(activations, float), (n, len(names))).copy()
+    try:
+        array = np.broadcast_to(np.asarray(activations, float), (n, len(names))).copy()
+    except (TypeError, ValueError):
+        raise InputError(f"activations: expected one number, a mapping muscle -> a or an array "
+                         f"broadcastable to ({n}, {len(names)}), got shape "
+                         f"{np.shape(activations)}") from None
     if not np.isfinite(array).all() or (array < 0).any() or (array > 1).any():
         raise InputError("activations must be finite and within [0, 1]")
     return array

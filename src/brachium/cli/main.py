@@ -1,4 +1,8 @@
-"""The ``brachium`` command: thin subcommands over the library (angles in degrees here)."""
+"""The ``brachium`` command: thin subcommands over the library (angles in degrees here).
+
+Every subcommand runs through the one error path of ``cli/errors.py`` (one-line messages,
+documented exit codes) and takes ``--output/-o`` for where its results go (``--out`` is kept as
+a hidden alias)."""
 
 from __future__ import annotations
 
@@ -7,37 +11,60 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import typer
+from typer.core import TyperGroup
 
 from .. import max_isometric_moment, moment_arms, muscle_tendon_lengths
-from ..errors import InputError, ModelError, OsimError
+from ..errors import InputError
 from ..io.tables import read_postures, write_csv_atomic
 from ..loading import load_model
 from ..model import Model
 from ..plots import plot_curves
+from ..validation.paths import output_file, output_folder
+from .errors import EXIT_CODES, command, parse_assignments
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
-                  help="Musculoskeletal modelling of the upper limb.")
+OUTPUT_ALIASES = {"--out": "--output"}
+"""Old spellings of options, accepted and rewritten (hidden from --help)."""
+
+
+class BrachiumGroup(TyperGroup):
+    """The command group, rewriting the old option spellings (:data:`OUTPUT_ALIASES`)."""
+
+    def parse_args(self, ctx, args):
+        return super().parse_args(ctx, [_alias(a) for a in args])
+
+
+def _alias(arg: str) -> str:
+    name, sep, value = arg.partition("=")
+    return OUTPUT_ALIASES.get(name, name) + sep + value if name in OUTPUT_ALIASES else arg
+
+
+EPILOG = "Exit codes: " + "; ".join(f"{code} {what}" for code, what in EXIT_CODES.items()) + "."
+app = typer.Typer(cls=BrachiumGroup, add_completion=False, no_args_is_help=True,
+                  help="Musculoskeletal modelling of the upper limb.", epilog=EPILOG)
 
 MODEL_HELP = "An OpenSim 4 .osim file, or the name of a built-in model."
 SET_HELP = "Fix another coordinate, e.g. --set r_shoulder_elev=45 (degrees). Repeatable."
+OUTPUT = ("--output", "-o")
 
 
 def _load(model: str) -> Model:
-    try:
-        return load_model(model)
-    except (ModelError, OsimError) as err:
-        typer.echo(f"error: {err}", err=True)
-        raise typer.Exit(2) from None
+    return load_model(model)
 
 
 def _sweep(model: Model, coordinate: str, start: float, stop: float, step: float,
            fixed: list[str]) -> np.ndarray:
     """Postures (N, C) in rad: ``coordinate`` from start to stop (deg), others at defaults/--set."""
     column = model.coordinate_index(coordinate)
+    if not (np.isfinite(step) and step > 0):
+        raise InputError(f"--step {step:g}: the sweep's step must be > 0 degrees")
+    if not (np.isfinite(start) and np.isfinite(stop)):
+        raise InputError("--from and --to must be finite numbers of degrees")
+    if stop < start:
+        raise InputError(f"--from {start:g} is after --to {stop:g}: a sweep runs from --from "
+                         "up to --to (degrees)")
     q0 = np.array([c.default_value for c in model.coordinates])
-    for item in fixed:
-        name, _, value = item.partition("=")
-        q0[model.coordinate_index(name.strip())] = np.radians(float(value))
+    for name, value in parse_assignments(fixed, "--set").items():
+        q0[model.coordinate_index(name)] = np.radians(value)
     values = np.arange(start, stop + step / 2, step)
     q = np.tile(q0, (len(values), 1))
     q[:, column] = np.radians(values)
@@ -52,7 +79,7 @@ def _postures(model, coordinate, start, stop, step, fixed, postures) -> np.ndarr
     return _sweep(model, coordinate, start, stop, step, fixed)
 
 
-@app.command()
+@command(app)
 def info(model: str = typer.Argument(..., help=MODEL_HELP)):
     """Print a model's coordinates, muscles and wrap objects.
 
@@ -62,6 +89,8 @@ def info(model: str = typer.Argument(..., help=MODEL_HELP)):
     typer.echo(f"model {m.name}  ({m.source or 'built-in'})")
     typer.echo(f"{len(m.bodies)} bodies, {len(m.joints)} joints, {len(m.coordinates)} coordinates, "
                f"{len(m.muscles)} muscles, {len(m.wrap_objects)} wrap objects")
+    if m.disabled_forces:
+        typer.echo(f"disabled (appliesForce=false): {', '.join(m.disabled_forces)}")
     for c in m.coordinates:
         lo, hi = np.degrees(c.range) if c.motion_type == "rotational" else c.range
         typer.echo(f"  coordinate {c.name:<20} {c.motion_type:<13} range {lo:8.2f} .. {hi:8.2f}")
@@ -72,7 +101,7 @@ def info(model: str = typer.Argument(..., help=MODEL_HELP)):
                    f"{len(mu.path.points)} points, {len(mu.path.wraps)} wraps")
 
 
-@app.command("moment-arms")
+@command(app, "moment-arms")
 def moment_arms_command(
     model: str = typer.Argument(..., help=MODEL_HELP),
     coordinate: str = typer.Option(None, help="Coordinate to sweep."),
@@ -81,7 +110,7 @@ def moment_arms_command(
     step: float = typer.Option(5.0, help="Sweep step (deg)."),
     fixed: list[str] = typer.Option([], "--set", help=SET_HELP),
     postures: Path = typer.Option(None, help="CSV of postures (coordinate columns, deg)."),
-    output: Path = typer.Option(Path("moment_arms.csv"), help="CSV to write."),
+    output: Path = typer.Option(Path("moment_arms.csv"), *OUTPUT, help="CSV to write."),
     plot: Path = typer.Option(None, help="PNG of moment arms about --coordinate."),
 ):
     """Muscle-tendon lengths (m) and moment arms (mm) over a sweep or a postures file.
@@ -89,13 +118,11 @@ def moment_arms_command(
     Example: brachium moment-arms arm26.osim --coordinate r_elbow_flex --from 0 --to 130
     --set r_shoulder_elev=45 --output ma.csv --plot ma.png
     """
+    output, plot = output_file(output), plot and output_file(plot, "--plot")
     m = _load(model)
-    try:
-        q = _postures(m, coordinate, start, stop, step, fixed, postures)
-        lengths, arms = muscle_tendon_lengths(m, q), moment_arms(m, q)
-    except (InputError, ModelError) as err:
-        typer.echo(f"error: {err}", err=True)
-        raise typer.Exit(2) from None
+    _has_muscles(m)
+    q = _postures(m, coordinate, start, stop, step, fixed, postures)
+    lengths, arms = muscle_tendon_lengths(m, q), moment_arms(m, q)
     columns = {f"{c}_deg": np.degrees(q[:, i]) for i, c in enumerate(m.coordinate_names)}
     for j, name in enumerate(m.muscle_names):
         columns[f"{name}_length_m"] = lengths[:, j]
@@ -111,7 +138,7 @@ def moment_arms_command(
         typer.echo(f"wrote {plot}")
 
 
-@app.command()
+@command(app)
 def strength(
     model: str = typer.Argument(..., help=MODEL_HELP),
     coordinate: str = typer.Option(None, help="Coordinate the moments are about (and swept)."),
@@ -124,7 +151,7 @@ def strength(
     fixed: list[str] = typer.Option([], "--set", help=SET_HELP),
     postures: Path = typer.Option(None, help="CSV of postures instead of a sweep."),
     activation: float = typer.Option(1.0, help="Activation of every muscle."),
-    output: Path = typer.Option(Path("strength.csv"), help="CSV to write."),
+    output: Path = typer.Option(Path("strength.csv"), *OUTPUT, help="CSV to write."),
     plot: Path = typer.Option(None, help="PNG of the moment-angle curves."),
 ):
     """Maximum isometric moment-angle curves per muscle and for the two muscle groups
@@ -136,18 +163,16 @@ def strength(
 
     Example: brachium strength MOBL_ARMS_41.osim --protocol wrist_flexion --output wf.csv
     """
+    output, plot = output_file(output), plot and output_file(plot, "--plot")
     m = _load(model)
+    _has_muscles(m)
     if protocol is not None:
         _run_named_protocol(m, protocol, output, plot)
         return
-    try:
-        if coordinate is None:
-            raise InputError("give --coordinate (a sweep) or --protocol NAME")
-        q = _postures(m, coordinate, start, stop, step, fixed, postures)
-        result = max_isometric_moment(m, q, coordinate, activations=activation)
-    except (InputError, ModelError) as err:
-        typer.echo(f"error: {err}", err=True)
-        raise typer.Exit(2) from None
+    if coordinate is None:
+        raise InputError("give --coordinate (a sweep) or --protocol NAME")
+    q = _postures(m, coordinate, start, stop, step, fixed, postures)
+    result = max_isometric_moment(m, q, coordinate, activations=activation)
     typer.echo(f"wrote {write_csv_atomic(result.to_dataframe(), output)}")
     if plot is not None:
         i = m.coordinate_index(coordinate)
@@ -166,11 +191,7 @@ def _run_named_protocol(m: Model, name: str, output: Path, plot: Path | None) ->
     from ..analysis.protocols import run_protocol
     from ..builtin import find_protocol
 
-    try:
-        result = run_protocol(m, find_protocol(m, name))
-    except (InputError, ModelError) as err:
-        typer.echo(f"error: {err}", err=True)
-        raise typer.Exit(2) from None
+    result = run_protocol(m, find_protocol(m, name))
     p = result.protocol
     typer.echo(f"wrote {write_csv_atomic(result.to_dataframe(), output)}")
     k = int(np.argmax(p.direction * result.moment))
@@ -193,11 +214,11 @@ REPORTS = {"holzbaur": "Holzbaur, Murray & Delp 2005 (seed 002): moment arms, is
                        "strength shoulder to finger, joint coupling, model vs paper"}
 
 
-@app.command()
+@command(app)
 def report(
     name: str = typer.Argument(..., help=f"Which report: {', '.join(REPORTS)}."),
     model: str = typer.Argument(..., help=MODEL_HELP),
-    out: Path = typer.Option(Path("holzbaur-report"), "--out", help="Folder for the results."),
+    output: Path = typer.Option(Path("holzbaur-report"), *OUTPUT, help="Folder for the results."),
     opensim: Path = typer.Option(None, help="Folder written by bench/opensim_holzbaur_worker.py "
                                  "(OpenSim's values, added beside the model's)."),
     exclude: list[str] = typer.Option([], help="Leave a muscle out, e.g. ECU_post-surgery of "
@@ -208,22 +229,18 @@ def report(
 ):
     """A paper's analyses re-made on a model: CSV tables, figures and report.md in one folder.
 
-    Example: brachium report holzbaur ../shared/reference/models/MOBL_ARMS_41.osim --out hz
+    Example: brachium report holzbaur ../shared/reference/models/MOBL_ARMS_41.osim --output hz
     """
     if name not in REPORTS:
-        typer.echo(f"error: unknown report '{name}'; available: "
-                   + "; ".join(f"{k} ({v})" for k, v in REPORTS.items()), err=True)
-        raise typer.Exit(2)
+        raise InputError(f"unknown report '{name}'; available: "
+                         + "; ".join(f"{k} ({v})" for k, v in REPORTS.items()))
     from ..analysis.holzbaur_report import OpenSimValues, write_holzbaur_report
 
+    output = output_folder(output)
     m = _load(model)
-    try:
-        values = None if opensim is None else OpenSimValues.read(opensim)
-        result = write_holzbaur_report(m, out, opensim=values, exclude=exclude,
-                                       scapula_fixed=scapula_fixed, progress=typer.echo)
-    except (InputError, ModelError, OSError) as err:
-        typer.echo(f"error: {err}", err=True)
-        raise typer.Exit(2) from None
+    values = None if opensim is None else OpenSimValues.read(opensim)
+    result = write_holzbaur_report(m, output, opensim=values, exclude=exclude,
+                                   scapula_fixed=scapula_fixed, progress=typer.echo)
     for path in result.files:
         typer.echo(f"wrote {path}")
     if result.unavailable:
@@ -234,8 +251,9 @@ def report(
         raise typer.Exit(1)
 
 
-@app.command()
-def demo(output: Path = typer.Option(Path("brachium-demo"), help="Folder for the results.")):
+@command(app)
+def demo(output: Path = typer.Option(Path("brachium-demo"), *OUTPUT,
+                                     help="Folder for the results.")):
     """The built-in elbow joint complex: moment arms, the 8 isometric torque-angle protocols,
     fibre-length ranges and the minimum-time ballistic movement, as CSV, figures and a summary
     (offline, about a minute).
@@ -249,10 +267,10 @@ def demo(output: Path = typer.Option(Path("brachium-demo"), help="Folder for the
     typer.echo(f"wrote {summary}")
 
 
-@app.command()
+@command(app)
 def ballistic(
     model: str = typer.Argument("ejc", help=MODEL_HELP),
-    out: Path = typer.Option(Path("ballistic"), help="Folder for the results."),
+    output: Path = typer.Option(Path("ballistic"), *OUTPUT, help="Folder for the results."),
     start: list[str] = typer.Option([], help="Start coordinate in degrees, e.g. --start "
                                     "elbow_flexion=10 (repeatable; default: ejc's 10°, -50°)."),
     end: list[str] = typer.Option([], help="End coordinate in degrees (default: ejc's 80°, 40°)."),
@@ -264,38 +282,36 @@ def ballistic(
     excitations, activations, forces and the paper-style figure.
 
     Example: brachium ballistic ejc --start elbow_flexion=10 --start pro_sup=-50 --end
-    elbow_flexion=80 --end pro_sup=40 --out ballistic
+    elbow_flexion=80 --end pro_sup=40 --output ballistic
     """
     from ..optimal_control.ballistic import ballistic as run
 
     if tendons not in ("rigid", "compliant"):
-        typer.echo(f"error: --tendons '{tendons}': expected 'rigid' or 'compliant'", err=True)
-        raise typer.Exit(2)
+        raise InputError(f"--tendons '{tendons}': expected 'rigid' or 'compliant'")
+    if nodes < 2:
+        raise InputError(f"--nodes {nodes}: at least 2 collocation intervals")
+    output = output_folder(output)
     m = _load(model)
-    try:
-        parse = lambda items: {k: float(np.radians(float(v))) for k, v in  # noqa: E731
-                               (i.split("=", 1) for i in items)} or None
-        solution, written = run(m, out, start=parse(start), end=parse(end), nodes=nodes,
-                                muscle_dynamics=tendons)
-    except (InputError, ModelError, ValueError) as err:
-        typer.echo(f"error: {err}", err=True)
-        raise typer.Exit(2) from None
+    parse = lambda items, option: {k: float(np.radians(v)) for k, v in  # noqa: E731
+                                   parse_assignments(items, option).items()} or None
+    solution, written = run(m, output, start=parse(start, "--start"), end=parse(end, "--end"),
+                            nodes=nodes, muscle_dynamics=tendons)
     typer.echo(f"IPOPT: {solution.status}, {solution.iterations} iterations; t_f = "
                f"{solution.final_time:.4f} s")
-    typer.echo(f"wrote {len(written)} files to {out}")
+    typer.echo(f"wrote {len(written)} files to {output}")
     if not solution.success:
         typer.echo(f"failed: {solution.violations}", err=True)
         raise typer.Exit(1)
 
 
-@app.command()
+@command(app)
 def calibrate(
     model: str = typer.Argument(..., help=MODEL_HELP),
     data: Path = typer.Argument(..., help="CSV: protocol, angle_deg, torque_Nm."),
     muscles: str = typer.Option(..., help="Muscles to fit, comma separated."),
     force: str = typer.Option("proportional", help="'proportional' (one F_o factor) or 'free'."),
     bounds: float = typer.Option(0.5, help="Each parameter stays within (1 ± bounds) x initial."),
-    output: Path = typer.Option(Path("calibration"), help="Folder for the results."),
+    output: Path = typer.Option(Path("calibration"), *OUTPUT, help="Folder for the results."),
 ):
     """Fit optimal fibre length, tendon slack length and peak isometric force of chosen muscles
     to measured isometric torque-angle curves (protocols: built-in names such as
@@ -306,20 +322,12 @@ def calibrate(
     from ..analysis.calibration import calibrate as fit
     from ..analysis.calibration import read_torque_curves
     from ..builtin import protocols_for
-    from ..plots import plot_calibration
 
+    output = output_folder(output)
     m = _load(model)
-    try:
-        curves = read_torque_curves(data, m, protocols_for(m))
-        result = fit(m, curves, [s.strip() for s in muscles.split(",")], force=force,
-                     bounds=bounds)
-    except (InputError, ModelError) as err:
-        typer.echo(f"error: {err}", err=True)
-        raise typer.Exit(2) from None
-    output.mkdir(parents=True, exist_ok=True)
-    written = [write_csv_atomic(result.parameters, output / "fitted_parameters.csv"),
-               write_csv_atomic(result.errors, output / "errors.csv"),
-               plot_calibration(result.curves, output / "calibration.png")]
+    curves = read_torque_curves(data, m, protocols_for(m))
+    result = fit(m, curves, [s.strip() for s in muscles.split(",")], force=force, bounds=bounds)
+    written = result.write(output)
     typer.echo(result.errors.to_string(index=False))
     lo, hi = result.fiber_length_range
     typer.echo(f"fitted muscles' normalised fibre length: {lo:.3f} .. {hi:.3f}")
@@ -328,6 +336,13 @@ def calibrate(
     if not result.success:
         typer.echo(f"warning: {result.message}", err=True)
         raise typer.Exit(1)
+
+
+def _has_muscles(model: Model) -> None:
+    if not model.muscles:
+        raise InputError(f"model '{model.name}' has no muscles"
+                         + (f" (disabled: {list(model.disabled_forces)})"
+                            if model.disabled_forces else ""))
 
 
 from . import emg as _emg  # noqa: E402,F401  (registers emg process)

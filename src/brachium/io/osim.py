@@ -129,7 +129,17 @@ class _Reader:
 
     def flag(self, node: Node, tag: str, default: bool) -> bool:
         text = node.child_text(tag)
-        return default if text is None else text.lower() == "true"
+        if text is None or not text.strip():
+            return default
+        value = text.strip().lower()
+        if value not in ("true", "false", "1", "0"):
+            raise self.fail(node, f"<{tag}> must be true or false, got '{text.strip()}'")
+        return value in ("true", "1")
+
+    def enabled(self, node: Node, switch: str = "appliesForce") -> bool:
+        """Whether a force (``appliesForce``) or constraint (``isEnforced``) is on; OpenSim
+        3.x's ``isDisabled`` switches either off too."""
+        return self.flag(node, switch, True) and not self.flag(node, "isDisabled", False)
 
     @staticmethod
     def objects(node: Node | None, set_tag: str) -> list[Node]:
@@ -161,8 +171,9 @@ class _Reader:
         wrap_names = {w.name for w in wraps}
         couplers = []
         for constraint in self.objects(node, "ConstraintSet"):
-            if constraint.tag == "CoordinateCouplerConstraint" and self.flag(constraint,
-                                                                                "isEnforced", True):
+            if not self.enabled(constraint, "isEnforced"):
+                continue                        # OpenSim ignores a constraint it does not enforce
+            if constraint.tag == "CoordinateCouplerConstraint":
                 couplers.append(self.coupler(constraint))
             else:
                 self.warn(constraint, f"{constraint.tag} is not supported yet; skipped")
@@ -176,6 +187,7 @@ class _Reader:
             muscles=tuple(f for f in forces if isinstance(f, Muscle)),
             limit_forces=tuple(f for f in forces if isinstance(f, CoordinateLimitForce)),
             ligaments=tuple(f for f in forces if isinstance(f, Ligament)),
+            disabled_forces=tuple(f for f in forces if isinstance(f, str)),
             wrap_objects=tuple(wraps),
             markers=tuple(self.marker(m) for m in self.objects(node, "MarkerSet")),
             couplers=tuple(couplers),
@@ -311,7 +323,11 @@ class _Reader:
 
     # -- muscles -------------------------------------------------------------------------------
     def force(self, node: Node, wrap_names: set[str], motion: dict[str, str]):
-        """A muscle or coordinate limit force; None (with a warning) for other force types."""
+        """A muscle, ligament or coordinate limit force; its name alone where the file
+        disables it (``appliesForce`` false: it applies no force, as in OpenSim); None (with a
+        warning) for other force types."""
+        if not self.enabled(node):
+            return node.name
         if node.tag == "CoordinateLimitForce":
             return self.limit_force(node, motion)
         if node.tag == "Ligament":
@@ -352,8 +368,6 @@ class _Reader:
 
     def ligament(self, node: Node, wrap_names: set[str]) -> Ligament | None:
         """A ligament; OpenSim's default force-length curve where the file has none."""
-        if not self.flag(node, "appliesForce", True):
-            return None
         path = self.geometry_path(node, wrap_names)
         if path is None:
             return None
@@ -368,8 +382,6 @@ class _Reader:
         """OpenSim's degrees (rotational coordinates) to SI; None if it applies no force. As in
         OpenSim, a coordinate that is neither purely rotational nor translational (a spline
         or scaled transform axis: 'coupled') takes the values as given, unconverted."""
-        if not self.flag(node, "appliesForce", True):
-            return None
         coordinate = (node.child_text("coordinate", "") or "").strip()
         if coordinate not in motion:
             raise self.fail(node, f"coordinate limit force names unknown coordinate "

@@ -11,7 +11,6 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from ..model import Model
 from .atomic import write_atomic
 
 SIMM_KEYS = ("datacolumns", "datarows", "range", "name")
@@ -19,13 +18,13 @@ SIMM_KEYS = ("datacolumns", "datarows", "range", "name")
 
 def read_storage(path: str | Path) -> pd.DataFrame:
     """A ``.sto``/``.mot`` file as a DataFrame: index ``time`` (s), one column per label, values
-    as in the file. ``attrs``: ``name``, ``in_degrees`` (bool), ``header`` (the key/value lines)
-    and ``comments`` (other header lines)."""
+    as in the file. ``attrs``: ``name``, ``in_degrees`` (bool, OpenSim's rule: the header's
+    ``inDegrees``; where it has none, degrees for a file of the old format without a
+    ``version`` line, else radians), ``header`` (the key/value lines), ``comments`` (other header
+    lines), ``source`` (the path) and ``lines`` ((time, line number) of each row, for
+    messages)."""
     path = Path(path)
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as err:
-        raise InputError(f"{path}: cannot read ({err})") from None
+    lines = read_text_lines(path, "OpenSim .sto/.mot")
     end = next((i for i, line in enumerate(lines) if line.strip().lower() == "endheader"), None)
     if end is None:
         raise InputError(f"{path}: no 'endheader' line; not an OpenSim .sto/.mot file")
@@ -38,12 +37,39 @@ def read_storage(path: str | Path) -> pd.DataFrame:
     time = next((j for j, c in enumerate(labels) if c.lower() == "time"), None)
     if time is None:
         raise InputError(f"{path}: no 'time' column in {labels}")
+    repeated = sorted({c for c in labels if labels.count(c) > 1})
+    if repeated:
+        raise InputError(f"{path}, line {body[0][0]}: column label(s) {repeated} used twice")
     frame = pd.DataFrame(np.delete(values, time, axis=1),
                          index=pd.Index(values[:, time], name="time"),
                          columns=labels[:time] + labels[time + 1:])
     frame.attrs.update(name=name, header=header, comments=comments,
-                       in_degrees=header.get("inDegrees", "no").lower() == "yes")
+                       in_degrees=_in_degrees(header), source=str(path),
+                       lines=tuple(zip(values[:, time].tolist(),
+                                       [number for number, _ in body[1:]], strict=True)))
     return frame
+
+
+def read_text_lines(path: Path, kind: str) -> list[str]:
+    """The lines of a text file; errors that say a file is missing, a folder or not text."""
+    if path.is_dir():
+        raise InputError(f"{path}: is a folder, not an {kind} file")
+    try:
+        return path.read_text().splitlines()
+    except UnicodeDecodeError:
+        raise InputError(f"{path}: not a text file (an {kind} file is text)") from None
+    except OSError as err:
+        raise InputError(f"{path}: cannot read ({err.strerror or err})") from None
+
+
+def _in_degrees(header: dict[str, str]) -> bool:
+    """OpenSim 4.6's rule (``Storage``): ``inDegrees=yes``/``no`` where the header says; a file
+    without ``version=`` is of the old SIMM format, whose rotations are in degrees. Departure:
+    OpenSim assumes degrees for an old-format file even where it says ``inDegrees=no``."""
+    stated = header.get("inDegrees")
+    if stated is not None:
+        return stated.strip().lower() == "yes"
+    return "version" not in header
 
 
 def _numbers(path: Path, rows: list[tuple[int, str]], labels: list[str]) -> np.ndarray:
@@ -113,24 +139,3 @@ def write_storage(frame: pd.DataFrame, path: str | Path, *, name: str | None = N
             handle.write("\t".join(f"{v:.10g}" for v in row) + "\n")
 
     return write_atomic(path, write)
-
-
-def motion_coordinates(model: Model, table: pd.DataFrame, *, source: str = "motion"
-                       ) -> np.ndarray:
-    """(N, C) model coordinates (rad, m) from a table of coordinate columns (degrees where the
-    table says ``in_degrees``); coordinates it lacks take their default values, columns that
-    are not coordinates are an error naming them."""
-    unknown = [c for c in table.columns if c not in model.coordinate_names]
-    if unknown:
-        raise InputError(f"{source}: column(s) {unknown} are not coordinates of model "
-                         f"'{model.name}' ({model.coordinate_names})")
-    q = np.tile([c.default_value for c in model.coordinates], (len(table), 1))
-    degrees = table.attrs.get("in_degrees", False)
-    values = table.to_numpy(float)
-    where = {name: j for j, name in enumerate(table.columns)}
-    for i, coordinate in enumerate(model.coordinates):
-        if coordinate.name in where:
-            column = values[:, where[coordinate.name]]
-            rotational = coordinate.motion_type == "rotational"
-            q[:, i] = np.radians(column) if degrees and rotational else column
-    return q

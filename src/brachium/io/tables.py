@@ -9,6 +9,7 @@ import pandas as pd
 
 from ..errors import InputError
 from ..model import Model
+from ..validation.paths import input_file
 from .atomic import write_atomic
 
 
@@ -22,11 +23,14 @@ def read_postures(model: Model, path: str | Path) -> np.ndarray:
     """Postures from a CSV whose columns name coordinates (degrees, optional ``_deg`` suffix;
     translational coordinates in m). Missing coordinates take their default value. Returns
     (N, C) in rad/m."""
-    path = Path(path)
+    path = input_file(path, "postures")
     try:
         table = pd.read_csv(path)
-    except (OSError, pd.errors.ParserError) as err:
+    except (OSError, UnicodeDecodeError, pd.errors.ParserError,
+            pd.errors.EmptyDataError) as err:
         raise InputError(f"{path}: cannot read postures ({err})") from None
+    if table.empty:
+        raise InputError(f"{path}: no postures (the file has no rows)")
     columns = {c.removesuffix("_deg"): c for c in table.columns}
     unknown = [c for c in columns if c not in model.coordinate_names and c != "time"]
     if unknown:

@@ -13,6 +13,7 @@ import pandas as pd
 
 from ..errors import InputError
 from .atomic import write_atomic
+from .storage import read_text_lines
 
 UNITS = {"mm": 1e-3, "m": 1.0, "cm": 1e-2}
 AXES = ("x", "y", "z")
@@ -20,12 +21,10 @@ AXES = ("x", "y", "z")
 
 def read_trc(path: str | Path) -> pd.DataFrame:
     """Markers (m) from a ``.trc``; blanks become NaN. ``attrs``: ``data_rate`` (Hz),
-    ``file_units`` and ``frames`` (the file's frame numbers)."""
+    ``file_units``, ``frames`` (the file's frame numbers), ``source`` (the path) and ``lines``
+    ((time, line number) of each row, for messages)."""
     path = Path(path)
-    try:
-        lines = path.read_text().splitlines()
-    except OSError as err:
-        raise InputError(f"{path}: cannot read ({err})") from None
+    lines = read_text_lines(path, ".trc")
     if len(lines) < 5 or not lines[0].startswith("PathFileType"):
         raise InputError(f"{path}: not a .trc file (first line should start 'PathFileType')")
     settings = dict(zip(lines[1].split("\t"), lines[2].split("\t"), strict=False))
@@ -38,8 +37,10 @@ def read_trc(path: str | Path) -> pd.DataFrame:
     frame = pd.DataFrame(table[:, 2:] * UNITS[units], index=pd.Index(table[:, 1], name="time"),
                          columns=_marker_columns(tuple(markers)))
     frames = [int(f) for f in table[:, 0]]
+    numbers = [n for n, line in enumerate(lines[5:], start=6) if line.strip()]
     frame.attrs.update(data_rate=float(settings.get("DataRate", "nan") or "nan"),
-                       file_units=units, frames=frames)
+                       file_units=units, frames=frames, source=str(path),
+                       lines=tuple(zip(table[:, 1].tolist(), numbers, strict=True)))
     return frame
 
 

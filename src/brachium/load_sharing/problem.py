@@ -84,6 +84,9 @@ def build_problem(model: Model, states: MotionStates, *, cost: str = "stress",
     muscles = list(model.muscles)
     if not muscles:
         raise InputError(f"model '{model.name}' has no muscles to share the load")
+    if activation_floor is not None and not 0 <= activation_floor < 1:
+        raise InputError(f"activation floor must lie in 0..1 (exclusive of 1), got "
+                         f"{activation_floor}")
     lengths, arms = evaluate_geometry(compile_model(model, jit=jit), states.q)
     columns = [model.coordinate_index(c) for c in states.coordinates]
     R = arms[:, :, columns].transpose(0, 2, 1)                      # (N, C, M)
@@ -131,7 +134,7 @@ def _reserves(model: Model, coordinates, reserves) -> list[tuple[str, float]]:
     if unknown:
         raise InputError(f"reserves: {unknown} are not free coordinates of model "
                          f"'{model.name}' ({list(coordinates)})")
-    bad = [c for c, force in reserves.items() if not force > 0]
+    bad = [c for c, force in reserves.items() if not (np.isfinite(force) and force > 0)]
     if bad:
         raise InputError(f"reserves: optimal force of {bad} must be positive")
     return list(reserves.items())

@@ -15,19 +15,27 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..io.atomic import write_atomic
+from ..io.atomic import results_folder, write_atomic
 from ..io.storage import write_storage
 from ..io.tables import write_csv_atomic
 from ..model import Model
 from ..plots import Panel, plot_panels
+from ..validation.paths import output_folder
 from .static_optimization import StaticOptimizationResult
 
 
 def write_load_sharing(result: StaticOptimizationResult, model: Model, out: str | Path, *,
                        baseline: StaticOptimizationResult | None = None,
                        joints: list[str] | None = None) -> list[Path]:
-    """Write ``result`` (and, for the figures, an SLS ``baseline``) into folder ``out``."""
-    out = Path(out)
+    """Write ``result`` (and, for the figures, an SLS ``baseline``) into folder ``out``, all
+    or nothing (a temporary folder published at the end)."""
+    folder = output_folder(out)
+    with results_folder(folder) as staging:
+        written = _write_all(result, model, staging, baseline, joints)
+    return [folder / path.relative_to(staging) for path in written]
+
+
+def _write_all(result, model, out: Path, baseline, joints) -> list[Path]:
     written = []
 
     def table(frame: pd.DataFrame, name: str):

@@ -19,8 +19,10 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from ..io.storage import read_storage
 from ..model import Model
+from ..results import Result
+from ..validation.emg import check_normalised_emg
+from ..validation.motion import as_motion
 from ..motion.inverse_dynamics import MotionStates, motion_states
 from ..muscle.driven import emg_driven_forces
 from .diagnosis import FEASIBLE_WITHOUT_OTHERS, explain_infeasible, minimal_epsilon
@@ -46,7 +48,7 @@ class FrameReport:
 
 
 @dataclass(frozen=True)
-class StaticOptimizationResult:
+class StaticOptimizationResult(Result):
     """``forces`` (N; reserves N·m or N), ``activations`` (the unknown x: activation for
     cost="activation", f / F_o for cost="stress"), ``residuals`` (A x − b per generalized force,
     N·m or N), ``generalized_forces`` (inverse dynamics), ``emg_forces`` (F^EMG, EALS only), all
@@ -70,6 +72,10 @@ class StaticOptimizationResult:
     sensitivity: dict[str, pd.DataFrame] = field(default_factory=dict)
     stability_ratio: pd.Series | None = None
     glenoid: Glenoid | None = None
+    model: Model | None = field(default=None, repr=False, compare=False)
+    backend: str = "vm"
+    """What computed the geometry and dynamics: ``"simd"`` (four-lane machine code) or
+    ``"vm"`` (CasADi's virtual machine)."""
     reaction_cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
     """expressed_in → joint → reaction terms for ``states`` (a copy made with ``replace``
     starts empty, so changed states are never served stale terms)."""
@@ -77,6 +83,33 @@ class StaticOptimizationResult:
     @property
     def solved(self) -> np.ndarray:
         return ~self.forces.isna().any(axis=1).to_numpy()
+
+    @property
+    def success(self) -> bool:
+        """Every frame solved."""
+        return not self.failures
+
+    @property
+    def message(self) -> str:
+        if not self.failures:
+            return f"all {len(self.forces)} frames solved"
+        return (f"{len(self.failures)} of {len(self.forces)} frames failed; first: "
+                f"{self.failures[0]}")
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """Muscle (and reserve) forces per frame, N (N·m for rotational reserves)."""
+        return self.forces
+
+    def write(self, folder: str | Path, *, baseline: StaticOptimizationResult | None = None,
+              joints: list[str] | None = None) -> list[Path]:
+        """Tables, diagnostics, summary and figures (``report.write_load_sharing``) into
+        ``folder``, all or nothing; an SLS ``baseline`` is drawn beside EALS, ``joints``
+        adds their reaction loads."""
+        from .report import write_load_sharing
+
+        if self.model is None:
+            raise InputError("this result has no model to write its figures with")
+        return write_load_sharing(self, self.model, folder, baseline=baseline, joints=joints)
 
     def joint_reactions(self, model: Model, joints: list[str] | None = None, *,
                         expressed_in: str = "ground", forces: pd.DataFrame | None = None
@@ -122,6 +155,7 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
                         stability: Glenoid | None = None, stability_mode: str = "hard",
                         lowpass_hz: float | None = 6.0, epsilon_tolerance: float = 1e-4,
                         emg_max_gap: float = EMG_MAX_GAP, jit: bool = False,
+                        check_range: bool = True,
                         progress: Callable[[int, int], None] | None = None
                         ) -> StaticOptimizationResult:
     """Muscle forces per frame of ``motion`` (coordinates table or ``.mot``), see the module
@@ -134,10 +168,26 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
     :class:`~.stability.Glenoid`, its cone imposed as a hard constraint
     (``stability_mode="hard"``), a penalised soft one (``"soft"``), or only reported
     (``"report"``); the stability ratio per frame is in ``stability_ratio``. ``jit``: muscle
-    geometry as machine code (worth it for long motions and large models; cached on disk)."""
-    if not isinstance(motion, pd.DataFrame):
-        motion = read_storage(motion)
-    states = motion_states(model, motion, lowpass_hz=lowpass_hz, jit=jit)
+    geometry as machine code (worth it for long motions and large models; cached on disk).
+    Inputs are checked first (:mod:`brachium.validation`): the motion's columns, units and
+    ranges (``check_range=False`` takes frames beyond the ranges as they are), EMG within 0..1
+    over the whole motion, the options."""
+    motion = as_motion(motion)
+    if stability_mode not in ("hard", "soft", "report"):
+        raise InputError(f"stability_mode '{stability_mode}': expected 'hard', 'soft' or "
+                         "'report'")
+    if epsilon != "auto":
+        _choose_epsilon(epsilon, np.zeros(0), epsilon_tolerance)      # checks it before solving
+    if not (np.isfinite(epsilon_tolerance) and epsilon_tolerance > 0):
+        raise InputError(f"epsilon_tolerance must be > 0, got {epsilon_tolerance}")
+    states = motion_states(model, motion, lowpass_hz=lowpass_hz, jit=jit, check_range=check_range)
+    if emg is not None:
+        emg = check_normalised_emg(model, emg, states.times)
+        if emg_sd is not None:
+            emg_sd = check_normalised_emg(model, emg_sd, states.times, "EMG standard deviation",
+                                          upper=None)
+    elif emg_sd is not None:
+        raise InputError("emg_sd needs emg (the standard deviation of which EMG?)")
     problem = build_problem(model, states, cost=cost, strength=strength, passive=passive,
                             activation_floor=activation_floor, reserves=reserves, jit=jit)
     lower, upper = problem.lower.copy(), problem.upper.copy()
@@ -146,9 +196,6 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
         eals = _EalsBounds.build(model, problem, states, emg, epsilon, epsilon_tolerance,
                                  emg_max_gap)
         lower, upper = eals.bounds(problem, eals.force, lower, upper)
-    if stability_mode not in ("hard", "soft", "report"):
-        raise InputError(f"stability_mode '{stability_mode}': expected 'hard', 'soft' or "
-                         "'report'")
     terms = (reaction_terms(model, stability.joint, states, "parent", jit)
              if stability is not None else None)
     cone = None
@@ -165,7 +212,8 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
                      "the equations of motion and the bounds")
         note = " (no ε <= 10 makes this frame feasible)" if eals and k in eals.hopeless else ""
         failures.append(FrameReport(int(k), problem.times[k], f"{reason}: {cause}{note}"))
-    result = _result(problem, solutions, eals, failures, states)
+    result = replace(_result(problem, solutions, eals, failures, states), model=model,
+                     backend=states.backend)
     if stability is not None:
         result = replace(result, glenoid=stability,
                          stability_ratio=_stability_ratio(model, terms, stability, result.forces))
@@ -228,7 +276,7 @@ def _driven(model, problem, states, excitations) -> pd.DataFrame:
     """F^EMG along the smoothed motion."""
     smoothed = pd.DataFrame(states.q, index=pd.Index(problem.times, name="time"),
                             columns=model.coordinate_names)
-    return emg_driven_forces(model, smoothed, excitations)
+    return emg_driven_forces(model, smoothed, excitations, check_range=False)
 
 
 def _sensitivity(model, problem, states, eals, emg_sd, x, lower, upper):
@@ -276,9 +324,13 @@ def _solve(problem: LoadSharingProblem, lower, upper, progress, cone=None, block
 
 def _choose_epsilon(epsilon, per_frame, tolerance) -> float:
     if epsilon != "auto":
-        if not float(epsilon) >= 0:
-            raise InputError(f"epsilon must be >= 0 or 'auto', got {epsilon!r}")
-        return float(epsilon)
+        try:
+            value = float(epsilon)
+        except (TypeError, ValueError):
+            value = math.nan
+        if not (math.isfinite(value) and value >= 0):
+            raise InputError(f"epsilon must be a number >= 0 or 'auto', got {epsilon!r}")
+        return value
     worst = np.nanmax(per_frame) if np.isfinite(per_frame).any() else 0.0
     return math.ceil(worst / tolerance - 1e-9) * tolerance
 

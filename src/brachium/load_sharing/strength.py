@@ -21,7 +21,8 @@ import numpy as np
 
 from .. import mathops as mo
 from ..batch import machine_code, map_frames
-from ..errors import InputError, ModelError
+from ..native import native_or_warn
+from ..errors import ModelError, SolverError
 from ..model import Muscle
 from ..muscle import degroote2016, millard2012, thelen2003
 from ..muscle.equilibrium import solve_isometric_equilibrium
@@ -39,7 +40,7 @@ def compliant_tendon_strength(muscles: list[Muscle], mt_length) -> tuple[np.ndar
     for state, level in ((full, "1"), (rest, "0")):
         if not state.converged.all():
             frame = int(np.argmax(~state.converged.all(axis=1)))
-            raise InputError(f"frame {frame}: isometric equilibrium at activation {level} "
+            raise SolverError(f"frame {frame}: isometric equilibrium at activation {level} "
                              f"failed: " + "; ".join(state.failures([m.name for m in muscles])))
     return full.tendon_force - rest.tendon_force, rest.tendon_force
 
@@ -50,7 +51,7 @@ def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed, *, jit: bo
     lengthening speeds (m/s), each (N, M): one mapped call of :func:`_strength_function`, or
     with ``jit`` its four-lane machine code where AVX2 is available (compiled once, cached)."""
     shape = np.shape(mt_length)
-    native = _native_strength(tuple(muscles)) if jit else None
+    native = native_or_warn(_native_strength(tuple(muscles)), "muscle strength") if jit else None
     if native is not None:
         active, passive = native(np.reshape(mt_length, (-1, shape[-1])),
                                  np.reshape(mt_speed, (-1, shape[-1])))

@@ -17,7 +17,8 @@ from .wrap import WrapObject
 @dataclass(frozen=True)
 class Model:
     """Bodies, joints (owning their coordinates), wrap objects, muscles, markers, coordinate
-    couplers, coordinate limit forces and ligaments.
+    couplers, coordinate limit forces and ligaments; the forces the file disables are left out
+    and only named (``disabled_forces``).
 
     ``source`` names the file the model came from (for messages)."""
 
@@ -31,6 +32,8 @@ class Model:
     limit_forces: tuple[CoordinateLimitForce, ...] = ()
     ligaments: tuple[Ligament, ...] = ()
     gravity: tuple[float, float, float] = (0.0, -9.80665, 0.0)
+    disabled_forces: tuple[str, ...] = ()
+    """Force elements the file switches off (``appliesForce`` false): named, never applied."""
     source: str = field(default="", compare=False)
 
     def __post_init__(self):
@@ -120,6 +123,9 @@ class Model:
         return _lookup(self.coordinates, name, "coordinate", self.name)
 
     def muscle(self, name: str) -> Muscle:
+        if name in self.disabled_forces:
+            raise ModelError(f"model '{self.name}': muscle '{name}' is disabled in the model "
+                             "(appliesForce=false)")
         return _lookup(self.muscles, name, "muscle", self.name)
 
     def wrap_object(self, name: str) -> WrapObject:

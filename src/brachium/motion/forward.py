@@ -3,7 +3,8 @@ skeletal dynamics, integrated with a stiff, error-controlled method.
 
 States: free coordinates q (rad, m), their speeds, and per muscle its activation and fibre
 length (m; compliant tendon). Excitations are functions of time, tables (linear between
-samples, held at the ends) or a ``.sto`` of controls. Initial fibre lengths default to isometric
+samples; a table must cover the simulated span, it is never extrapolated) or a ``.sto`` of
+controls; muscles' excitations lie in 0..1. Initial fibre lengths default to isometric
 equilibrium (zero fibre velocity) at the initial posture and activations. Coordinate limit
 forces act where the model has them.
 """
@@ -24,9 +25,13 @@ from scipy.interpolate import interp1d
 from ..batch import map_frames
 from ..compile import compile_model
 from ..dynamics import compile_dynamics, free_coordinates, full_coordinate_vector
-from ..errors import InputError, ModelError
+from ..errors import InputError, ModelError, SolverError
 from ..io.storage import read_storage, write_storage
 from ..model import Model
+from ..results import Result
+from ..validation.excitations import check_excitation_table, check_excitation_values
+from ..validation.paths import input_file
+from ..validation.postures import check_ranges
 from ..muscle.activation import activation_rate
 from ..muscle.contraction import fiber_force_residual, fiber_velocity, rigid_tendon_force, tendon_force
 from ..muscle.equilibrium import solve_isometric_equilibrium
@@ -39,16 +44,20 @@ FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012", "degroote2016", "thelen20
 
 
 @dataclass(frozen=True)
-class SimulationResult:
+class SimulationResult(Result):
     """``states`` per output time (OpenSim's column names: coordinates, ``<c>_u``,
     ``<m>.activation``, ``<m>.fiber_length``); ``muscles``: tendon force (N) per muscle, computed
-    from the states when first asked for; ``message``: the integrator's report."""
+    from the states when first asked for; ``message``: the integrator's report; ``backend``:
+    ``"compiled-loop"`` (the integrator's loop and the right-hand side in C), ``"native"``
+    (CasADi's or SciPy's integrator on the compiled right-hand side) or ``"vm"`` (on CasADi's
+    virtual machine)."""
 
     states: pd.DataFrame
     success: bool
     message: str
     tendon_forces: Callable[[np.ndarray], np.ndarray] = field(repr=False, compare=False)
     """States (K, S) -> tendon forces (K, M), N."""
+    backend: str = "vm"
 
     @functools.cached_property
     def muscles(self) -> pd.DataFrame:
@@ -57,6 +66,12 @@ class SimulationResult:
         forces = self.tendon_forces(self.states.to_numpy())
         return pd.DataFrame(forces.reshape(len(self.states), -1), index=self.states.index,
                             columns=columns)
+
+    def to_dataframe(self) -> pd.DataFrame:
+        return self.states
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        return {"states": self.states, "muscles": self.muscles}
 
     def to_sto(self, path: str | Path) -> Path:
         """Write the states as an OpenSim ``.sto`` (radians)."""
@@ -96,29 +111,58 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     ``reserves``: coordinate actuators, ``{name: (coordinate, optimal force)}``, each adding
     control × optimal force (N·m or N, control unbounded) to a free coordinate; their controls
     come after the muscles' (a callable returns them last, a table names them)."""
-    if t_end <= t_start:
-        raise InputError(f"t_end ({t_end}) must be after t_start ({t_start})")
+    times = _output_times(t_start, t_end, step)
+    for label, value in (("rtol", rtol), ("atol", atol)):
+        if not (np.isfinite(value) and value > 0):
+            raise InputError(f"{label} must be a positive number, got {value}")
     if method not in CVODES_METHODS + SCIPY_METHODS:
         raise InputError(f"method '{method}': expected one of {CVODES_METHODS + SCIPY_METHODS}")
     actuators = _reserve_actuators(model, reserves or {})
-    excite, knots = _excitation_function(model, excitations, [name for name, _, _ in actuators])
+    excite, knots = _excitation_function(model, excitations, [name for name, _, _ in actuators],
+                                         (t_start, t_end))
     first = excite(t_start)                     # checks the excitations before building
     _check_initial(model, initial or {})
     system = _system(model, excitation_floor, actuators)
+    jit = jit and _native_available()
     compiled = _native(model, excitation_floor, actuators) if jit else None
     x0 = _initial_state(model, first[:len(model.muscles)], initial or {}, compiled)
-    times = np.arange(t_start, t_end + step / 2, step)
     run = (model, excitation_floor, actuators, jit, rtol, atol)
     if method in CVODES_METHODS:
-        y, success, message = _cvodes(run, method, excite, knots, x0, times)
+        y, success, message, backend = _cvodes(run, method, excite, knots, x0, times)
     elif method == "RK45" and jit:
         y, success, message = _compiled_rk45(run, excite, knots, x0, times)
+        backend = "compiled-loop"
     else:
         y, success, message = _scipy(run, method, excite, x0, times)
+        backend = "native" if jit else "vm"
     states = pd.DataFrame(y, index=pd.Index(times[:len(y)], name="time"), columns=system.names)
     return SimulationResult(states, success, message,
                             functools.partial(_tendon_forces, model, excitation_floor, actuators,
-                                              jit))
+                                              jit), backend)
+
+
+def _output_times(t_start: float, t_end: float, step: float) -> np.ndarray:
+    """The output times t_start, t_start + step, ... up to t_end (s)."""
+    for label, value in (("t_start", t_start), ("t_end", t_end), ("step", step)):
+        if not np.isfinite(value):
+            raise InputError(f"{label} must be a finite number of seconds, got {value}")
+    if t_end <= t_start:
+        raise InputError(f"t_end ({t_end:g} s) must be after t_start ({t_start:g} s)")
+    if not step > 0:
+        raise InputError(f"step must be > 0 s, got {step:g}")
+    if step > t_end - t_start:
+        raise InputError(f"step {step:g} s is longer than the simulation ({t_end - t_start:g} s)")
+    return np.arange(t_start, t_end + step / 2, step)
+
+
+def _native_available() -> bool:
+    """Whether a C compiler is there for ``jit=True`` (else a warning and the VM)."""
+    from ..native import compiler, jit_fallback
+
+    if compiler() is not None:
+        return True
+    jit_fallback("the forward simulation", "no C compiler (gcc, cc or clang) on PATH")
+    return False
 
 
 CVODES_METHODS = ("adams", "bdf")
@@ -131,25 +175,40 @@ def _cvodes(run, method, excite, knots, x0, times):
     can be, else by CasADi's integrator; BDF falls back to Adams where it fails; where Adams
     fails, it goes on one interval at a time (restarted at each output time), and where that
     fails too, the states up to the last output time reached. (states (K, S), success: reached
-    ``times[-1]``, message)."""
+    ``times[-1]``, message, backend)."""
     grid, pieces = _control_pieces(excite, knots, times)
     rows = np.searchsorted(grid, times[1:])
     model, floor, actuators, jit, rtol, atol = run
-    if jit and method == "adams" and cvodes_adams.available():
+    backend = "native" if jit else "vm"
+    if jit and method == "adams" and _compiled_loop_available():
         out, failure = cvodes_adams.integrate(_native_library(model, floor, actuators), grid,
                                               pieces, x0, rtol, atol, MAX_STEPS)
         if failure is None:
             return (np.vstack([x0, out[rows - 1]]), True,
-                    f"CVODES adams: reached t = {times[-1]:g} s (compiled loop)")
-        return _restarted(run, grid, pieces, x0, rows)   # CasADi's run would fail the same way
+                    f"CVODES adams: reached t = {times[-1]:g} s (compiled loop)", "compiled-loop")
+        return (*_restarted(run, grid, pieces, x0, rows), backend)   # CasADi's would fail too
     try:
         out = np.array(_integrator(run, method, tuple(grid))(x0=x0, u=pieces)["xf"]).T
     except RuntimeError as error:
         if method == "bdf":
-            y, success, message = _cvodes(run, "adams", excite, knots, x0, times)
-            return y, success, f"CVODES BDF failed ({_reason(error)}); Adams: {message}"
-        return _restarted(run, grid, pieces, x0, rows)
-    return np.vstack([x0, out[rows - 1]]), True, f"CVODES {method}: reached t = {times[-1]:g} s"
+            y, success, message, backend = _cvodes(run, "adams", excite, knots, x0, times)
+            return y, success, f"CVODES BDF failed ({_reason(error)}); Adams: {message}", backend
+        return (*_restarted(run, grid, pieces, x0, rows), backend)
+    return (np.vstack([x0, out[rows - 1]]), True, f"CVODES {method}: reached t = {times[-1]:g} s",
+            backend)
+
+
+def _compiled_loop_available() -> bool:
+    """Whether CasADi's CVODES plugin is there for the compiled Adams loop (else a warning, and
+    CasADi's integrator on the compiled right-hand side)."""
+    if cvodes_adams.available():
+        return True
+    from ..native import jit_fallback
+
+    jit_fallback("Adams", "CasADi's CVODES plugin libraries (" + ", ".join(cvodes_adams.PLUGIN)
+                 + ") with the SUNDIALS 2.x interface were not found",
+                 "CasADi's integrator on the compiled right-hand side (slower)")
+    return False
 
 
 def _control_pieces(excite, knots, times) -> tuple[np.ndarray, np.ndarray]:
@@ -214,6 +273,7 @@ def _integrator(run, method: str, grid: tuple | None) -> ca.Function:
     rhs = _native_rhs(model, floor, actuators) if jit else system.rhs
     x, t, u, p = symbol("x", n_x), symbol("t"), symbol("u", 2 * n_u), symbol("p", 2)
     options = {"reltol": rtol, "abstol": atol, "max_num_steps": MAX_STEPS,
+               "disable_internal_warnings": True,
                "linear_multistep_method": method,
                "nonlinear_solver_iteration": "functional" if method == "adams" else "newton"}
     if grid is None:
@@ -383,24 +443,25 @@ def _column(entries) -> ca.SX:
     return ca.vertcat(ca.SX(0, 1), *entries)
 
 
-def _excitation_function(model: Model, excitations: Excitations, reserves=()
+def _excitation_function(model: Model, excitations: Excitations, reserves=(),
+                         span: tuple[float, float] | None = None
                          ) -> tuple[Callable[[float], np.ndarray], np.ndarray]:
-    """The excitations as f(t) -> (muscles + reserves,), and a table's sample times (s)."""
-    names = model.muscle_names + list(reserves)
+    """The excitations as f(t) -> (muscles + reserves,), and a table's sample times (s); a
+    table must cover ``span`` (s; None: its own), and every value is checked
+    (:mod:`brachium.validation.excitations`)."""
+    muscles, reserves = model.muscle_names, list(reserves)
     if callable(excitations) and not isinstance(excitations, pd.DataFrame):
         def checked(t):
-            value = np.asarray(excitations(t), float).ravel()
-            if value.shape != (len(names),):
-                raise InputError(f"excitations({t}) gave {value.shape[0]} values for "
-                                 f"{len(names)} muscles and reserves {names}")
-            return value
+            try:
+                value = np.asarray(excitations(t), float).ravel()
+            except (TypeError, ValueError) as error:
+                raise InputError(f"excitations({t:g}) did not give numbers ({error})") from None
+            return check_excitation_values(t, value, muscles, reserves)
         return checked, np.zeros(0)
-    table = excitations if isinstance(excitations, pd.DataFrame) else read_storage(excitations)
-    missing = [n for n in names if n not in table.columns]
-    if missing:
-        raise InputError(f"excitations: no column for muscle(s) or reserve(s) {missing} (columns "
-                         f"{list(table.columns)})")
-    values, knots = table[names].to_numpy(float), table.index.to_numpy(float)
+    table = (read_storage(input_file(excitations, "excitations"))
+             if isinstance(excitations, str | Path) else excitations)
+    table = check_excitation_table(table, muscles, reserves, span)
+    values, knots = table[muscles + reserves].to_numpy(float), table.index.to_numpy(float)
     return interp1d(knots, values, axis=0, bounds_error=False,
                     fill_value=(values[0], values[-1]), assume_sorted=True), knots
 
@@ -424,7 +485,8 @@ def _initial_state(model, excitation, initial, compiled: ca.Function | None = No
         state = solve_isometric_equilibrium(list(muscles), lengths, a.reshape(1, -1),
                                             compiled=True)
         if not state.converged.all():
-            raise InputError("initial state: " + "; ".join(state.failures(model.muscle_names)))
+            raise SolverError("initial fibre equilibrium: "
+                              + "; ".join(state.failures(model.muscle_names)))
         lm = state.fiber_length.ravel()[compliant]
     return np.concatenate([q, qdot, a, lm])
 
@@ -441,8 +503,11 @@ def _muscle_lengths(model, q, activation, compiled: ca.Function | None) -> np.nd
 
 
 def _check_initial(model: Model, initial: dict) -> None:
-    sizes = {"q": len(free_coordinates(model)), "qdot": len(free_coordinates(model)),
-             "activation": len(model.muscles), "fiber_length": len(_compliant(model))}
+    """``initial``'s keys and sizes, finite values, coordinates (given or default) within their
+    ranges, activations in 0..1 and fibre lengths positive."""
+    names = free_coordinates(model)
+    sizes = {"q": len(names), "qdot": len(names), "activation": len(model.muscles),
+             "fiber_length": len(_compliant(model))}
     unknown = set(initial) - set(sizes)
     if unknown:
         raise InputError(f"initial: unknown key(s) {sorted(unknown)}; expected {list(sizes)}")
@@ -450,4 +515,17 @@ def _check_initial(model: Model, initial: dict) -> None:
         if np.size(value) != sizes[label]:
             raise InputError(f"initial['{label}'] has {np.size(value)} values, expected "
                              f"{sizes[label]}")
-
+        if not np.all(np.isfinite(np.asarray(value, float))):
+            raise InputError(f"initial['{label}'] must be finite, got {np.asarray(value)}")
+    q = np.asarray(initial.get("q", [model.coordinate(c).default_value for c in names]), float)
+    full = np.array([c.default_value for c in model.coordinates])
+    full[[model.coordinate_index(c) for c in names]] = q
+    what = "initial['q']" if "q" in initial else "initial posture (the coordinates' default_value)"
+    check_ranges(model, full[None, :], what)
+    activation = np.asarray(initial.get("activation", []), float)
+    if np.any((activation < 0) | (activation > 1)):
+        j = int(np.argmax((activation < 0) | (activation > 1)))
+        raise InputError(f"initial['activation'] of muscle '{model.muscle_names[j]}' is "
+                         f"{activation[j]:g}; activations lie in 0..1")
+    if np.any(np.asarray(initial.get("fiber_length", []), float) <= 0):
+        raise InputError("initial['fiber_length'] must be > 0 m")

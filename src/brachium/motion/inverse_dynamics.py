@@ -21,25 +21,30 @@ from scipy.interpolate import make_smoothing_spline
 from ..batch import machine_code, map_frames
 from ..dynamics import Dynamics, compile_dynamics
 from ..errors import InputError
-from ..io.storage import motion_coordinates, read_storage
 from ..model import Model
-from .smoothing import differentiate
+from ..native import native_or_warn
+from ..validation.motion import as_motion, motion_coordinates
+from ..validation.sampling import check_times
+from ..validation.tables import source_of
+from .smoothing import MIN_FRAMES, differentiate
 
 
 def inverse_dynamics(model: Model, motion: pd.DataFrame | str | Path, *,
                      lowpass_hz: float | None = 6.0, smoothing: str = "opensim",
-                     dynamics: Dynamics | None = None, jit: bool = False) -> pd.DataFrame:
+                     dynamics: Dynamics | None = None, jit: bool = False,
+                     check_range: bool = True) -> pd.DataFrame:
     """Generalized forces per frame (index time, s; columns ``<coordinate>_moment`` in N·m or
     ``<coordinate>_force`` in N) for ``motion``: a coordinates table (``io.read_storage``, degrees
-    where it says so) or the path of a ``.mot``/``.sto``. ``jit``: the dynamics as machine code
-    (see :func:`motion_states`)."""
-    if not isinstance(motion, pd.DataFrame):
-        motion = read_storage(motion)
+    where it says so) or the path of a ``.mot``/``.sto``, checked as
+    :mod:`brachium.validation.motion` says (``check_range=False``: frames beyond the
+    coordinates' ranges are taken as they are). ``jit``: the dynamics as machine code (see
+    :func:`motion_states`); ``attrs["backend"]`` says which code ran."""
+    motion = as_motion(motion)
     states = motion_states(model, motion, lowpass_hz=lowpass_hz, smoothing=smoothing,
-                           dynamics=dynamics, jit=jit)
-    index = motion.index if motion.index.name == "time" else pd.Index(states.times, name="time")
+                           dynamics=dynamics, jit=jit, check_range=check_range)
+    index = pd.Index(states.times, name="time")
     result = pd.DataFrame(states.tau, index=index, columns=_labels(model, states.coordinates))
-    result.attrs.update(name="Inverse Dynamics", in_degrees=False)
+    result.attrs.update(name="Inverse Dynamics", in_degrees=False, backend=states.backend)
     return result
 
 
@@ -47,7 +52,8 @@ def inverse_dynamics(model: Model, motion: pd.DataFrame | str | Path, *,
 class MotionStates:
     """A motion made ready for inverse dynamics and load sharing: ``q`` (N, C) all model
     coordinates (free ones smoothed), ``qdot``, ``qddot`` and ``tau`` (N, n) of the free
-    ``coordinates``."""
+    ``coordinates``; ``backend``: the code that computed ``tau`` (``"simd"``: four-lane machine
+    code, ``"vm"``: CasADi's virtual machine)."""
 
     times: np.ndarray
     coordinates: tuple[str, ...]
@@ -55,28 +61,30 @@ class MotionStates:
     qdot: np.ndarray
     qddot: np.ndarray
     tau: np.ndarray
+    backend: str = "vm"
 
 
 def motion_states(model: Model, motion: pd.DataFrame | str | Path, *,
                   lowpass_hz: float | None = 6.0, smoothing: str = "opensim",
-                  dynamics: Dynamics | None = None, jit: bool = False) -> MotionStates:
+                  dynamics: Dynamics | None = None, jit: bool = False,
+                  check_range: bool = True) -> MotionStates:
     """Smoothed coordinates, their derivatives and the generalized forces τ = M q̈ + b + g −
     τ_limit of the free coordinates, per frame of ``motion``; ``jit``: τ by machine code
     (four frames per instruction where AVX2 is available)."""
-    if not isinstance(motion, pd.DataFrame):
-        motion = read_storage(motion)
+    motion = as_motion(motion)
+    q_full = motion_coordinates(model, motion, check_range=check_range)
     dynamics = dynamics or compile_dynamics(model)
-    q_full = motion_coordinates(model, motion, source=motion.attrs.get("name") or "motion")
     columns = [model.coordinate_index(n) for n in dynamics.coordinates]
     times = motion.index.to_numpy(float)
-    q, qdot, qddot = _derivatives(times, q_full[:, columns], lowpass_hz, smoothing)
-    batch = _native_inverse(model) if jit else None
+    source = source_of(motion, "motion")
+    q, qdot, qddot = _derivatives(times, q_full[:, columns], lowpass_hz, smoothing, source)
+    batch = native_or_warn(_native_inverse(model), "inverse dynamics") if jit else None
     if batch is not None:
-        tau = batch(q, qdot, qddot)[0]
+        tau, backend = batch(q, qdot, qddot)[0], "simd"
     else:
-        tau = _inverse(dynamics, model, q, qdot, qddot)
+        tau, backend = _inverse(dynamics, model, q, qdot, qddot), "vm"
     q_full[:, columns] = q
-    return MotionStates(times, tuple(dynamics.coordinates), q_full, qdot, qddot, tau)
+    return MotionStates(times, tuple(dynamics.coordinates), q_full, qdot, qddot, tau, backend)
 
 
 def _inverse(dynamics: Dynamics, model: Model, q, qdot, qddot) -> np.ndarray:
@@ -107,11 +115,11 @@ def generalized_force_label(model: Model, coordinate: str) -> str:
     return f"{coordinate}_{'moment' if rotational else 'force'}"
 
 
-def _derivatives(times, q, lowpass_hz, smoothing):
+def _derivatives(times, q, lowpass_hz, smoothing, source):
     if smoothing == "opensim":
-        return differentiate(times, q, lowpass_hz=lowpass_hz)
+        return differentiate(times, q, lowpass_hz=lowpass_hz, what=source)
     if smoothing == "spline":
+        times = check_times(times, source, minimum=MIN_FRAMES)
         splines = [make_smoothing_spline(times, column) for column in q.T]
         return tuple(np.column_stack([s(times, k) for s in splines]) for k in range(3))
     raise InputError(f"smoothing '{smoothing}': expected 'opensim' or 'spline'")
-

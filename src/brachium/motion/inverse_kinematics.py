@@ -27,20 +27,47 @@ from ..io.storage import write_storage
 from ..io.trc import AXES
 from ..kinematics import body_transforms
 from ..model import Model
+from ..native import native_or_warn
+from ..results import Result
+from ..validation.markers import check_marker_table
 
 
 @dataclass(frozen=True)
-class InverseKinematicsResult:
+class InverseKinematicsResult(Result):
     """``coordinates`` (rad, m) per frame (index time, s); ``errors`` per frame, tabulated when
     first asked for: RMS and largest marker distance (m), markers used, the model markers
-    missing from the frame, and the solver's iterations."""
+    missing from the frame, and the solver's iterations; ``converged`` per frame (the step
+    fell below the tolerance within the iteration limit); ``backend``: ``"simd"`` (four-lane
+    machine code) or ``"vm"`` (CasADi's virtual machine)."""
 
     coordinates: pd.DataFrame
     marker_report: Callable[[], pd.DataFrame] = field(repr=False, compare=False)
+    converged: np.ndarray = field(default_factory=lambda: np.zeros(0, bool), repr=False,
+                                  compare=False)
+    backend: str = "vm"
 
     @functools.cached_property
     def errors(self) -> pd.DataFrame:
         return self.marker_report()
+
+    @property
+    def success(self) -> bool:
+        return bool(np.all(self.converged))
+
+    @property
+    def message(self) -> str:
+        stuck = np.flatnonzero(~self.converged)
+        if not stuck.size:
+            return f"all {len(self.coordinates)} frames converged"
+        times = self.coordinates.index.to_numpy()
+        return (f"{stuck.size} frame(s) did not converge in {MAX_ITERATIONS} iterations, "
+                f"first frame {stuck[0]} (t = {times[stuck[0]]:.6g} s)")
+
+    def to_dataframe(self) -> pd.DataFrame:
+        return self.coordinates
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        return {"coordinates": self.coordinates, "marker_errors": self.errors}
 
     def to_mot(self, model: Model, path: str | Path) -> Path:
         """Write the coordinates as an OpenSim motion (rotational coordinates in degrees)."""
@@ -60,16 +87,9 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
     ``jit``: the solver's step as machine code (four frames per instruction where AVX2 is
     available; compiled once, cached on disk)."""
     names = free_coordinates(model)
+    used = check_marker_table(model, markers, weights)
     column = {label: j for j, label in enumerate(markers.columns)}
-    in_table = {label[0] for label in column}
-    used = [m.name for m in model.markers if m.name in in_table]
-    if not used:
-        raise InputError(f"no marker of model '{model.name}' ({[m.name for m in model.markers]}) "
-                         f"is in the marker table")
     weights = weights or {}
-    unknown = set(weights) - {m.name for m in model.markers}
-    if unknown:
-        raise InputError(f"weights for unknown marker(s) {sorted(unknown)}")
     w = np.sqrt(np.repeat([weights.get(n, 1.0) for n in used], 3))
     markers_and_jacobian = _marker_function(model, tuple(names), tuple(used))
     lower, upper = _bounds(model, names)
@@ -81,13 +101,14 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
                          "marker coordinates seen")
     goal, scale = np.where(seen, measured, 0.0), w * seen
     q = np.clip([model.coordinate(n).default_value for n in names], lower, upper)
-    steps = _stepper(_step_function(markers_and_jacobian, tolerance), lower, upper, jit)
-    solved, iterations = [], []
+    steps, backend = _stepper(_step_function(markers_and_jacobian, tolerance), lower, upper, jit)
+    solved, iterations, converged = [], [], []
     for first in range(0, len(goal), BLOCK):
         block = slice(first, first + BLOCK)
-        q_block, its = _solve_block(steps, q, goal[block], scale[block])
+        q_block, its, done = _solve_block(steps, q, goal[block], scale[block])
         solved.append(q_block)
         iterations.append(its)
+        converged.append(done)
         q = q_block[-1]
     q_all = np.vstack(solved)
 
@@ -102,7 +123,8 @@ def inverse_kinematics(model: Model, markers: pd.DataFrame, *,
                              "iterations": np.concatenate(iterations)}, index=markers.index)
 
     return InverseKinematicsResult(pd.DataFrame(q_all, index=markers.index,
-                                                columns=_columns(tuple(names))), marker_report)
+                                                columns=_columns(tuple(names))), marker_report,
+                                   np.concatenate(converged), backend)
 
 
 @functools.lru_cache(maxsize=64)
@@ -139,7 +161,7 @@ def _positions_only(markers_and_jacobian: ca.Function) -> ca.Function:
 
 def _solve_block(steps, start, goal, scale):
     """Levenberg-Marquardt for F frames at once, each from ``start``; (q (F, N), iterations
-    (F,)). ``steps`` (from :func:`_stepper`) takes STEPS_PER_CALL steps of all frames."""
+    (F,), converged (F,)). ``steps`` (from :func:`_stepper`) takes STEPS_PER_CALL steps of all frames."""
     frames = len(goal)
     state = (np.tile(start, (frames, 1)), np.full(frames, 1e-6), np.ones(frames),
              np.zeros(frames))
@@ -147,8 +169,8 @@ def _solve_block(steps, start, goal, scale):
         state = steps(*state, goal, scale)
         if not state[2].any():
             break
-    q, _, _, iterations = state
-    return q, iterations.astype(int)
+    q, _, live, iterations = state
+    return q, iterations.astype(int), live == 0
 
 
 STEPS_PER_CALL = 3
@@ -156,21 +178,21 @@ STEPS_PER_CALL = 3
 
 
 def _stepper(step: ca.Function, lower: np.ndarray, upper: np.ndarray, jit: bool):
-    """(q (F, N), damping, live, iterations (F,), goal, weights (F, 3M)) -> the same four after
+    """((q (F, N), damping, live, iterations (F,), goal, weights (F, 3M)) -> the same four after
     :func:`_step_function`'s steps of each frame: one mapped CasADi call, or four-lane machine
-    code with ``jit`` where available."""
-    native = _native_step(step) if jit else None
+    code with ``jit`` where available; the backend's name)."""
+    native = native_or_warn(_native_step(step), "inverse kinematics") if jit else None
     if native is None:
         def mapped(q, damping, live, iterations, goal, weight):
             out = map_frames(step, q, damping, live, iterations, goal, weight, lower, upper)
             return out[0][:, :, 0], *(v[:, 0, 0] for v in out[1:])
-        return mapped
+        return mapped, "vm"
 
     def machine(q, damping, live, iterations, goal, weight):
         q, damping, live, iterations = native(q, damping[:, None], live[:, None],
                                               iterations[:, None], goal, weight, lower, upper)
         return q, damping[:, 0], live[:, 0], iterations[:, 0]
-    return machine
+    return machine, "simd"
 
 
 @functools.lru_cache(maxsize=16)

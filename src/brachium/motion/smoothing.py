@@ -5,18 +5,24 @@ each column by half its length with a reflected, negated copy (value and slope k
 runs its 3rd-order Butterworth low-pass forward and backward (``Signal::LowpassIIR``: bilinear
 transform with prewarping; the first samples of each pass copied), and differentiates an
 interpolating natural quintic spline of the padded result (``GCVSpline`` of degree 5 with error
-variance 0: third and fourth derivatives zero at the ends). Not reproduced: OpenSim resamples a
-column whose time steps differ by more than machine precision onto its smallest step first (the
-8-digit times of its own files do), which moves its output times by up to ~2e-7 s.
+variance 0: third and fourth derivatives zero at the ends). Like OpenSim, times that are not
+uniform (dropped frames) are resampled onto a uniform grid first and the result is evaluated at
+the given times. Departure: OpenSim resamples wherever steps differ by more than machine
+precision (the 8-digit times of its own files do, which moves its output times by up to
+~2e-7 s); we resample only where they differ by more than ``validation.sampling.UNIFORM_RTOL``.
 """
 
 from __future__ import annotations
+
+import warnings
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
 from scipy.signal import lfilter
 
-from ..errors import InputError
+from ..errors import BrachiumWarning, InputError
+from ..validation.filters import check_cutoff
+from ..validation.sampling import check_times, is_uniform
 
 
 def pad_reflected(values: np.ndarray, size: int) -> np.ndarray:
@@ -34,8 +40,6 @@ def pad_reflected(values: np.ndarray, size: int) -> np.ndarray:
 def butterworth3(values: np.ndarray, dt: float, cutoff: float) -> np.ndarray:
     """OpenSim's ``Signal::LowpassIIR`` along axis 0: 3rd-order Butterworth (Hz ``cutoff``),
     forward then backward; each pass starts from the input's first four samples."""
-    fs = 1 / dt
-    cutoff = min(cutoff, 0.49 * fs)
     wa = np.tan(np.pi * cutoff * dt)
     denom = (wa + 1) * (wa * wa + wa + 1)
     a = np.array([1, 3, 3, 1]) * wa**3 / denom
@@ -57,23 +61,50 @@ def butterworth3(values: np.ndarray, dt: float, cutoff: float) -> np.ndarray:
     return one_pass(one_pass(values)[::-1])[::-1].reshape(shape)
 
 
-def differentiate(times: np.ndarray, values: np.ndarray, *, lowpass_hz: float | None = 6.0
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def differentiate(times: np.ndarray, values: np.ndarray, *, lowpass_hz: float | None = 6.0,
+                  what: str = "motion") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(value, first, second derivative) at ``times`` of each column of ``values`` (N, K):
-    OpenSim's padding and low-pass (``lowpass_hz``; None: no filter) and quintic spline."""
-    times = np.asarray(times, float)
+    OpenSim's padding and low-pass (``lowpass_hz``; None: no filter) and quintic spline.
+    Times that are not uniform are first resampled onto a uniform grid (:func:`uniform_grid`)
+    by an interpolating quintic spline, as OpenSim resamples them, with a warning: the filter
+    assumes equal steps."""
+    times = check_times(times, what, minimum=MIN_FRAMES)
     values = np.asarray(values, float).reshape(len(times), -1)
-    if len(times) < 6:
-        raise InputError(f"{len(times)} frames: differentiation needs at least 6")
-    steps = np.diff(times)
-    if (steps <= 0).any():
-        frame = int(np.argmax(steps <= 0)) + 1
-        raise InputError(f"frame {frame} (t = {times[frame]:g} s): times must increase")
     t, x = times, values
     if lowpass_hz is not None:
-        pad = len(times) // 2
-        t = pad_reflected(times, pad)
-        x = butterworth3(pad_reflected(values, pad), steps.min(), lowpass_hz)
-    ends = [(3, np.zeros(x.shape[1])), (4, np.zeros(x.shape[1]))]
-    spline = make_interp_spline(t, x, k=5, bc_type=(ends, ends), axis=0)
+        if not is_uniform(times):
+            t = uniform_grid(times)
+            x = _quintic(times, values)(t)
+            steps = np.diff(times)
+            warnings.warn(f"{what}: time steps vary from {steps.min():.6g} to {steps.max():.6g} s "
+                          f"(frames missing?); resampled onto a uniform {t[1] - t[0]:.6g} s grid "
+                          "by a quintic spline before the low-pass filter", BrachiumWarning,
+                          stacklevel=3)
+        step = t[1] - t[0]
+        cutoff = check_cutoff(lowpass_hz, 1 / step, f"{what}: low-pass")
+        pad = len(t) // 2
+        x = butterworth3(pad_reflected(x, pad), step, cutoff)
+        t = pad_reflected(t, pad)
+    spline = _quintic(t, x)
     return spline(times), spline(times, 1), spline(times, 2)
+
+
+MIN_FRAMES = 6
+"""Frames the quintic spline needs."""
+
+
+def uniform_grid(times: np.ndarray) -> np.ndarray:
+    """A uniform grid over ``times`` (s) at their smallest step (OpenSim's choice), or at a
+    quarter of the median step where the smallest is shorter (two nearly equal times would
+    otherwise make a huge grid)."""
+    steps = np.diff(times)
+    step = max(float(steps.min()), float(np.median(steps)) / 4)
+    count = int(np.floor((times[-1] - times[0]) / step + 1e-9)) + 1
+    return times[0] + step * np.arange(count)
+
+
+def _quintic(t: np.ndarray, x: np.ndarray):
+    """The interpolating natural quintic spline (third and fourth derivatives zero at the
+    ends) through the samples ``x`` (N, K) at ``t``."""
+    ends = [(3, np.zeros(x.shape[1])), (4, np.zeros(x.shape[1]))]
+    return make_interp_spline(t, x, k=5, bc_type=(ends, ends), axis=0)

@@ -18,8 +18,10 @@ import numpy as np
 import pandas as pd
 
 from ..compile import compile_model
-from ..errors import InputError, ModelError
-from ..io.storage import motion_coordinates
+from ..errors import InputError, ModelError, SolverError
+from ..validation.emg import check_normalised_emg
+from ..validation.motion import motion_coordinates
+from ..validation.tables import as_table, check_finite
 from ..model import Model, Muscle
 from .activation import activation_rate
 from .contraction import fiber_velocity, tendon_force
@@ -28,20 +30,20 @@ from .families import curve_family
 
 
 def emg_driven_forces(model: Model, motion: pd.DataFrame, excitations: pd.DataFrame, *,
-                      rtol: float = 1e-6, atol: float = 1e-9) -> pd.DataFrame:
+                      rtol: float = 1e-6, atol: float = 1e-9, check_range: bool = True
+                      ) -> pd.DataFrame:
     """Tendon force (N) per frame of ``motion`` (coordinates table, as ``io.read_storage``
-    gives it) for each muscle with a column in ``excitations`` (normalised EMG on the same
-    frames, e.g. from ``emg.process_emg(..., times=motion.index)``)."""
-    names = [m for m in model.muscle_names if m in excitations.columns]
-    unknown = [c for c in excitations.columns if c not in model.muscle_names]
-    if unknown:
-        raise InputError(f"excitations: column(s) {unknown} are not muscles of model "
-                         f"'{model.name}'")
+    gives it) for each muscle with a column in ``excitations`` (normalised EMG, 0..1, on the
+    same frames, e.g. from ``emg.process_emg(..., times=motion.index)``)."""
+    q = motion_coordinates(model, motion, check_range=check_range)
     times = motion.index.to_numpy(float)
+    excitations = as_table(excitations, "excitations")
     if not np.array_equal(excitations.index.to_numpy(float), times):
         raise InputError("excitations must be given on the motion's frames (resample them with "
                          "emg.resample(table, motion.index))")
-    q = motion_coordinates(model, motion)
+    excitations = check_normalised_emg(model, excitations, times, "excitations")
+    check_finite(excitations, "excitations")
+    names = [m for m in model.muscle_names if m in excitations.columns]
     columns = [model.muscle_names.index(n) for n in names]
     lengths = np.array(compile_model(model).lengths.map(len(times))(q.T)).T[:, columns]
     muscles = tuple(model.muscles[j] for j in columns)
@@ -54,7 +56,7 @@ def _driven(muscles: tuple[Muscle, ...], times, mt_length, excitation, rtol, ato
     a0 = np.maximum(excitation[0], [m.minimum_activation for m in muscles])
     start = solve_isometric_equilibrium(list(muscles), mt_length[:1], a0[None, :])
     if not start.converged.all():
-        raise InputError(f"at t = {times[0]:g} s: "
+        raise SolverError(f"EMG-driven muscles at t = {times[0]:g} s: "
                          + "; ".join(start.failures([m.name for m in muscles])))
     _, force = _functions(muscles)
     slope = lambda v: np.diff(v, axis=0) / np.diff(times)[:, None]  # noqa: E731
@@ -64,7 +66,7 @@ def _driven(muscles: tuple[Muscle, ...], times, mt_length, excitation, rtol, ato
     try:
         states = np.array(_integrator(muscles, tuple(times), rtol, atol)(x0=x0, u=pieces)["xf"])
     except RuntimeError as error:
-        raise InputError(f"EMG-driven muscles {[m.name for m in muscles]}: integration failed "
+        raise SolverError(f"EMG-driven muscles {[m.name for m in muscles]}: integration failed "
                          f"({error})") from None
     states = np.column_stack([x0, states])
     return np.array(force.map(len(times))(states, mt_length.T)).T
@@ -100,4 +102,5 @@ def _integrator(muscles: tuple[Muscle, ...], times: tuple, rtol: float, atol: fl
     e, lmt = u[:k] + u[k:2 * k] * t, u[2 * k:3 * k] + u[3 * k:] * t
     dae = {"t": t, "x": x, "u": u, "ode": rhs(x, e, lmt)}
     return ca.integrator("driven", "cvodes", dae, times[0], list(times[1:]),
-                         {"reltol": rtol, "abstol": atol, "max_num_steps": 20000})
+                         {"reltol": rtol, "abstol": atol, "max_num_steps": 20000,
+                          "disable_internal_warnings": True})

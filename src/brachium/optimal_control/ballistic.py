@@ -9,9 +9,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
+from ..io.atomic import results_folder
 from ..io.tables import write_csv_atomic
 from ..model import Model
+from ..validation.paths import output_folder
 from .minimum_time import minimum_time
 from .solution import Solution
 
@@ -29,15 +32,15 @@ def ballistic(model: Model, out: str | Path, *, start: dict | None = None,
     ``muscle_dynamics``: "rigid" or "compliant" tendons (:func:`minimum_time`)."""
     solution = minimum_time(model, start or EJC_START, end or EJC_END, nodes=nodes,
                             muscle_dynamics=muscle_dynamics)
-    out = Path(out)
-    written = solution.to_sto(out)
+    out = output_folder(out)
     summary = {"status": solution.status, "iterations": solution.iterations,
                "final_time_s": solution.final_time, "objective": solution.objective,
                "solve_seconds": solution.solve_seconds, "muscle_dynamics": muscle_dynamics}
-    import pandas as pd
-
-    written.append(write_csv_atomic(pd.DataFrame([summary]), out / "summary.csv"))
     present = {k: [m for m in v if m in model.muscle_names]
                for k, v in (groups or EJC_GROUPS).items()}
-    written.append(solution.plot(out / "ballistic.png", {k: v for k, v in present.items() if v}))
-    return solution, written
+    with results_folder(out) as staging:
+        written = solution.to_sto(staging)
+        written.append(write_csv_atomic(pd.DataFrame([summary]), staging / "summary.csv"))
+        written.append(solution.plot(staging / "ballistic.png",
+                                     {k: v for k, v in present.items() if v}))
+    return solution, [out / path.relative_to(staging) for path in written]

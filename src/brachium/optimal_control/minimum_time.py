@@ -22,6 +22,7 @@ import numpy as np
 
 from ..dynamics import free_coordinates
 from ..errors import InputError
+from ..validation.units import coordinate_range, coordinate_value
 from ..model import Model
 from ..muscle.replace import degroote_muscles
 from .problem import OptimalControlProblem
@@ -94,6 +95,8 @@ def minimum_time(model: Model, start: dict[str, float], end: dict[str, float], *
 
 def _check_in_range(model, values, what):
     for name, value in values.items():
-        lo, hi = model.coordinate(name).range
-        if not lo <= value <= hi:
-            raise InputError(f"{what}: {name} = {value:g} is outside its range [{lo:g}, {hi:g}]")
+        coordinate = model.coordinate(name)
+        lo, hi = coordinate.range
+        if not (np.isfinite(value) and lo <= value <= hi):
+            raise InputError(f"{what}: {name} = {coordinate_value(coordinate, value)} is outside "
+                             f"its range {coordinate_range(coordinate)}")

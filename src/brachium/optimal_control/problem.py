@@ -18,6 +18,7 @@ import numpy as np
 
 from ..dynamics import free_coordinates
 from ..errors import InputError
+from ..validation.units import coordinate_value
 from ..model import Model
 from ..motion.forward import _compliant, _system
 from ..muscle import degroote2016
@@ -121,14 +122,22 @@ class OptimalControlProblem:
             for name, value in values.items():
                 i = names.index(name)
                 if not lower[i] <= value <= upper[i]:
-                    raise InputError(f"{what} {name} = {value:g} is outside its range "
-                                     f"[{lower[i]:g}, {upper[i]:g}]")
+                    raise InputError(f"{what} {name} = {_state_value(self.model, name, value)} "
+                                     f"is outside its range [{_state_value(self.model, name, lower[i])}"
+                                     f", {_state_value(self.model, name, upper[i])}]")
         t = self.final_time
         if isinstance(t, tuple) and not 0 < t[0] <= t[1]:
             raise InputError(f"final_time bounds {t}: need 0 < lower <= upper")
         if not isinstance(t, tuple) and not t > 0:
             raise InputError(f"final_time must be > 0, got {t}")
         _check_actuated(self.model, {**self.initial, **self.final})
+
+
+def _state_value(model, name: str, value: float) -> str:
+    """A state's value for messages: a rotational coordinate in rad with degrees beside."""
+    if name in model.coordinate_names:
+        return coordinate_value(model.coordinate(name), value)
+    return f"{value:g}"
 
 
 def _check_tracking(tracking: dict, names: list[str], model: str) -> None:

@@ -11,6 +11,7 @@ import pandas as pd
 from ..io.storage import write_storage
 from ..model import Model
 from ..muscle.families import curve_family
+from ..results import Result
 
 
 @dataclass(frozen=True)
@@ -23,7 +24,7 @@ class Guess:
 
 
 @dataclass(frozen=True)
-class Solution:
+class Solution(Result):
     """IPOPT's ``status`` (e.g. "Solve_Succeeded"), ``success``, ``iterations``, ``objective``,
     ``final_time`` (s), ``states`` and ``controls`` (excitations, then compliant muscles'
     normalised fibre velocities) per node (DataFrames indexed by time), tendon ``forces`` (N),
@@ -58,6 +59,26 @@ class Solution:
                    controls=pd.DataFrame(u.T, index=times, columns=problem.control_names),
                    forces=pd.DataFrame(forces.T, index=times, columns=muscles),
                    solve_seconds=elapsed, violations=violations, model=problem.model)
+
+    @property
+    def message(self) -> str:
+        """IPOPT's status, and where a failed iterate breaks the constraints."""
+        text = f"IPOPT: {self.status} after {self.iterations} iterations"
+        return text if self.success or not self.violations else f"{text}; {self.violations}"
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """States per node (index time, s)."""
+        return self.states
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        return {"states": self.states, "controls": self.controls, "forces": self.forces}
+
+    def figures(self, folder: Path) -> list[Path]:
+        return [self.plot(folder / "solution.png")]
+
+    def summary(self) -> dict:
+        return {"status": self.status, "iterations": self.iterations,
+                "final_time_s": self.final_time, "objective": self.objective}
 
     @property
     def excitations(self) -> pd.DataFrame:
