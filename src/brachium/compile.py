@@ -24,7 +24,7 @@ from .model import (
     WrapEllipsoid,
     WrapSphere,
 )
-from .native import jit_fallback, compiler, native
+from .native import compiler, jit_fallback, native
 from .path import implicit
 from .path.geometry_path import (
     FIRST_PASSES,

@@ -15,8 +15,8 @@ An electromechanical delay shifts the result later in time. Inputs are DataFrame
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
 import warnings
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np

@@ -63,12 +63,14 @@ class Result:
 
 
 def write_table(table: pd.DataFrame, folder: Path, name: str) -> list[Path]:
-    """``table`` as ``<name>.sto`` and ``<name>.csv`` where it is indexed by time, else as
-    ``<name>.csv``."""
-    if table.index.name == "time":
-        return [write_storage(table, folder / f"{name}.sto", name=name),
-                write_csv_atomic(table.reset_index(), folder / f"{name}.csv")]
-    return [write_csv_atomic(table, folder / f"{name}.csv")]
+    """``table`` as ``<name>.sto`` and ``<name>.csv`` where it is numbers indexed by time, else
+    as ``<name>.csv`` (a time index kept as its first column)."""
+    timed = table.index.name == "time"
+    numeric = all(pd.api.types.is_numeric_dtype(table[c]) for c in table.columns)
+    csv = write_csv_atomic(table.reset_index() if timed else table, folder / f"{name}.csv")
+    if timed and numeric:
+        return [write_storage(table, folder / f"{name}.sto", name=name), csv]
+    return [csv]
 
 
 def _json_value(value):

@@ -181,9 +181,30 @@ for name, (make, pattern) in EMG_ERRORS.items():
     case(f"static_optimization/emg_{name}",
          lambda c, make=make: brachium.static_optimization(arm26(c), motion(c), emg=make(c)),
          raises(InputError, pattern))
+
+
+def _on_frames(c, **changes) -> pd.DataFrame:
+    """EMG on the tutorial motion's frames (as emg_driven_forces takes it)."""
+    t = motion(c).index.to_numpy()
+    table = pd.DataFrame({"BIClong": f.smooth_emg(t)}, index=pd.Index(t, name="time"))
+    for name, value in changes.items():
+        table[name] = value
+    return table
+
+
+DRIVEN_ERRORS = {
+    "above_one": (lambda c: _on_frames(c, BIClong=1.2), "'BIClong' is 1.2 at t = 0 s"),
+    "below_zero": (lambda c: _on_frames(c, BIClong=-0.5), "below 0"),
+    "unknown": (lambda c: _on_frames(c).rename(columns={"BIClong": "BIC"}), r"\['BIC'\] name no muscle"),
+    "nan": (lambda c: _on_frames(c, BIClong=np.nan), "fewer than two finite samples"),
+    "third": (lambda c: _on_frames(c).iloc[:40], "must be given on the motion's frames"),
+    "later": (lambda c: _on_frames(c).set_axis(_on_frames(c).index + 0.001), "motion's frames"),
+    "ndarray": (lambda c: _on_frames(c).to_numpy(), "expected a pandas DataFrame"),
+    "string_values": (lambda c: _on_frames(c).astype(str), r"column\(s\) \['BIClong'\] are not numbers"),
+}
+for name, (make, pattern) in DRIVEN_ERRORS.items():
     case(f"emg_driven_forces/{name}", lambda c, make=make: brachium.emg_driven_forces(
-        arm26(c), motion(c).iloc[:-1] if name == "third" else motion(c), make(c)),
-        raises(InputError, pattern))
+        arm26(c), motion(c), make(c)), raises(InputError, pattern))
 
 # -- raw EMG processing ----------------------------------------------------------------------------
 RAW_T = np.arange(0.0, 1.0, 1 / 1500)

@@ -44,23 +44,23 @@ BUILDERS = {
     "mot_extra_column": (f.motion_variant(f.extra_column("r_wrist_flex")), MOT),
     "mot_extra_marker": (f.motion_variant(f.extra_column("r_acromion_tx")), MOT),
     "mot_no_degrees": (f.motion_variant(f.header_without("inDegrees")), MOT),
-    "mot_degrees_no": (f.motion_variant(lambda h, l, r: (
-        [x.replace("inDegrees=yes", "inDegrees=no") for x in h], l, r)), MOT),
+    "mot_degrees_no": (f.motion_variant(lambda h, cols, r: (
+        [x.replace("inDegrees=yes", "inDegrees=no") for x in h], cols, r)), MOT),
     "mot_old_format": (f.motion_variant(f.old_format), MOT),
     "mot_nan_elbow": (f.motion_variant(f.set_cell(40, "r_elbow_flex", "nan")), MOT),
     "mot_nan_shoulder": (f.motion_variant(f.set_cell(7, "r_shoulder_elev", "NaN")), MOT),
     "mot_inf": (f.motion_variant(f.set_cell(12, "r_elbow_flex", "inf")), MOT),
     "mot_text": (f.motion_variant(f.set_cell(30, "r_elbow_flex", "abc")), MOT),
     "mot_comma_decimal": (f.motion_variant(f.set_cell(30, "r_elbow_flex", "12,5")), MOT),
-    "mot_short_row": (f.motion_variant(lambda h, l, r: (h, l, [x[:2] if k == 50 else x
+    "mot_short_row": (f.motion_variant(lambda h, cols, r: (h, cols, [x[:2] if k == 50 else x
                                                                for k, x in enumerate(r)])), MOT),
-    "mot_long_row": (f.motion_variant(lambda h, l, r: (h, l, [x + ["1"] if k == 50 else x
+    "mot_long_row": (f.motion_variant(lambda h, cols, r: (h, cols, [x + ["1"] if k == 50 else x
                                                               for k, x in enumerate(r)])), MOT),
     "mot_nan_time": (f.motion_variant(f.set_cell(20, "time", "nan")), MOT),
     "mot_swapped": (f.motion_variant(f.swap_rows(60, 61)), MOT),
-    "mot_repeated_time": (f.motion_variant(lambda h, l, r: (
-        h, l, [r[k - 1][:1] + x[1:] if k == 70 else x for k, x in enumerate(r)])), MOT),
-    "mot_reversed": (f.motion_variant(lambda h, l, r: (h, l, r[::-1])), MOT),
+    "mot_repeated_time": (f.motion_variant(lambda h, cols, r: (
+        h, cols, [r[k - 1][:1] + x[1:] if k == 70 else x for k, x in enumerate(r)])), MOT),
+    "mot_reversed": (f.motion_variant(lambda h, cols, r: (h, cols, r[::-1])), MOT),
     "mot_every_5th_dropped": (f.motion_variant(f.keep_rows(lambda k, n: k % 5 != 4)), MOT),
     "mot_every_3rd_dropped": (f.motion_variant(f.keep_rows(lambda k, n: k % 3 != 2)), MOT),
     "mot_random_dropped": (f.motion_variant(f.keep_rows(
@@ -74,7 +74,7 @@ BUILDERS = {
     "mot_reordered": (f.motion_variant(f.reorder_columns), MOT),
     "mot_time_last": (f.motion_variant(f.time_last), MOT),
     "mot_duplicate_label": (f.motion_variant(f.duplicate_label), MOT),
-    "mot_no_time": (f.motion_variant(lambda h, l, r: (h, ["frame"] + l[1:], r)), MOT),
+    "mot_no_time": (f.motion_variant(lambda h, cols, r: (h, ["frame"] + cols[1:], r)), MOT),
     "mot_no_endheader": (f.write_text("Coordinates\nversion=1\ntime\tr_elbow_flex\n0\t1\n"), MOT),
     "mot_only_header": (f.write_text("Coordinates\nversion=1\ninDegrees=yes\nendheader\n"), MOT),
     "mot_empty": (f.write_text(""), MOT),
@@ -84,8 +84,8 @@ BUILDERS = {
     "mot_elbow_minus_5": (f.motion_variant(f.scaled("r_elbow_flex", -5.0, range(0, 3))), MOT),
     "mot_shoulder_200": (f.motion_variant(f.scaled("r_shoulder_elev", 200.0, range(60, 61))), MOT),
     "mot_elbow_half_degree_below": (f.motion_variant(f.scaled("r_elbow_flex", -0.4, [0])), MOT),
-    "mot_degrees_in_radians": (f.motion_variant(lambda h, l, r: (
-        [x.replace("inDegrees=yes", "inDegrees=no") for x in h], l,
+    "mot_degrees_in_radians": (f.motion_variant(lambda h, cols, r: (
+        [x.replace("inDegrees=yes", "inDegrees=no") for x in h], cols,
         [[x[0], x[1], repr(float(x[2]) + 100.0)] for x in r])), MOT),
     "mot_spaces": (f.spaced_motion, MOT),
     # EMG ----------------------------------------------------------------------------------
@@ -116,17 +116,17 @@ BUILDERS = {
     "mvc_trilong_only": (f.raw_emg(channels=("TRIlong",)), ".sto"),
     # controls -----------------------------------------------------------------------------
     "controls": (copy(f.CONTROLS), ".sto"),
-    "controls_five": (f.controls_variant(lambda h, l, r: (
-        h, l, [[x[0], "5.0", *x[2:]] if k > 100 else x for k, x in enumerate(r)])), ".sto"),
-    "controls_negative": (f.controls_variant(lambda h, l, r: (
-        h, l, [[x[0], x[1], "-0.2", *x[3:]] if k == 10 else x for k, x in enumerate(r)])), ".sto"),
-    "controls_nan": (f.controls_variant(lambda h, l, r: (
-        h, l, [[x[0], x[1], x[2], "nan", *x[4:]] if k == 200 else x for k, x in enumerate(r)])),
+    "controls_five": (f.controls_variant(lambda h, cols, r: (
+        h, cols, [[x[0], "5.0", *x[2:]] if k > 100 else x for k, x in enumerate(r)])), ".sto"),
+    "controls_negative": (f.controls_variant(lambda h, cols, r: (
+        h, cols, [[x[0], x[1], "-0.2", *x[3:]] if k == 10 else x for k, x in enumerate(r)])), ".sto"),
+    "controls_nan": (f.controls_variant(lambda h, cols, r: (
+        h, cols, [[x[0], x[1], x[2], "nan", *x[4:]] if k == 200 else x for k, x in enumerate(r)])),
         ".sto"),
-    "controls_no_bra": (f.controls_variant(lambda h, l, r: (
-        h, [c for c in l if c != "BRA"], [x[:6] + x[7:] for x in r])), ".sto"),
-    "controls_empty": (f.controls_variant(lambda h, l, r: (h, l, [])), ".sto"),
-    "controls_one_row": (f.controls_variant(lambda h, l, r: (h, l, r[:1])), ".sto"),
+    "controls_no_bra": (f.controls_variant(lambda h, cols, r: (
+        h, [c for c in cols if c != "BRA"], [x[:6] + x[7:] for x in r])), ".sto"),
+    "controls_empty": (f.controls_variant(lambda h, cols, r: (h, cols, [])), ".sto"),
+    "controls_one_row": (f.controls_variant(lambda h, cols, r: (h, cols, r[:1])), ".sto"),
     # models -------------------------------------------------------------------------------
     "arm26": (copy(f.ARM26), ".osim"),
     "arm26_no_biclong": (f.model_variant(f.disable_muscle("BIClong")), ".osim"),
@@ -145,9 +145,10 @@ BUILDERS = {
     "trc_renamed": (f.trc_variant(f.rename_markers), ".trc"),
     "trc_blank_frame": (f.trc_variant(f.blank_frame), ".trc"),
     "trc_not": (f.write_text("frame,time,x\n1,0,0\n"), ".trc"),
-    "trc_bad_units": (f.trc_variant(lambda l: l[:2] + [l[2].replace("\tmm\t", "\tfurlong\t")] + l[3:]),
-                      ".trc"),
-    "trc_text": (f.trc_variant(lambda l: l[:8] + [l[8].replace("\t", "\tx", 3)] + l[9:]), ".trc"),
+    "trc_bad_units": (f.trc_variant(lambda lines: [*lines[:2], lines[2].replace("\tmm\t", "\tfurlong\t"),
+                                                   *lines[3:]]), ".trc"),
+    "trc_text": (f.trc_variant(lambda lines: [*lines[:8], lines[8].replace("\t", "\tx", 3), *lines[9:]]),
+                 ".trc"),
     "trc_binary": (f.write_bytes(bytes(range(256)) * 4), ".trc"),
     # postures and torque data -------------------------------------------------------------
     "postures": (f.write_text("r_shoulder_elev,r_elbow_flex\n0,0\n0,90\n45,30\n"), ".csv"),

@@ -9,6 +9,7 @@ from __future__ import annotations
 from .expect import fails, works
 from .oracles import (
     ID_DROPPED_RMS,
+    at_most_warnings,
     clean_id,
     files_written,
     id_matches,
@@ -169,9 +170,9 @@ case("so-eals/emg_sd_negative", [*EALS, "{emg}", "--emg-sd", "{emg_sd_negative}"
 case("so-eals/emg_sd_without_emg", ["so", "{arm26}", "{mot}", *SO_OUT, "--emg-sd", "{emg_sd}"],
      fails(INPUT, "emg_sd needs emg"))
 case("so-eals/short_gap", [*EALS, "{emg_short_gap}"], works(files_written("so/forces.sto")))
-case("so-eals/long_gap", [*EALS, "{emg_long_gap}"],
-     works(files_written("so/forces.sto"), warns=("EMG of BIClong missing for longer than 0.1 s",
-                                                  r"\d+ more like")))
+case("so-eals/long_gap", [*EALS, "{emg_long_gap}"],        # 35 frames released: 4 lines
+     works(files_written("so/forces.sto"), at_most_warnings(4),
+           warns=("EMG of BIClong missing for longer than 0.1 s", r"32 more like")))
 for value, pattern in {"-0.1": "epsilon must be a number >= 0", "abc": "--epsilon 'abc'",
                        "inf": "epsilon must be a number >= 0", "nan": "epsilon must be"}.items():
     case(f"so-eals/epsilon={value}", [*EALS, "{emg}", "--epsilon", value], fails(INPUT, pattern))

@@ -105,7 +105,8 @@ def jitter_times(size: float):
     def edit(header, labels, rows):
         noise = np.random.default_rng(0).uniform(-size, size, len(rows))
         noise[0] = 0.0
-        return header, labels, [[repr(float(r[0]) + float(e))] + r[1:] for r, e in zip(rows, noise)]
+        moved = [repr(float(r[0]) + float(e)) for r, e in zip(rows, noise, strict=True)]
+        return header, labels, [[t] + r[1:] for t, r in zip(moved, rows, strict=True)]
     return edit
 
 

@@ -120,3 +120,11 @@ def output_has(*patterns: str):
         for pattern in patterns:
             assert pattern in result.output, f"{pattern!r} not in:\n{result.output}"
     return check
+
+
+def at_most_warnings(count: int):
+    """Repeated warnings are summarised: no more than ``count`` warning lines."""
+    def check(result, context):
+        lines = [line for line in result.output.splitlines() if line.startswith("warning: ")]
+        assert len(lines) <= count, "\n".join(lines)
+    return check

@@ -22,9 +22,9 @@ from scipy.optimize import least_squares
 from ..compile import compile_model
 from ..errors import InputError
 from ..model import Model
+from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..results import Result
 from ..validation.paths import input_file
-from ..muscle.equilibrium import solve_isometric_equilibrium
 from .geometry import evaluate_geometry
 from .protocols import Protocol
 

@@ -25,8 +25,8 @@ from ..io.atomic import results_folder, write_atomic
 from ..io.tables import write_csv_atomic
 from ..loading import load_model
 from ..model import Model
-from ..results import Result
 from ..plots import Panel, plot_panels
+from ..results import Result
 from ..validation.paths import output_folder
 from .holzbaur import (
     CITATION,

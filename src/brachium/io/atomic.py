@@ -41,23 +41,12 @@ def folder_mode() -> int:
 
 
 def write_atomic(path: str | Path, write: Callable[[IO[str]], None]) -> Path:
-    """Call ``write(handle)`` on a temporary file beside ``path`` and rename it to ``path``, so a
-    crash never leaves half a file (nor destroys the previous one)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    PENDING.add(Path(tmp))
-    try:
-        with os.fdopen(fd, "w", newline="") as handle:
+    """Call ``write(handle)`` on a temporary text file beside ``path`` and rename it to
+    ``path``, so a crash never leaves half a file (nor destroys the previous one)."""
+    def to_file(tmp: Path) -> None:
+        with open(tmp, "w", newline="") as handle:
             write(handle)
-        os.chmod(tmp, file_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    finally:
-        PENDING.discard(Path(tmp))
-    return path
+    return write_binary_atomic(path, to_file)
 
 
 def write_binary_atomic(path: str | Path, write: Callable[[Path], None]) -> Path:
@@ -65,7 +54,8 @@ def write_binary_atomic(path: str | Path, write: Callable[[Path], None]) -> Path
     ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix or ".tmp",
+                               dir=path.parent)
     os.close(fd)
     PENDING.add(Path(tmp))
     try:

@@ -42,17 +42,10 @@ def _write_all(result, model, out: Path, baseline, joints) -> list[Path]:
         written.append(write_storage(frame, out / f"{name}.sto", name=name, in_degrees=False))
         written.append(write_csv_atomic(frame.reset_index(), out / f"{name}.csv"))
 
-    table(result.forces, "forces")
-    table(result.activations, "activations")
-    table(result.residuals, "residuals")
-    table(result.generalized_forces, "inverse_dynamics")
-    if result.emg_forces is not None:
-        table(result.emg_forces, "emg_forces")
-    reactions = result.joint_reactions(model, joints) if joints else None
-    if reactions is not None:
-        table(reactions, "joint_reactions")
-    if result.stability_ratio is not None:
-        table(result.stability_ratio.to_frame(), "stability_ratio")
+    for name, frame in result.tables().items():
+        table(frame, name)
+    if joints:
+        table(result.joint_reactions(model, joints), "joint_reactions")
     reports = [("failure", r) for r in result.failures] + [("warning", r) for r in result.warnings]
     diagnostics = pd.DataFrame([(kind, r.frame, r.time, r.message) for kind, r in reports],
                                columns=["kind", "frame", "time", "message"])
@@ -65,7 +58,8 @@ def _write_all(result, model, out: Path, baseline, joints) -> list[Path]:
 
 def _summary(result: StaticOptimizationResult) -> dict:
     residual = np.abs(result.residuals.to_numpy())
-    return {"frames": len(result.forces), "solved": int(result.solved.sum()),
+    return {"success": result.success, "message": result.message,
+            "frames": len(result.forces), "solved": int(result.solved.sum()),
             "failed_frames": [r.frame for r in result.failures],
             "epsilon": result.epsilon,
             "largest_residual": float(np.nanmax(residual)) if np.isfinite(residual).any() else None,

@@ -20,11 +20,11 @@ import pandas as pd
 
 from ..errors import InputError
 from ..model import Model
+from ..motion.inverse_dynamics import MotionStates, motion_states
+from ..muscle.driven import emg_driven_forces
 from ..results import Result
 from ..validation.emg import check_normalised_emg
 from ..validation.motion import as_motion
-from ..motion.inverse_dynamics import MotionStates, motion_states
-from ..muscle.driven import emg_driven_forces
 from .diagnosis import FEASIBLE_WITHOUT_OTHERS, explain_infeasible, minimal_epsilon
 from .joint_reaction import joint_reactions, reaction_terms
 from .problem import LoadSharingProblem, build_problem
@@ -99,6 +99,16 @@ class StaticOptimizationResult(Result):
     def to_dataframe(self) -> pd.DataFrame:
         """Muscle (and reserve) forces per frame, N (N·m for rotational reserves)."""
         return self.forces
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        """The tables :meth:`write` puts in the folder, by file stem (with figures beside)."""
+        tables = {"forces": self.forces, "activations": self.activations,
+                  "residuals": self.residuals, "inverse_dynamics": self.generalized_forces}
+        if self.emg_forces is not None:
+            tables["emg_forces"] = self.emg_forces
+        if self.stability_ratio is not None:
+            tables["stability_ratio"] = self.stability_ratio.to_frame()
+        return tables
 
     def write(self, folder: str | Path, *, baseline: StaticOptimizationResult | None = None,
               joints: list[str] | None = None) -> list[Path]:

@@ -28,15 +28,15 @@ from ..dynamics import compile_dynamics, free_coordinates, full_coordinate_vecto
 from ..errors import InputError, ModelError, SolverError
 from ..io.storage import read_storage, write_storage
 from ..model import Model
-from ..results import Result
-from ..validation.excitations import check_excitation_table, check_excitation_values
-from ..validation.paths import input_file
-from ..validation.postures import check_ranges
 from ..muscle.activation import activation_rate
 from ..muscle.contraction import fiber_force_residual, fiber_velocity, rigid_tendon_force, tendon_force
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family
+from ..results import Result
 from ..staged_geometry import staged_geometry
+from ..validation.excitations import check_excitation_table, check_excitation_values
+from ..validation.paths import input_file
+from ..validation.postures import check_ranges
 from . import cvodes_adams, dormand_prince
 
 Excitations = Callable[[float], np.ndarray] | pd.DataFrame | str | Path

@@ -19,10 +19,10 @@ import pandas as pd
 
 from ..compile import compile_model
 from ..errors import InputError, ModelError, SolverError
+from ..model import Model, Muscle
 from ..validation.emg import check_normalised_emg
 from ..validation.motion import motion_coordinates
 from ..validation.tables import as_table, check_finite
-from ..model import Model, Muscle
 from .activation import activation_rate
 from .contraction import fiber_velocity, tendon_force
 from .equilibrium import solve_isometric_equilibrium

@@ -22,9 +22,9 @@ import numpy as np
 
 from ..dynamics import free_coordinates
 from ..errors import InputError
-from ..validation.units import coordinate_range, coordinate_value
 from ..model import Model
 from ..muscle.replace import degroote_muscles
+from ..validation.units import coordinate_range, coordinate_value
 from .problem import OptimalControlProblem
 from .rest_state import rest_state
 from .solution import Solution, compliant_guess

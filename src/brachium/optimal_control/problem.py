@@ -18,11 +18,11 @@ import numpy as np
 
 from ..dynamics import free_coordinates
 from ..errors import InputError
-from ..validation.units import coordinate_value
 from ..model import Model
 from ..motion.forward import _compliant, _system
 from ..muscle import degroote2016
 from ..muscle.families import curve_family, minimum_fiber_length
+from ..validation.units import coordinate_value
 
 SPEED_LIMIT = 50.0          # rad/s (or m/s): default bound on every speed
 FIBER_LENGTH_RANGE = (0.2, 1.8)   # x optimal fibre length: the De Groote-Fregly curves' span

@@ -16,18 +16,17 @@ Rules, in the order they are checked:
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
-
-from pathlib import Path
 
 from ..errors import InputError
 from ..io.storage import read_storage
 from ..model import Model
 from .paths import input_file
 from .postures import check_ranges
-from .tables import as_table, row_place, source_of
+from .tables import as_table, check_finite, row_place, source_of
 
 RANGE_MARGIN = {"rotational": math.radians(1.0), "translational": 1e-3}
 """How far (rad, m) a motion may go beyond a coordinate's range before it is refused."""
@@ -41,12 +40,8 @@ def motion_coordinates(model: Model, table: pd.DataFrame, *, source: str = "moti
     table = as_table(table, source)
     source = source_of(table, source)
     _check_columns(model, table, source)
+    check_finite(table, source, kind="coordinate")
     values = table.to_numpy(float)
-    bad = np.argwhere(~np.isfinite(values))
-    if bad.size:
-        k, j = bad[0]
-        raise InputError(f"{source}: coordinate '{table.columns[j]}' is {values[k, j]} at "
-                         f"{row_place(table, int(k))}; every value must be finite")
     degrees = bool(table.attrs.get("in_degrees", False))
     q = np.tile([c.default_value for c in model.coordinates], (len(table), 1))
     for j, name in enumerate(table.columns):

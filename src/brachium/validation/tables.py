@@ -46,13 +46,14 @@ def as_table(table, what: str, *, minimum_frames: int = 1) -> pd.DataFrame:
     return table
 
 
-def check_finite(table: pd.DataFrame, what: str, columns=None) -> None:
+def check_finite(table: pd.DataFrame, what: str, columns=None, kind: str = "column") -> None:
     """Every value of ``columns`` (default all) finite; else an error naming the first
-    non-finite value's column and row."""
+    non-finite value's ``kind`` (e.g. "coordinate") and row."""
     part = table if columns is None else table[list(columns)]
     values = part.to_numpy(float)
     bad = np.argwhere(~np.isfinite(values))
     if bad.size:
         k, j = bad[0]
-        raise InputError(f"{source_of(table, what)}: column '{part.columns[j]}' is "
-                         f"{values[k, j]} at {row_place(table, int(k))}; values must be finite")
+        raise InputError(f"{source_of(table, what)}: {kind} '{part.columns[j]}' is "
+                         f"{values[k, j]} at {row_place(table, int(k))}; every value must be "
+                         "finite")
