@@ -227,6 +227,7 @@ FORWARD_OPTIONS = {
     ("--step", "-0.01"): "step must be > 0 s",
     ("--step", "5"): "step 5 s is longer than the simulation",
     ("--step", "nan"): "step must be a finite number",
+    ("--step", "1e-9"): "makes 170,000,001 output times",
     ("--method", "euler"): "method 'euler'",
     ("--t-start", "0.0"): "covers 0.03 to 0.99 s",
     ("--t-start", "0.5"): r"t_end \(0.2 s\) must be after t_start \(0.5 s\)",
@@ -249,6 +250,7 @@ for command, out in (("moment-arms", "{out}/ma.csv"), ("strength", "{out}/s.csv"
         ("--step", "0"): "--step 0: the sweep's step must be > 0 degrees",
         ("--step", "-5"): "--step -5",
         ("--step", "nan"): "--step nan",
+        ("--step", "1e-9"): "--step 1e-09 makes 90,000,000,001 postures; at most 1,000,000",
         ("--from", "90", "--to", "0"): "--from 90 is after --to 0",
         ("--to", "200"): r"frame 27, coordinate 'r_elbow_flex' = 2.35619 rad \(135°\) is outside its range 0 .. 130°",
         ("--from", "-30"): r"\(-30°\) is outside its range",
@@ -365,7 +367,8 @@ for options, pattern in {("--start", "elbow_flexion"): "--start 'elbow_flexion':
                          ("--end", "elbow_flexion=170"): r"elbow_flexion = 2.96706 rad \(170°\) is outside its range",
                          ("--start", "pro_sup=-120"): r"\(-120°\) is outside its range",
                          ("--tendons", "springy"): "--tendons 'springy'",
-                         ("--nodes", "1"): "--nodes 1"}.items():
+                         ("--nodes", "1"): "--nodes 1: between 2 and 2000",
+                         ("--nodes", "100000"): "--nodes 100000: between 2 and 2000"}.items():
     case(f"ballistic/{'='.join(options)}", [*BALLISTIC, *options], fails(INPUT, pattern))
 case("ballistic/output_is_a_file", ["ballistic", "ejc", "--nodes", "5", "-o", "{a_file}"],
      fails(INPUT, "is a file; give a folder"))

@@ -79,22 +79,26 @@ def _brachium(*args, **options) -> subprocess.Popen:
                             stderr=subprocess.PIPE, text=True, **options)
 
 
-@pytest.mark.parametrize("stage", ["protocols", "ipopt"])
+@pytest.mark.parametrize("stage", ["python", "ipopt"])
 def test_ctrl_c_ends_the_command_with_130_and_one_line(tmp_path, stage):
-    """Ctrl-C during ``brachium demo`` (in Python, and inside IPOPT's compiled solve): exit 130
-    within a few seconds, one line on stderr, no traceback, no output folder, nothing left."""
-    out = tmp_path / "demo"
-    process = _brachium("demo", "-o", str(out))
-    marker = "[2/4]" if stage == "protocols" else "[4/4]"
-    deadline = time.time() + 240
-    seen = ""
-    while marker not in seen and time.time() < deadline:
-        line = process.stdout.readline()
-        if not line:
-            break
-        seen += line
-    assert marker in seen, seen
-    time.sleep(0.5 if stage == "protocols" else 2.0)
+    """Ctrl-C during ``brachium demo``'s protocols (Python), and 8 s into a 30 s ``brachium
+    ballistic`` (inside IPOPT's compiled solve, which reports the interrupt as its own stop and
+    returns): exit 130 within a few seconds, one error line, no traceback, no output folder."""
+    out = tmp_path / "results"
+    if stage == "python":
+        process = _brachium("demo", "-o", str(out))
+        seen, deadline = "", time.time() + 240
+        while "[2/4]" not in seen and time.time() < deadline:
+            line = process.stdout.readline()
+            if not line:
+                break
+            seen += line
+        assert "[2/4]" in seen, seen
+        time.sleep(0.5)
+    else:
+        process = _brachium("ballistic", "ejc", "--nodes", "120", "-o", str(out))
+        time.sleep(8.0)
+        assert process.poll() is None
     sent = time.time()
     process.send_signal(signal.SIGINT)
     _, stderr = process.communicate(timeout=30)

@@ -58,10 +58,16 @@ def handled(command: Callable) -> Callable:
 
     @functools.wraps(command)
     def run(*args, **kwargs):
-        with warnings_as_lines(), interrupt_guard():
+        with warnings_as_lines(), interrupt_guard() as interrupted:
             try:
-                return command(*args, **kwargs)
-            except typer.Exit:
+                value = command(*args, **kwargs)
+                if interrupted.is_set():           # a compiled solver swallowed Ctrl-C
+                    raise KeyboardInterrupt
+                return value
+            except typer.Exit as done:
+                if interrupted.is_set() and done.exit_code != INTERRUPTED:
+                    fail("interrupted; nothing half-written, earlier results left as they "
+                         "were", INTERRUPTED)
                 raise
             except KeyboardInterrupt:
                 fail("interrupted; nothing half-written, earlier results left as they were",

@@ -21,17 +21,21 @@ import threading
 from collections.abc import Iterator
 from pathlib import Path
 
-from ..io.atomic import PENDING
+from ..io.atomic import INTERRUPTED, PENDING
 
 GRACE = 2.0     # s from Ctrl-C to a forced exit where the command has not ended by itself
-INTERRUPTED = 130
+EXIT_INTERRUPTED = 130
 
 
 @contextlib.contextmanager
-def interrupt_guard() -> Iterator[None]:
-    """Within the block, Ctrl-C ends the process within :data:`GRACE` s (main thread only)."""
+def interrupt_guard() -> Iterator[threading.Event]:
+    """Within the block, Ctrl-C ends the process within :data:`GRACE` s (main thread only);
+    yields :data:`~brachium.io.atomic.INTERRUPTED`, set from the moment Ctrl-C arrives, so a
+    command that carries on (a compiled solver may swallow the interrupt) is still ended as
+    interrupted, and nothing is renamed into place after it."""
+    INTERRUPTED.clear()
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield INTERRUPTED
         return
     reader, writer = socket.socketpair()
     writer.setblocking(False)
@@ -39,13 +43,13 @@ def interrupt_guard() -> Iterator[None]:
         previous = signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
     except ValueError:                   # not the main interpreter
         reader.close(), writer.close()
-        yield
+        yield INTERRUPTED
         return
     done = threading.Event()
     watcher = threading.Thread(target=_watch, args=(reader, done), daemon=True)
     watcher.start()
     try:
-        yield
+        yield INTERRUPTED
     finally:
         done.set()
         signal.set_wakeup_fd(previous)
@@ -63,12 +67,15 @@ def _watch(reader: socket.socket, done: threading.Event) -> None:
             return
         if done.is_set() or not data:
             return
-        if signal.SIGINT in data and not done.wait(GRACE):
+        if signal.SIGINT not in data:
+            continue
+        INTERRUPTED.set()
+        if not done.wait(GRACE):
             _remove_pending()
             sys.stderr.write("error: interrupted; nothing half-written, earlier results left "
                              "as they were\n")
             sys.stderr.flush()
-            os._exit(INTERRUPTED)
+            os._exit(EXIT_INTERRUPTED)
 
 
 def _remove_pending() -> None:

@@ -45,6 +45,8 @@ app = typer.Typer(cls=BrachiumGroup, add_completion=False, no_args_is_help=True,
 MODEL_HELP = "An OpenSim 4 .osim file, or the name of a built-in model."
 SET_HELP = "Fix another coordinate, e.g. --set r_shoulder_elev=45 (degrees). Repeatable."
 OUTPUT = ("--output", "-o")
+MAX_SWEEP = 1_000_000     # postures a sweep may hold (a typo in --step must not hang)
+MAX_NODES = 2_000         # collocation intervals of --nodes
 
 
 def _load(model: str) -> Model:
@@ -62,6 +64,10 @@ def _sweep(model: Model, coordinate: str, start: float, stop: float, step: float
     if stop < start:
         raise InputError(f"--from {start:g} is after --to {stop:g}: a sweep runs from --from "
                          "up to --to (degrees)")
+    count = int((stop - start) / step) + 1
+    if count > MAX_SWEEP:
+        raise InputError(f"--from {start:g} --to {stop:g} --step {step:g} makes {count:,} "
+                         f"postures; at most {MAX_SWEEP:,} (is the step in degrees?)")
     q0 = np.array([c.default_value for c in model.coordinates])
     for name, value in parse_assignments(fixed, "--set").items():
         q0[model.coordinate_index(name)] = np.radians(value)
@@ -288,8 +294,8 @@ def ballistic(
 
     if tendons not in ("rigid", "compliant"):
         raise InputError(f"--tendons '{tendons}': expected 'rigid' or 'compliant'")
-    if nodes < 2:
-        raise InputError(f"--nodes {nodes}: at least 2 collocation intervals")
+    if not 2 <= nodes <= MAX_NODES:
+        raise InputError(f"--nodes {nodes}: between 2 and {MAX_NODES} collocation intervals")
     output = output_folder(output)
     m = _load(model)
     parse = lambda items, option: {k: float(np.radians(v)) for k, v in  # noqa: E731

@@ -12,6 +12,7 @@ import json
 import os
 import shutil
 import tempfile
+import threading
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import IO
@@ -22,6 +23,15 @@ longer writes (and leaves everything else alone)."""
 
 PENDING: set[Path] = set()
 """Temporary files and folders being written now (removed by the CLI on a hard interrupt)."""
+INTERRUPTED = threading.Event()
+"""Set by the command line's interrupt guard when Ctrl-C arrives: from then on nothing is
+renamed into place (a compiled solver that swallowed the interrupt must not publish what it
+returned after it)."""
+
+
+def _refuse_if_interrupted() -> None:
+    if INTERRUPTED.is_set():
+        raise KeyboardInterrupt
 
 
 def _umask() -> int:
@@ -61,6 +71,7 @@ def write_binary_atomic(path: str | Path, write: Callable[[Path], None]) -> Path
     try:
         write(Path(tmp))
         os.chmod(tmp, file_mode())
+        _refuse_if_interrupted()
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -82,6 +93,7 @@ def results_folder(folder: str | Path) -> Iterator[Path]:
     PENDING.add(staging)
     try:
         yield staging
+        _refuse_if_interrupted()
         publish(staging, folder)
     finally:
         shutil.rmtree(staging, ignore_errors=True)

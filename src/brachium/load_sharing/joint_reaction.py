@@ -28,6 +28,7 @@ from ..kinematics.skeleton import body_transforms
 from ..kinematics.transforms import offset_transform
 from ..model import Body, Coordinate, Joint, Model, OffsetFrame, TransformAxis
 from ..motion.inverse_dynamics import MotionStates, motion_states
+from ..validation.tables import as_table
 
 VIRTUAL = ("rx", "ry", "rz", "tx", "ty", "tz")
 FRAMES = ("ground", "child", "parent")
@@ -41,11 +42,15 @@ def joint_reaction_forces(model: Model, motion, forces: pd.DataFrame,
     ``StaticOptimizationResult.forces``). Accelerations are the motion's, so the loads are
     those of forces that reproduce it (OpenSim's JointReaction integrates forward instead)."""
     states = motion_states(model, motion, lowpass_hz=lowpass_hz)
+    forces = as_table(forces, "forces")
     missing = [m for m in model.muscle_names if m not in forces.columns]
     if missing:
         raise InputError(f"forces: no column for muscle(s) {missing}")
     if len(forces) != len(states.times):
         raise InputError(f"forces: {len(forces)} rows for {len(states.times)} motion frames")
+    if not np.allclose(forces.index.to_numpy(float), states.times, rtol=0, atol=1e-9):
+        raise InputError("forces: their times are not the motion's frames (a frame NaN where "
+                         "a solve failed is kept, a frame left out is not)")
     return joint_reactions(model, states, forces[model.muscle_names].to_numpy(), joints,
                            expressed_in=expressed_in)
 

@@ -152,7 +152,15 @@ def _output_times(t_start: float, t_end: float, step: float) -> np.ndarray:
         raise InputError(f"step must be > 0 s, got {step:g}")
     if step > t_end - t_start:
         raise InputError(f"step {step:g} s is longer than the simulation ({t_end - t_start:g} s)")
+    count = int((t_end - t_start) / step) + 1
+    if count > MAX_OUTPUT_TIMES:
+        raise InputError(f"step {step:g} s makes {count:,} output times from {t_start:g} to "
+                         f"{t_end:g} s; at most {MAX_OUTPUT_TIMES:,}")
     return np.arange(t_start, t_end + step / 2, step)
+
+
+MAX_OUTPUT_TIMES = 1_000_000
+"""Output times a simulation may have (a typo in ``step`` must not hang)."""
 
 
 def _native_available() -> bool:
