@@ -41,7 +41,9 @@ def test_gonzalez_steady_states_and_time_constants():
     rate = lambda u, a: activation_rate_gonzalez(u, a, rise, fall, a_min)  # noqa: E731
     # u = 0: exponential decay to a_min with time constant tau_fall
     a = _integrate(rate, 1.0, 0.0, fall)
-    assert a - a_min == pytest.approx((1 - a_min) * np.exp(-1), rel=1e-4)
+    # measured 1.2e-15: RK4 at dt = 1e-5 is exact to roundoff on this linear decay
+    assert a - a_min == pytest.approx((1 - a_min) * np.exp(-1), rel=1e-12)
     # u = 1: rises with time constant ~tau_rise, settles at 1 + a_min tau_rise / tau_fall
+    # measured 4.5e-5: what is left of the transient after 10 time constants (e^-10)
     assert _integrate(rate, a_min, 1.0, 10 * rise) == pytest.approx(1 + a_min * rise / fall,
-                                                                   rel=1e-3)
+                                                                   rel=2e-4)

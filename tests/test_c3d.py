@@ -33,12 +33,14 @@ def test_markers_and_analogs(tmp_path):
     assert markers.shape == (120, 9) and markers.attrs["data_rate"] == 120
     assert list(dict.fromkeys(markers.columns.get_level_values(0))) == [
         "r_acromion", "r_elbow", "r_wrist"]
-    np.testing.assert_allclose(markers["r_wrist"].to_numpy(), points[:, 2].T / 1000, rtol=1e-6)
+    # C3D stores float32: half an ulp is 6e-8 relative (measured 5.7e-8)
+    np.testing.assert_allclose(markers["r_wrist"].to_numpy(), points[:, 2].T / 1000,
+                               rtol=1.2e-7)
     assert markers.loc[:, "r_elbow"].iloc[5].isna().all()
     assert markers.index[1] == pytest.approx(1 / 120)
     assert list(data.analogs.columns) == ["EMG_BIC", "EMG_TRI"]
     assert data.analogs.shape == (1200, 2) and data.analogs.attrs["rate"] == 1200
-    np.testing.assert_allclose(data.analogs.to_numpy(), analogs[0].T, rtol=1e-6)
+    np.testing.assert_allclose(data.analogs.to_numpy(), analogs[0].T, rtol=1.2e-7)  # 5.9e-8
 
 
 def test_bad_files(tmp_path):

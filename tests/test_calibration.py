@@ -34,8 +34,10 @@ def test_recovers_perturbed_parameters_exactly(arm26):
              ("optimal_fiber_length", "tendon_slack_length", "max_isometric_force")}
     expected = [truth[(m, p)] for m, p in zip(result.parameters.muscle, result.parameters.parameter,
                                               strict=True)]
-    np.testing.assert_allclose(result.parameters.fitted, expected, rtol=1e-6)
-    assert (result.errors.rms_after_Nm < 1e-6).all() and (result.errors.rms_before_Nm > 1).all()
+    # measured 5e-13 and 1.4e-12 N m: least_squares stops at xtol = ftol = 1e-12, along a path
+    # that another BLAS may change, so a margin over the measured values
+    np.testing.assert_allclose(result.parameters.fitted, expected, rtol=1e-10)
+    assert (result.errors.rms_after_Nm < 1e-10).all() and (result.errors.rms_before_Nm > 1).all()
 
 
 def test_parse_protocol(arm26):

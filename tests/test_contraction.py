@@ -33,7 +33,8 @@ def test_zero_velocity_at_isometric_equilibrium(muscle):
     for a in (0.3, 1.0):
         state = solve_isometric_equilibrium([muscle], lmt, [[a]])
         v = fiber_velocity(muscle, a, lmt[0, 0], state.fiber_length[0, 0])
-        assert abs(v) < 1e-6 * muscle.max_contraction_velocity * muscle.optimal_fiber_length
+        # measured up to 6e-9 v_max l_o (BRA): the equilibrium solve's own tolerance
+        assert abs(v) < 5e-8 * muscle.max_contraction_velocity * muscle.optimal_fiber_length
 
 
 @pytest.mark.parametrize("muscle", ALL)
@@ -54,7 +55,8 @@ def test_degroote_velocity_satisfies_the_force_balance():
     strain = (lmt - lce * np.cos(alpha)) / DEGROOTE.tendon_slack_length - 1
     vN = v / (DEGROOTE.max_contraction_velocity * DEGROOTE.optimal_fiber_length)
     fibre = a * dg.active_force_length(lceN) * dg.force_velocity(vN) + dg.passive_force_length(lceN, p)
-    assert fibre * np.cos(alpha) == pytest.approx(dg.tendon_force_length(strain, p), rel=1e-10)
+    # measured 2e-16 (roundoff)
+    assert fibre * np.cos(alpha) == pytest.approx(dg.tendon_force_length(strain, p), rel=1e-12)
 
 
 @pytest.mark.parametrize("muscle", ALL)
@@ -63,7 +65,7 @@ def test_symbolic_and_numeric_agree(muscle):
     f = ca.Function("v", [a, lmt, lce], [fiber_velocity(muscle, a, lmt, lce)])
     args = (0.7, muscle.tendon_slack_length * 1.02 + muscle.optimal_fiber_length,
             muscle.optimal_fiber_length * 0.97)
-    assert float(f(*args)) == pytest.approx(fiber_velocity(muscle, *args), rel=1e-10)
+    assert float(f(*args)) == pytest.approx(fiber_velocity(muscle, *args), rel=1e-12)  # 1e-16
 
 
 def _compliant_degroote(name="BIC"):
@@ -85,9 +87,10 @@ def test_implicit_force_balance_against_isometric_equilibrium(name):
     for a in (0.05, 0.4, 1.0):
         state = solve_isometric_equilibrium([muscle], lmt[:, None], a)
         lm, force = state.fiber_length[:, 0], state.tendon_force[:, 0]
-        assert np.abs(fiber_force_residual(muscle, a, lmt, lm, 0.0)).max() < 1e-6
+        # measured up to 8.5e-9 (the bracketing solver's tolerance), 1.0e-8 and 5e-16
+        assert np.abs(fiber_force_residual(muscle, a, lmt, lm, 0.0)).max() < 5e-8
         activation, length = isometric_state_at_force(muscle, lmt, force)
-        assert np.allclose(activation, a, atol=1e-6) and np.allclose(length, lm, rtol=1e-8)
+        assert np.allclose(activation, a, atol=1e-7) and np.allclose(length, lm, rtol=1e-12)
 
 
 def test_implicit_force_balance_holds_at_the_explicit_fiber_velocity():
@@ -101,4 +104,4 @@ def test_implicit_force_balance_holds_at_the_explicit_fiber_velocity():
     a = rng.uniform(0.0, 1.0, 200)
     v = fiber_velocity(muscle, a, lmt, lm) / (muscle.max_contraction_velocity
                                               * muscle.optimal_fiber_length)
-    assert np.abs(fiber_force_residual(muscle, a, lmt, lm, v)).max() < 1e-9
+    assert np.abs(fiber_force_residual(muscle, a, lmt, lm, v)).max() < 1e-12   # measured 3e-14

@@ -53,6 +53,7 @@ def test_compiled_rk45_takes_scipys_steps_on_arm26(arm26):
                            atol=1e-6)
     assert compiled.success and right_hand_sides(compiled) == reference.nfev
     assert compiled.backend == "compiled-loop"
+    # measured 3e-12 relative; roundoff-chaotic near the kink (a stage's branch), so looser
     np.testing.assert_allclose(compiled.states.to_numpy(), reference.y.T, rtol=1e-9, atol=1e-12)
 
 

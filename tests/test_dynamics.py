@@ -52,14 +52,15 @@ def test_mass_matrix_coriolis_and_gravity_are_analytic():
     rng = np.random.default_rng(0)
     for q, qdot in zip(rng.uniform(-3, 3, (20, 2)), rng.uniform(-5, 5, (20, 2)), strict=True):
         mass, bias, gravity = analytic(q, qdot)
-        np.testing.assert_allclose(np.array(dynamics.mass_matrix(q)), mass, atol=1e-10)
-        np.testing.assert_allclose(np.array(dynamics.bias(q, qdot)).ravel(), bias, atol=1e-10)
-        np.testing.assert_allclose(np.array(dynamics.gravity(q)).ravel(), gravity, atol=1e-10)
+        # all measured <= 1e-14 (roundoff); 1e-12 leaves room for another libm's sin/cos
+        np.testing.assert_allclose(np.array(dynamics.mass_matrix(q)), mass, atol=1e-12)
+        np.testing.assert_allclose(np.array(dynamics.bias(q, qdot)).ravel(), bias, atol=1e-12)
+        np.testing.assert_allclose(np.array(dynamics.gravity(q)).ravel(), gravity, atol=1e-12)
         qddot = rng.normal(size=2)
         tau = np.array(dynamics.inverse(q, qdot, qddot)).ravel()
-        np.testing.assert_allclose(tau, mass @ qddot + bias + gravity, atol=1e-10)
+        np.testing.assert_allclose(tau, mass @ qddot + bias + gravity, atol=1e-12)
         np.testing.assert_allclose(np.array(dynamics.forward(q, qdot, tau)).ravel(), qddot,
-                                   atol=1e-9)
+                                   atol=1e-12)
 
 
 def spatial_chain() -> Model:
@@ -123,7 +124,8 @@ def test_free_swing_conserves_energy():
     energies = np.array([energy(dynamics, a, b) for a, b in zip(q, qdot, strict=True)])
     swing = np.ptp(q[:, 0])
     assert swing > 1.0                                  # it really swings
-    assert np.abs(energies - energies[0]).max() / abs(energies[0]) < 1e-6
+    # measured 2.2e-10 at rtol 1e-11: the integrator's error, so a margin for its step choice
+    assert np.abs(energies - energies[0]).max() / abs(energies[0]) < 3e-9
 
 
 def test_energy_is_kinetic_plus_potential():
@@ -141,6 +143,8 @@ def test_compiled_right_hand_side_gives_the_same_motion():
     compiled = simulate(model, lambda t: np.zeros(0), t_end=0.5, initial=start, step=0.05,
                         jit=True)
     assert compiled.backend == "compiled-loop" and plain.backend == "vm"
+    # measured 0 here; kept at the integrator's own accuracy (default rtol 1e-6), since another
+    # compiler's or libm's last bit can change the two runs' step choices
     np.testing.assert_allclose(compiled.states.to_numpy(), plain.states.to_numpy(), atol=1e-5)
 
 
@@ -160,7 +164,7 @@ def test_reserve_torques_from_inverse_dynamics_replay_the_motion():
                       reserves={"shoulder_motor": ("theta1", 2.0), "elbow_motor": ("theta2", 0.5)})
     expected = np.column_stack([np.interp(result.states.index, t, q[:, k]) for k in range(2)])
     np.testing.assert_allclose(result.states[["theta1", "theta2"]].to_numpy(), expected,
-                               atol=1e-4)
+                               atol=1e-5)         # measured 1.25e-6 (the controls' interpolation)
 
 
 def test_limit_forces_through_a_coupler():
@@ -191,4 +195,4 @@ def test_limit_forces_through_a_coupler():
     q, qdot = 0.6 * np.sin(3 * t), 1.8 * np.cos(3 * t)
     forces = [2 * limit_force(limit, 2 * a + 0.1, 2 * b) for a, b in zip(q, qdot, strict=True)]
     np.testing.assert_allclose((without - with_limit).to_numpy().ravel()[5:-5],
-                               np.array(forces)[5:-5], atol=1e-4)
+                               np.array(forces)[5:-5], atol=3e-5)     # measured 4.6e-6

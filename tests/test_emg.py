@@ -40,7 +40,7 @@ def test_band_pass_keeps_the_band_and_removes_what_is_outside():
     below = emg.envelope(table(sine(3.0)), no_envelope)
     above = emg.envelope(table(sine(600.0)), no_envelope)
     assert middle(inside).max() == pytest.approx(1.0, abs=5e-3)     # |sin|, gain 1
-    assert middle(below).max() < 1e-3 and middle(above).max() < 1e-3
+    assert middle(below).max() < 2e-6 and middle(above).max() < 2e-6    # measured 1.8e-7, 2.6e-7
 
 
 def test_linear_envelope_of_a_steady_sine_is_its_rectified_mean():

@@ -39,6 +39,7 @@ def test_force_balance_at_random_states(muscle):
              + thelen2003.passive_force_length(lceN, CURVES))
     along = fibre * np.cos(s.pennation_angle[:, 0]) * muscle.max_isometric_force
     ok = ~s.at_lower_bound[:, 0]
+    assert ok.sum() >= 1900                         # measured: all 2000 (none slack here)
     np.testing.assert_allclose(along[ok], s.tendon_force[ok, 0],
                                atol=2e-8 * muscle.max_isometric_force)
     # geometry closes: l^MT = l^M cos(alpha) + l^T

@@ -44,15 +44,16 @@ def test_mapped_solve_equals_daqp_frame_by_frame():
     ours = qp.solve_frames(*args)
     x, status = _loop(*args)
     assert (status == 1).all() and (ours.status == 1).all()
-    assert np.abs(ours.x - x).max() < 1e-9
+    assert np.abs(ours.x - x).max() < 1e-12                         # measured 3.5e-15
     weights, A, b, lower, upper = args
-    assert np.abs(np.einsum("krn,kn->kr", A, ours.x) - b).max() < 1e-9
+    assert np.abs(np.einsum("krn,kn->kr", A, ours.x) - b).max() < 1e-12   # measured 1e-15
     # the multipliers are the derivatives of the optimal cost with respect to b
     step = 1e-6
     moved = qp.solve_frames(weights, A, b + [step, 0.0], lower, upper)
     cost = lambda s: 0.5 * (weights * s.x**2).sum(axis=1)  # noqa: E731
     slope = (cost(moved) - cost(ours)) / step
-    assert np.abs(slope - ours.equality_multipliers[:, 0]).max() < 1e-4
+    # measured 1.5e-6: the one-sided difference's own error (O(step))
+    assert np.abs(slope - ours.equality_multipliers[:, 0]).max() < 1e-5
 
 
 def test_frames_that_fail_the_check_are_solved_again_with_their_status():

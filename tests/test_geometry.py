@@ -37,7 +37,7 @@ def test_straight_muscle_length_and_moment_arm_are_analytic():
     expected = np.sqrt(D**2 + E**2 - 2 * D * E * np.sin(theta))
     np.testing.assert_allclose(length, expected, rtol=1e-12)
     arm = brachium.moment_arms(model, theta[:, None])[:, 0, 0]
-    np.testing.assert_allclose(arm, D * E * np.cos(theta) / expected, rtol=1e-10)
+    np.testing.assert_allclose(arm, D * E * np.cos(theta) / expected, rtol=1e-12)   # 1.6e-15
     speed = brachium.lengthening_velocities(model, theta[:, None], np.full((11, 1), 2.0))
     np.testing.assert_allclose(speed[:, 0], -2.0 * arm, rtol=1e-12)
 

@@ -6,7 +6,6 @@ import pandas as pd
 import pytest
 
 import brachium
-from brachium.io.atomic import MANIFEST
 from brachium.analysis import holzbaur as hz
 from brachium.analysis.holzbaur_report import (
     OpenSimValues,
@@ -14,6 +13,7 @@ from brachium.analysis.holzbaur_report import (
     write_holzbaur_report,
 )
 from brachium.errors import ModelError
+from brachium.io.atomic import MANIFEST
 
 FILES = {"moment_arms.csv", "strength_elbow_flexion.csv", "strength_elbow_extension.csv",
          "strength_forearm_pronation.csv", "strength_forearm_supination.csv",

@@ -10,12 +10,14 @@ def test_arm26_carries_table1(arm26):
     peak forces, fibre lengths, tendon slack lengths and pennations (to the table's digits)."""
     table = table1_vs_model(arm26).set_index("muscle")
     assert set(table.index) == set(arm26.muscle_names)
-    assert table.force_ratio.to_numpy() == pytest.approx(1.0, abs=1e-3)
+    # the table gives peak forces to 0.1 N: half that digit is 1.1e-4 of its smallest here
+    # (BICshort, 435.6 N); measured 9.2e-5
+    assert table.force_ratio.to_numpy() == pytest.approx(1.0, abs=1.5e-4)
     for column in ("optimal_fiber_length_m", "tendon_slack_length_m"):
         assert table[f"model_{column}"].to_numpy() == pytest.approx(
             table[f"paper_{column}"].to_numpy(), abs=5.01e-4)      # half the last digit
     assert table.model_pennation_deg.to_numpy() == pytest.approx(
-        table.paper_pennation_deg.to_numpy(), abs=0.5)
+        table.paper_pennation_deg.to_numpy(), abs=0.5)       # the table's whole degrees
 
 
 def test_mobl_keeps_table1_architecture(reference):

@@ -35,5 +35,6 @@ def test_tension_and_generalized_force():
         up[:, k] += h
         down[:, k] -= h
         arm = -(ligament_forces(model, up)[0] - ligament_forces(model, down)[0]) / (2 * h)
-        np.testing.assert_allclose(generalized[:, k], (tension * arm)[:, 0], rtol=1e-6,
+        # measured 1.4e-8 relative: the central difference's roundoff (eps l / h)
+        np.testing.assert_allclose(generalized[:, k], (tension * arm)[:, 0], rtol=1e-7,
                                    atol=1e-8)

@@ -28,7 +28,7 @@ from brachium.muscle import millard2012 as mi
 REPO = Path(__file__).resolve().parents[1]
 GOLDEN = REPO / "tests" / "validation" / "golden" / "millard_curves.json"
 WORKER = REPO / "bench" / "opensim_curves_worker.py"
-VALUE_TOL, SLOPE_TOL = 1e-9, 1e-7          # against OpenSim (measured: 6e-13, 8e-11)
+VALUE_TOL, SLOPE_TOL = 3e-12, 4e-10        # against OpenSim (measured: up to 6e-13, 8e-11)
 PATH = GeometryPath((PathPoint("o", "ground", (0, 0, 0)), PathPoint("i", "ground", (0, 1, 0))))
 
 MOBL = Millard2012Curves(ActiveForceLengthCurve(0.4327, 0.728, 1.595, 0.4613, 0.0),
@@ -109,7 +109,8 @@ def test_value_and_slope_continuous_at_every_join(p):
         slope_l, slope_r = curve.derivative(joins - h), curve.derivative(joins + h)
         scale = max(1.0, np.abs(curve.derivative(np.linspace(joins[0], joins[-1], 200))).max())
         np.testing.assert_allclose(left, right, atol=10 * h * scale, err_msg=name)
-        np.testing.assert_allclose(slope_l, slope_r, atol=1e-5 * scale, err_msg=name)
+        # measured up to 1.2e-12 scale (2h x curvature): C1 and C2 at the joins
+        np.testing.assert_allclose(slope_l, slope_r, atol=2e-11 * scale, err_msg=name)
 
 
 @pytest.mark.parametrize("p", PARAMETER_SETS, ids=["default", "mobl", "off-default"])
@@ -126,7 +127,7 @@ def test_inverse_curve_inverts_the_curve_of_the_same_parameters():
     v = np.linspace(-1.5, 1.5, 301)
     np.testing.assert_allclose(inverse(curve(v)), v, atol=1e-12)
     np.testing.assert_allclose(inverse.derivative(curve(v)) * curve.derivative(v), 1.0,
-                               rtol=1e-9)
+                               rtol=1e-12)                        # measured 4.6e-14
 
 
 def test_opensim_load_time_updates():
@@ -170,7 +171,7 @@ def test_fibre_velocity_satisfies_the_force_equation(damping):
     symbols = ca.SX.sym("f")
     f = ca.Function("v", [symbols], [mi.fiber_velocity(a, fal, symbols, p)])
     np.testing.assert_allclose(np.asarray(f.map(len(force))(force[None, :])).ravel(), v,
-                               atol=1e-10)
+                               atol=3e-12)                        # measured 3.2e-13
 
 
 def test_isometric_fibre_has_zero_velocity_and_shortens_when_too_long():
@@ -178,7 +179,7 @@ def test_isometric_fibre_has_zero_velocity_and_shortens_when_too_long():
                     curves=MOBL)
     lmt = muscle.tendon_slack_length + 0.9 * muscle.optimal_fiber_length
     lce = solve_isometric_equilibrium([muscle], [[lmt]], [[0.8]]).fiber_length[0, 0]
-    assert abs(fiber_velocity(muscle, 0.8, lmt, lce)) < 1e-7
+    assert abs(fiber_velocity(muscle, 0.8, lmt, lce)) < 5e-9      # measured 6.2e-10
     assert fiber_velocity(muscle, 0.8, lmt, lce * 1.02) < 0 < fiber_velocity(muscle, 0.8, lmt,
                                                                               lce * 0.98)
 

@@ -54,7 +54,8 @@ def test_padding_and_filter_keep_a_line():
     np.testing.assert_allclose(filtered, line, atol=1e-9)
     value, speed, acceleration = differentiate(t, np.sin(2 * t), lowpass_hz=None)
     np.testing.assert_allclose(speed[5:-5, 0], 2 * np.cos(2 * t[5:-5]), atol=1e-6)   # natural ends
-    np.testing.assert_allclose(acceleration[10:-10, 0], -4 * np.sin(2 * t[10:-10]), atol=1e-4)
+    np.testing.assert_allclose(acceleration[10:-10, 0], -4 * np.sin(2 * t[10:-10]),
+                               atol=2e-5)                                  # measured 3e-6
 
 
 def test_inverse_kinematics_continues_over_missing_markers(arm26, reference):
@@ -89,7 +90,8 @@ def test_failed_simulation_keeps_the_states_reached(jit):
     assert failed.backend == ("native" if jit else "vm")      # the restarts, through CasADi
     assert "between t = 0.16 and 0.17 s" in failed.message
     assert failed.states.index[-1] == pytest.approx(0.16)
-    np.testing.assert_allclose(failed.states.to_numpy(), clean.states.to_numpy(), atol=1e-6)
+    # measured 2.7e-9: both runs at rtol 1e-10, apart only by the restarts' step choices
+    np.testing.assert_allclose(failed.states.to_numpy(), clean.states.to_numpy(), atol=1e-7)
 
 
 def test_bdf_falls_back_to_adams_at_a_path_kink(arm26):
@@ -108,6 +110,8 @@ def test_compiled_simulation_gives_the_same_states_and_tendon_forces(arm26):
     assert plain.success and fast.success
     assert fast.backend != "vm" and plain.backend == "vm"    # the loop, or its restarts
     np.testing.assert_allclose(fast.states.iloc[0], plain.states.iloc[0], rtol=1e-12)
+    # measured 0 (states) and 0 (forces) here; kept at the integrator's accuracy (rtol 1e-6):
+    # where AVX2/libmvec code differs from the VM in a last bit, CVODES's steps may differ
     np.testing.assert_allclose(fast.states.to_numpy(), plain.states.to_numpy(), atol=1e-6)
     forces = plain.muscles.to_numpy()
     assert forces.min() > 1.0                              # muscles that pull

@@ -6,7 +6,6 @@ import pytest
 
 import brachium
 from brachium.compile import compile_model
-
 from brachium.simd import simd_available
 
 from .test_geometry import hinge_model
@@ -41,7 +40,9 @@ def test_arm26_batch_matches_vm(arm26, tmp_path, monkeypatch):
     assert compile_model(arm26, jit=True).backend == JIT_BACKEND
     slow = brachium.lengths_and_moment_arms(arm26, q)
     np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-13)
-    np.testing.assert_allclose(fast[1], slow[1], rtol=0, atol=1e-10)   # libmvec: a few ulp
+    # libmvec: a few ulp, amplified by the wrap solves (measured 1.9e-13 with this AVX2 build;
+    # another glibc's libmvec may differ more)
+    np.testing.assert_allclose(fast[1], slow[1], rtol=0, atol=1e-10)
 
 
 def test_staged_batch_matches_vm(tmp_path, monkeypatch):
@@ -65,7 +66,7 @@ def test_staged_batch_matches_vm(tmp_path, monkeypatch):
     assert compile_model(ejc, jit=True).backend == JIT_BACKEND
     slow = brachium.lengths_and_moment_arms(ejc, q)
     np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-13)
-    np.testing.assert_allclose(fast[1], slow[1], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(fast[1], slow[1], rtol=0, atol=1e-10)   # libmvec; measured 2.8e-12
 
 
 def test_min_max_written_out_keep_c99_rule(tmp_path, monkeypatch):

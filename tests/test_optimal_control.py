@@ -28,10 +28,11 @@ def solution(ejc):
 def test_solves_with_the_boundary_conditions(solution):
     assert solution.success and solution.status == "Solve_Succeeded"
     first, last = solution.states.iloc[0], solution.states.iloc[-1]
+    # measured 0: the boundary conditions are bounds, which IPOPT keeps exactly
     for name, value in EJC_START.items():
-        assert abs(first[name] - value) < 1e-6 and abs(first[f"{name}_u"]) < 1e-6
+        assert abs(first[name] - value) < 1e-12 and abs(first[f"{name}_u"]) < 1e-12
     for name, value in EJC_END.items():
-        assert abs(last[name] - value) < 1e-6 and abs(last[f"{name}_u"]) < 1e-6
+        assert abs(last[name] - value) < 1e-12 and abs(last[f"{name}_u"]) < 1e-12
     assert 0.05 < solution.final_time < 0.5
 
 
@@ -140,7 +141,8 @@ def test_tracking_the_excitations_of_a_solution_recovers_its_motion(ejc, solutio
                                     tracking=tracking, nodes=len(t) - 1)
     tracked = solve(problem)
     assert tracked.success
-    assert np.abs(tracked.controls.to_numpy() - solution.controls.to_numpy()).max() < 1e-3
+    # measured 5e-5 (controls) and 2.4e-4 (coordinates): IPOPT's stopping tolerance
+    assert np.abs(tracked.controls.to_numpy() - solution.controls.to_numpy()).max() < 3e-4
     coordinates = list(EJC_START)
     assert np.abs(tracked.states[coordinates].to_numpy()
                   - solution.states[coordinates].to_numpy()).max() < 1e-3
@@ -170,17 +172,17 @@ def test_compliant_tendons_start_in_isometric_equilibrium(compliant):
 
     assert compliant.status == "Solve_Succeeded"
     model, first, last = compliant.model, compliant.states.iloc[0], compliant.states.iloc[-1]
-    for name, value in EJC_END.items():
-        assert abs(last[name] - value) < 1e-6 and abs(last[f"{name}_u"]) < 1e-6
+    for name, value in EJC_END.items():       # measured 0: bounds
+        assert abs(last[name] - value) < 1e-12 and abs(last[f"{name}_u"]) < 1e-12
     q = np.array([[first[c] for c in EJC_START]])
     lengths = evaluate_geometry(compile_model(model), q)[0]
     a = np.array([[first[f"{m}.activation"] for m in model.muscle_names]])
     state = solve_isometric_equilibrium(list(model.muscles), lengths, a)
     fibres = np.array([first[f"{m}.fiber_length"] for m in model.muscle_names])
-    assert np.allclose(fibres, state.fiber_length[0], rtol=1e-6)
+    assert np.allclose(fibres, state.fiber_length[0], rtol=2e-9)      # measured 2.2e-10
     velocities = compliant.controls.iloc[0][[f"{m}.normalized_fiber_velocity"
                                              for m in model.muscle_names]]
-    assert np.abs(velocities.to_numpy()).max() < 1e-6
+    assert np.abs(velocities.to_numpy()).max() < 5e-8                  # measured 6.1e-9
 
 
 def test_compliant_replay_by_forward_simulation(compliant):
@@ -252,5 +254,6 @@ def test_cli_ballistic_with_compliant_tendons(tmp_path):
     assert result.exit_code == 0, result.output
     states = read_storage(tmp_path / "states.sto")
     assert "BIC.fiber_length" in states.columns
-    assert abs(np.degrees(states["elbow_flexion"].iloc[-1] - EJC_END["elbow_flexion"])) < 1e-3
+    # measured 2.3e-8 deg: the .sto's 10 significant digits (up to 3e-8 deg here)
+    assert abs(np.degrees(states["elbow_flexion"].iloc[-1] - EJC_END["elbow_flexion"])) < 1e-6
     assert (tmp_path / "ballistic.png").stat().st_size > 0

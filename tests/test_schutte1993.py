@@ -42,8 +42,9 @@ def test_tendon_derivative_is_exact():
     h = 1e-7
     numeric = (sc.tendon_force_length(strain + h, WRIST)
                - sc.tendon_force_length(strain - h, WRIST)) / (2 * h)
+    # measured 3.8e-10 relative: the central difference's roundoff (eps / h ~ 2e-9)
     np.testing.assert_allclose(sc.tendon_force_length_derivative(strain, WRIST), numeric,
-                               rtol=1e-6, atol=1e-6)
+                               rtol=1e-8, atol=1e-8)
     x = ca.SX.sym("e")
     f = ca.Function("k", [x], [sc.tendon_force_length_derivative(x, WRIST)])
     assert float(f(0.006)) == pytest.approx(sc.tendon_force_length_derivative(0.006, WRIST))
@@ -82,6 +83,7 @@ def test_equilibrium_balances_and_slack_carries_nothing():
     fibre = (a * sc.active_force_length(lceN, WRIST) + sc.passive_force_length(lceN, WRIST))
     along = fibre * np.cos(s.pennation_angle[:, 0]) * ECRL.max_isometric_force
     ok = ~s.at_lower_bound[:, 0]
+    assert ok.sum() >= 300                          # measured 385 of 500 (115 slack)
     np.testing.assert_allclose(along[ok], s.tendon_force[ok, 0],
                                atol=2e-8 * ECRL.max_isometric_force)
     slack = lmt < ECRL.tendon_slack_length

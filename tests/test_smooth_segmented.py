@@ -37,7 +37,7 @@ def test_value_and_slope_are_continuous_at_the_join_and_the_ends():
     for x in (0.0, 1.0, 2.0):
         below, above = CURVE.value_and_derivative(np.array([x - 1e-9, x + 1e-9]))
         assert below[0] == pytest.approx(below[1], abs=1e-8)
-        assert above[0] == pytest.approx(above[1], abs=1e-7)
+        assert above[0] == pytest.approx(above[1], abs=1e-12)    # slopes; measured 1.3e-15
 
 
 def test_linear_outside_the_domain():
@@ -52,7 +52,7 @@ def test_inversion_reaches_rounding_level_and_derivative_matches_differences():
     value, slope = CURVE.value_and_derivative(x)
     h = 1e-6
     numeric = (CURVE(x + h) - CURVE(x - h)) / (2 * h)
-    np.testing.assert_allclose(slope, numeric, atol=1e-7)
+    np.testing.assert_allclose(slope, numeric, atol=1e-8)           # measured 1.8e-9
     assert np.all(np.diff(value[np.argsort(x)]) >= 0)        # monotonic like its control points
 
 

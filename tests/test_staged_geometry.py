@@ -69,6 +69,8 @@ def test_native_rhs_with_staged_passes_equals_vm(arm26):
         fibre = [mu.optimal_fiber_length * rng.uniform(0.7, 1.2) for mu in arm26.muscles]
         x = np.concatenate([q, rng.uniform(-2, 2, n), rng.uniform(0.05, 1, m), fibre])
         u = rng.uniform(0, 1, rhs.nnz_in(1))
+        # measured 0 here; a margin for another C compiler's contraction (FMA) or libm in the
+        # generated code, which the fibre dynamics' Newton steps amplify
         np.testing.assert_allclose(np.array(native(x, u)), np.array(rhs(x, u)), rtol=1e-9,
                                    atol=1e-9)
 
@@ -76,7 +78,8 @@ def test_native_rhs_with_staged_passes_equals_vm(arm26):
 @pytest.mark.parametrize("which", ["ejc", "arm26"])
 def test_staged_jacobian_matches_central_differences(which, request):
     """The staged Jacobian dl/dq against central differences (h = 1e-6 rad) of the staged
-    lengths themselves, at 300 random postures: within 1e-7 m (measured 2.4e-10)."""
+    lengths themselves, at 300 random postures: within 2e-9 m (measured 2.4e-10; the
+    difference's roundoff alone is ~6e-11)."""
     model = brachium.load_model("ejc") if which == "ejc" else request.getfixturevalue("arm26")
     names, postures = _free_postures(model, 300, seed=3)
     staged = staged_geometry(model, names)
@@ -85,4 +88,4 @@ def test_staged_jacobian_matches_central_differences(which, request):
         jacobian = np.array(staged(q)[1])
         central = np.column_stack([(np.array(staged(q + h * e)[0]) - np.array(staged(q - h * e)[0]))
                                    .ravel() / (2 * h) for e in steps])
-        np.testing.assert_allclose(jacobian, central, rtol=0, atol=1e-7)
+        np.testing.assert_allclose(jacobian, central, rtol=0, atol=2e-9)

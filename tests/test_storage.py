@@ -9,8 +9,8 @@ import pytest
 
 from brachium.errors import InputError
 from brachium.io.storage import read_storage, write_storage
-from brachium.validation.motion import motion_coordinates
 from brachium.io.trc import read_trc, write_trc
+from brachium.validation.motion import motion_coordinates
 
 WORKER = Path(__file__).resolve().parents[1] / "bench" / "opensim_table_worker.py"
 
@@ -131,7 +131,8 @@ def test_opensim_reads_what_we_write(opensim_python, tmp_path, suffix):
                    check=True, capture_output=True)
     theirs = np.load(tmp_path / "o.npz")
     np.testing.assert_allclose(theirs["time"], frame.index.to_numpy())
-    np.testing.assert_allclose(theirs["data"], expected, rtol=1e-8)
+    # measured 3e-10: the files' 10 significant digits (rounding up to 5e-10)
+    np.testing.assert_allclose(theirs["data"], expected, rtol=1e-9)
     assert list(theirs["labels"]) == list(dict.fromkeys(frame.columns.get_level_values(0)))
     if suffix == ".mot":
         assert str(theirs["in_degrees"]) == "yes"

@@ -43,7 +43,8 @@ def test_derivatives_match_finite_differences(curve, derivative, points):
     h = 1e-7
     for x in points:
         fd = (curve(x + h, ARM26) - curve(x - h, ARM26)) / (2 * h)
-        assert derivative(x, ARM26) == pytest.approx(fd, rel=1e-6)
+        # measured 1.1e-9: the central difference's roundoff (eps / h ~ 2e-9)
+        assert derivative(x, ARM26) == pytest.approx(fd, rel=1e-8)
 
 
 def test_tendon_curve_is_continuous_in_value_and_slope_at_toe():

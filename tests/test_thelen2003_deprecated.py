@@ -29,7 +29,8 @@ def test_tendon_curve_constants():
     h = 1e-7
     for strain in (-0.01, 0.01, 0.03):
         fd = (old.tendon_force_length(strain + h, P) - old.tendon_force_length(strain - h, P)) / 2 / h
-        assert old.tendon_force_length_derivative(strain, P) == pytest.approx(fd, rel=1e-6)
+        # measured 3.4e-10: the central difference's roundoff (eps / h ~ 2e-9)
+        assert old.tendon_force_length_derivative(strain, P) == pytest.approx(fd, rel=1e-8)
 
 
 def test_passive_curve_is_not_shifted_to_zero():
@@ -49,12 +50,12 @@ def test_fiber_velocity_branches():
     assert v(0.7) == pytest.approx(0.2 / (b + 0.05) * scale, rel=1e-12)
     top = 0.95 * afl * 1.8
     for point in (0.0, top):                         # continuous where the branches meet
-        assert v(point + 1e-9) == pytest.approx(v(point - 1e-9), abs=1e-6)
+        assert v(point + 1e-9) == pytest.approx(v(point - 1e-9), abs=1e-7)   # measured 2.3e-8
     assert v(-0.1) < v(0.0) < v(afl) < v(top) < v(top + 0.1)
     # at zero activation (floored at 1e-6 here only) any force is beyond 0.95 Flen a f_L:
     # linear there, finite thanks to the damping, at Vmax0
     idle = [float(old.fiber_velocity(0.0, 1.0, f, P)) for f in (0.1, 0.2, 0.3)]
-    assert idle[2] - idle[1] == pytest.approx(idle[1] - idle[0], rel=1e-9)
+    assert idle[2] - idle[1] == pytest.approx(idle[1] - idle[0], rel=1e-12)   # 6.7e-16
     assert 0 < idle[0] < idle[1] and np.isfinite(idle).all()
 
 

@@ -46,7 +46,7 @@ def test_cylinder_helix_is_a_straight_line_unrolled():
                       single_wrap=False), p1, p2)
     planar = _round_wrap(p1[:2], p2[:2], r)
     assert code == MANDATORY_WRAP
-    assert total == pytest.approx(np.hypot(planar, p2[2] - p1[2]), rel=1e-9)
+    assert total == pytest.approx(np.hypot(planar, p2[2] - p1[2]), rel=1e-12)   # measured 0
 
 
 def test_cylinder_codes():
@@ -67,17 +67,17 @@ def test_sphere_great_circle_wrap(method):
         wrap_ellipsoid(ca.DM(p1), ca.DM(p2), dimensions=(R, R, R), quadrant="all",
                        method=method), p1, p2)
     assert code == MANDATORY_WRAP
-    assert np.linalg.norm(r1) == pytest.approx(R, rel=1e-9)
+    assert np.linalg.norm(r1) == pytest.approx(R, rel=1e-12)          # measured 1.7e-16
     # the wrap plane contains the centre: a great circle
     normal = np.cross(p1, p2)
-    assert abs(r1 @ normal) < 1e-9 and abs(r2 @ normal) < 1e-9
+    assert abs(r1 @ normal) < 1e-18 and abs(r2 @ normal) < 1e-18     # 1.7e-21 (|normal| 3e-3)
     # OpenSim's arc: int(chord / 1 mm) equal-angle chords of the great circle
     d1, d2 = np.linalg.norm(p1), np.linalg.norm(p2)
     angle = np.arccos(p1 @ p2 / (d1 * d2)) - np.arccos(R / d1) - np.arccos(R / d2)
     n = np.floor(2 * R * np.sin(angle / 2) / 1e-3)
     polyline = n * 2 * R * np.sin(angle / (2 * n))
     tangents = np.sqrt(d1**2 - R**2) + np.sqrt(d2**2 - R**2)
-    assert total == pytest.approx(tangents + polyline, rel=1e-8)
+    assert total == pytest.approx(tangents + polyline, rel=3e-9)      # measured 3.2e-10
     assert total == pytest.approx(_round_wrap(p1, p2, R), rel=2e-5)   # and close to the true arc
 
 
@@ -141,4 +141,4 @@ def test_ellipsoid_tangent_search_emulation_pieces():
         m = m @ m.T + 0.1 * np.eye(4)
         b = rng.normal(size=4)
         np.testing.assert_allclose(np.array(we._spd_solve(ca.DM(m), ca.DM(b))).ravel(),
-                                   np.linalg.solve(m, b), rtol=1e-10)
+                                   np.linalg.solve(m, b), rtol=1e-12)   # measured 3.8e-14

@@ -19,9 +19,13 @@ import pytest
 
 import brachium
 
-LENGTH_TOLERANCE = 0.05e-3       # m
-MOMENT_ARM_TOLERANCE = 0.1e-3    # m
-FD_SELF_TOLERANCE = 1e-6         # m, our AD moment arms vs finite differences of our lengths
+LENGTH_TOLERANCE = 0.05e-3       # m, the issue's (README table)
+MOMENT_ARM_TOLERANCE = 0.1e-3    # m, the issue's
+#: measured: lengths 2.7e-8 m (TRIlong), 2.7e-9 m (BIClong), <= 5e-11 m for the others (their
+#: ellipsoid wraps' tangent iterations); moment arms 7.5e-8 m
+ELLIPSOID_LENGTH, OTHER_LENGTH, MEASURED_MOMENT_ARM = 2e-7, 5e-10, 5e-7
+FD_SELF_TOLERANCE = 1e-8         # m, our AD moment arms vs finite differences of our lengths
+                                 # (measured 1.7e-9: the difference's roundoff, eps l / h)
 CONSISTENT = 1e-6                # m: OpenSim's reported length agrees with its own path
 GOLDEN = Path(__file__).with_name("golden") / "arm26_path_lengths.csv"
 
@@ -77,6 +81,8 @@ def test_lengths_match_opensim_at_all_81_postures(arm26, geometry, golden):
         assert error.max() < LENGTH_TOLERANCE, (
             f"{name}: {error.max() * 1e3:.4f} mm off at shoulder "
             f"{geometry.shoulder_deg[worst]} deg, elbow {geometry.elbow_deg[worst]} deg")
+        assert error.max() < (ELLIPSOID_LENGTH if name in ("TRIlong", "BIClong")
+                              else OTHER_LENGTH), name
 
 
 def test_moment_arms_match_opensim_length_derivatives(arm26, fdcheck, golden):
@@ -97,6 +103,7 @@ def test_moment_arms_match_opensim_length_derivatives(arm26, fdcheck, golden):
     assert error.max() < MOMENT_ARM_TOLERANCE, (
         f"{row.muscle} about {row.coord}: {error.max() * 1e3:.4f} mm off at shoulder "
         f"{row.shoulder_deg}, elbow {row.elbow_deg}")
+    assert error.max() < MEASURED_MOMENT_ARM
 
 
 def test_moment_arms_equal_finite_differences_of_our_lengths(arm26):
@@ -112,7 +119,7 @@ def test_moment_arms_equal_finite_differences_of_our_lengths(arm26):
                - brachium.muscle_tendon_lengths(arm26, q - dq)) / (2 * h)
         # away from branch switches (where a one-sided wrap change makes FD meaningless)
         agree = np.abs(arms[:, :, c] - fd) < FD_SELF_TOLERANCE
-        assert agree.mean() > 0.97, f"coordinate {c}: only {agree.mean():.1%} agree"
+        assert agree.mean() > 0.99, f"coordinate {c}: only {agree.mean():.1%} agree"  # all
 
 
 def test_moment_arms_finite_over_the_whole_range(arm26):

@@ -60,8 +60,8 @@ def test_inverse_kinematics_matches_opensim(arm26, tutorial, jit, request):
 
 
 @pytest.mark.parametrize("folder, lowpass, tolerance", [
-    ("FilteredResults", 6.0, 1e-3),      # issue target 1e-2 N m; measured 4e-5
-    ("UnfilteredResults", None, 1e-6),   # same quintic spline, no filter; measured 3e-9
+    ("FilteredResults", 6.0, 2e-4),      # issue target 1e-2 N m; measured 4e-5
+    ("UnfilteredResults", None, 2e-8),   # same quintic spline, no filter; measured 3e-9
 ])
 @pytest.mark.parametrize("jit", [False, True], ids=["vm", "jit"])
 def test_inverse_dynamics_matches_opensim(arm26, tutorial, folder, lowpass, tolerance, jit,

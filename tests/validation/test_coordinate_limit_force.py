@@ -32,7 +32,8 @@ def test_limit_forces_match_opensim(reference, opensim_python, tmp_path):
     assert list(theirs["names"]) == [f.name for f in forces]
     ours = np.column_stack([limit_force(f, q[:, j], qdot[:, j]) for j, f in enumerate(forces)])
     scale = np.maximum(np.abs(theirs["force"]), 1.0)
-    assert np.abs(ours - theirs["force"]).max() < 1e-6 * scale.max()
+    # measured 1.1e-11 N of 27,673 N (4e-16 relative: roundoff of the same formula)
+    assert np.abs(ours - theirs["force"]).max() < 1e-14 * scale.max()
     stiff = [j for j, f in enumerate(forces) if f.upper_stiffness > 1.0]
     assert len(stiff) == 7 and (np.abs(theirs["force"][:, stiff]).max(axis=0) > 10.0).all()
 

@@ -70,7 +70,7 @@ def test_long_way_wraps_are_tangent(tmp_path):
         gradients.append(g[k == 1])
     gradients = np.concatenate(gradients)
     assert len(gradients) > 100
-    assert gradients.max() < 1e-6
+    assert gradients.max() < 1e-12                  # measured 2.6e-16 (roundoff)
 
 
 def test_multiwrap_cylinder_against_opensim(opensim_python, tmp_path):
@@ -86,6 +86,8 @@ def test_multiwrap_cylinder_against_opensim(opensim_python, tmp_path):
     print(f"short way: {(~off[~long_way]).sum()} of {(~long_way).sum()} within 0.1 mm; long way: "
           f"OpenSim off at {off[long_way].sum()} of {long_way.sum()}, longer by "
           f"{ratio.min():.2f}x to {ratio.max():.0f}x")
+    assert (~long_way).sum() >= 1000                # measured 1,379 of 1,600
     assert not off[~long_way].any()
+    assert np.abs(ours - theirs)[~long_way].max() < 3e-6       # measured 4.7e-7
     assert long_way.sum() > 100 and off[long_way].sum() > 50       # measured 109 of 221
     assert (ratio > 1).all()                                       # OpenSim always longer

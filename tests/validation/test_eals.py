@@ -28,7 +28,7 @@ def test_eals_is_feasible_at_the_minimal_epsilon(arm26, cmc, runs):
     sls, eals = runs
     assert not sls.failures and not eals.failures
     assert 0 < eals.epsilon < 1
-    assert np.abs(eals.residuals.to_numpy()).max() <= 1e-8               # N·m
+    assert np.abs(eals.residuals.to_numpy()).max() <= 1e-11              # N·m; measured 2e-14
     force, driven = eals.forces[["BIClong", "TRIlong"]], eals.emg_forces[["BIClong", "TRIlong"]]
     assert (force <= (1 + eals.epsilon) * driven + 1e-6).all().all()
     assert (force >= (1 - eals.epsilon) * driven - 1e-6).all().all()
@@ -54,6 +54,7 @@ def test_emg_gaps_and_bad_channels(arm26, cmc):
     gappy.loc[(t > 0.6) & (t < 0.8), "TRIlong"] = np.nan           # long: bounds released
     result = static_optimization(arm26, motion, emg=gappy, epsilon=0.5)
     released = {w.frame for w in result.warnings}
+    assert len(released) >= 20                                      # measured 25 frames
     times = result.problem.times
     assert released == set(np.flatnonzero((times > 0.6) & (times < 0.8)))
     assert all("TRIlong" in w.message for w in result.warnings)
@@ -90,7 +91,8 @@ def test_sensitivity_agrees_with_re_solved_problems(arm26, cmc):
     predicted = base.sensitivity["plus"].to_numpy()[same]
     actual = (raised.forces - base.forces).to_numpy()[same]
     assert np.abs(actual).max() > 1.0                           # the EMG change matters (N)
-    np.testing.assert_allclose(predicted, actual, atol=1e-6 * np.abs(actual).max())
+    # measured 4e-14 of the largest change: first order is exact for a fixed active set
+    np.testing.assert_allclose(predicted, actual, atol=1e-12 * np.abs(actual).max())
 
 
 def test_reaction_sensitivity_agrees_with_re_solved_problems(arm26, cmc):
@@ -101,8 +103,10 @@ def test_reaction_sensitivity_agrees_with_re_solved_problems(arm26, cmc):
     base = static_optimization(arm26, motion, emg=emg, epsilon=0.4, emg_sd=sd)
     raised = static_optimization(arm26, motion, emg=(emg + sd).clip(0, 1), epsilon=0.4)
     same = (_active_set(base) == _active_set(raised)).all(axis=1)
+    assert same.sum() > 60                                      # measured 119 of 121
     change = base.reaction_sensitivity(arm26, ["r_elbow"])["plus"].to_numpy()[same]
     actual = (raised.joint_reactions(arm26, ["r_elbow"]) -
               base.joint_reactions(arm26, ["r_elbow"])).to_numpy()[same]
     assert np.abs(actual).max() > 1.0
-    np.testing.assert_allclose(change, actual, atol=1e-6 * np.abs(actual).max())
+    np.testing.assert_allclose(change, actual,
+                               atol=1e-12 * np.abs(actual).max())   # measured 2e-14 of it

@@ -43,7 +43,9 @@ def test_recovers_known_parameters_within_one_percent(ejc):
              for p in ("optimal_fiber_length", "tendon_slack_length", "max_isometric_force")}
     fitted = result.parameters
     expected = np.array([truth[k] for k in zip(fitted.muscle, fitted.parameter, strict=True)])
-    np.testing.assert_allclose(fitted.fitted, expected, rtol=0.01)
+    np.testing.assert_allclose(fitted.fitted, expected, rtol=0.01)      # the target
+    # measured 8.4e-13: least_squares stops at xtol = 1e-12 (its path depends on the BLAS)
+    np.testing.assert_allclose(fitted.fitted, expected, rtol=1e-10)
     assert result.fiber_length_range[0] >= 0.5 - 1e-6 and result.fiber_length_range[1] <= 1.5 + 1e-6
 
 

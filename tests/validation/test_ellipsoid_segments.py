@@ -51,6 +51,7 @@ def test_segments_match_opensim(opensim_python, tmp_path):
                               strict=True)])
     off = np.abs(ours - theirs) > TOL
     constrained = cases["quadrant"] != "all"
+    assert off[~constrained].size >= 800            # measured 900 (9 unconstrained ellipsoids)
     print(f"within 0.1 mm: unconstrained {1 - off[~constrained].mean():.2%} of "
           f"{off[~constrained].size}, constrained {1 - off[constrained].mean():.2%} of "
           f"{off[constrained].size}")

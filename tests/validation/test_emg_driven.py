@@ -45,7 +45,8 @@ def test_constant_length_and_excitation_stay_in_isometric_equilibrium(arm26):
     for name, a in (("BIClong", 0.6), ("TRIlat", 0.3)):
         j = arm26.muscle_names.index(name)
         expected = solve_isometric_equilibrium([arm26.muscles[j]], [[lengths[j]]], [[a]])
-        np.testing.assert_allclose(out[name], expected.tendon_force[0, 0], rtol=1e-6)
+        # measured 3.4e-10: the ODE's tolerances (default), so a margin for its steps
+        np.testing.assert_allclose(out[name], expected.tendon_force[0, 0], rtol=1e-8)
 
 
 def test_bad_input(arm26):

@@ -6,7 +6,10 @@ Oracles and tolerances:
   (never computeMomentArm), 0.1 mm wherever OpenSim's length has no jump within the step;
 - isometric moments, every protocol and angle where OpenSim's paths have no jump: per muscle
   (tendon force x moment arm) within 1 % or 0.05 N m; the protocol's total within 1 % or
-  0.15 N m where no muscle with a known, measured path difference (KNOWN_STRENGTH) acts;
+  0.15 N m, and within 0.01 % or 3e-3 N m (measured 5e-5, 9e-4 N m), where no muscle with a
+  known, measured path difference (KNOWN_STRENGTH) acts (only the wrist sweeps and one
+  supination angle: elsewhere such a muscle acts at every angle); the total of the other
+  muscles within 0.5 % or 0.03 N m at every clean angle;
 - the paper (Holzbaur et al. 2005, Results): the numbers MoBL-ARMS 4.1 still reproduces within
   stated tolerances; where it departs (its forearm muscles are several times stronger than the
   paper's Table 1), the departure is asserted and OpenSim shows the same.
@@ -30,6 +33,16 @@ WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_holzbaur_worke
 ARM_MM = 0.1
 MUSCLE_REL, MUSCLE_ABS = 0.01, 0.05
 TOTAL_REL, TOTAL_ABS = 0.01, 0.15
+#: totals where no KNOWN_STRENGTH muscle acts: measured up to 4.7e-5 relative, 9.2e-4 N m
+#: (wrist_radial_deviation); both sides' fibre equilibria stop near 1e-8 F_max
+PLAIN_REL, PLAIN_ABS = 1e-4, 3e-3
+#: totals of the muscles not in KNOWN_STRENGTH at every clean angle: measured up to 0.017 N m
+#: (elbow flexion, shoulder external rotation) and 2.2e-3 relative (forearm supination)
+REST_REL, REST_ABS = 5e-3, 0.03
+#: angles per protocol with no KNOWN_STRENGTH muscle acting (measured: all angles of the wrist
+#: sweeps, one of forearm_supination; none elsewhere)
+PLAIN_ANGLES = {"wrist_flexion": 29, "wrist_extension": 29, "wrist_radial_deviation": 15,
+                "wrist_ulnar_deviation": 15, "forearm_supination": 1}
 
 #: Moment arms at the paper's postures that differ from OpenSim's by more than ARM_MM.
 KNOWN_ARMS = {"TMIN": "1.3 mm at neutral (coronal plane): a torus/multi-wrap case of the "
@@ -100,11 +113,20 @@ def test_moment_arms_at_the_paper_postures_match_opensim(runs):
     assert len(clean) >= 160 and len(off) <= 4 and (off < 1.5).all()     # measured: 164 of 168
     # the ones left out had a jump in OpenSim's length within the step (measured: LAT3)
     assert set(crossing[crossing.jump == 1].index.get_level_values("muscle")) <= {"LAT3"}
-    # Fig. 3 values this model gives (mm), OpenSim's too: elbow flexion at 90 deg
-    fig3 = ours.loc["elbow_90_forearm_wrist_neutral", "elbow_flexion"]
-    assert fig3["BIClong"] == pytest.approx(45.8, abs=0.1)
-    assert fig3["BRA"] == pytest.approx(22.7, abs=0.1)
-    assert fig3["BRD"] == pytest.approx(78.6, abs=0.1)
+    # Fig. 3A (elbow flexion at 90 deg, forearm neutral). The paper gives no moment arm of its
+    # own in numbers there, so: OpenSim's -dL/dq for the same muscles (measured < 1e-4 mm off),
+    # and what the paper does state -- its caption: "All compartments of biceps (BIC) have the
+    # same moment arms at the elbow", likewise triceps; Table 1's average moment arms ma_ave
+    # (BRD 5.7, BIC 3.6, BRA 1.8 cm; TRI -2.1, ANC -1.2 cm): flexors positive, extensors
+    # negative, BRD > BIC > BRA and |TRI| > |ANC|.
+    posture = ("elbow_90_forearm_wrist_neutral", "elbow_flexion")
+    fig3 = ours.loc[posture]
+    osim3 = theirs.loc[posture].moment_arm_mm
+    for muscle in ("BIClong", "BICshort", "BRA", "BRD", "TRIlong", "TRIlat", "TRImed", "ANC"):
+        assert fig3[muscle] == pytest.approx(osim3[muscle], abs=1e-3), muscle  # < 1e-4 mm
+    assert fig3["BIClong"] == pytest.approx(fig3["BICshort"], abs=0.01)     # measured 0
+    assert np.ptp(fig3[["TRIlong", "TRIlat", "TRImed"]].to_numpy()) < 0.01   # measured 2e-3 mm
+    assert fig3["BRD"] > fig3["BIClong"] > fig3["BRA"] > 0 > fig3["ANC"] > fig3["TRIlong"]
 
 
 def test_scapula_fixed_moment_arms_match_opensim(runs):
@@ -123,10 +145,15 @@ def test_scapula_fixed_moment_arms_match_opensim(runs):
     assert set(off.index.get_level_values("muscle")) <= set(KNOWN_ARMS) | {"LAT3"}, \
         off.to_string()
     assert len(theirs) >= 160 and len(off) <= 6
-    assert fixed[("shoulder_abducted_60", "shoulder_elv", "DELT2")] == pytest.approx(37.2, abs=0.1)
+    # DELT2's abduction moment arm, against OpenSim's (measured 1.3e-4 and 1.0e-4 mm apart),
+    # and the change holding the girdle makes, which OpenSim's shows too
     moving = runs.arms.set_index(["posture", "coordinate", "muscle"]).sort_index().moment_arm_mm
+    delt2 = ("shoulder_abducted_60", "shoulder_elv", "DELT2")
+    assert fixed[delt2] == pytest.approx(theirs.held_moment_arm_mm[delt2], abs=1e-3)
+    assert moving[delt2] == pytest.approx(theirs.moment_arm_mm[delt2], abs=1e-3)
+    assert fixed[delt2] - moving[delt2] > 5.0                # measured 8.6 mm (28.6 -> 37.2)
     elbow = ("elbow_90_forearm_wrist_neutral", "elbow_flexion")
-    np.testing.assert_allclose(fixed.loc[elbow], moving.loc[elbow], atol=1e-9)
+    np.testing.assert_allclose(fixed.loc[elbow], moving.loc[elbow], atol=1e-12)   # measured 0
 
 
 def _per_muscle(runs, name):
@@ -167,20 +194,31 @@ def test_isometric_moments_match_opensim(runs, name):
     acting = (np.abs(theirs) > MUSCLE_ABS) | (np.abs(ours) > MUSCLE_ABS)
     plain = clean & ~(acting & known).any(axis=1)
     total_ours, total_theirs = ours.sum(axis=1), theirs.sum(axis=1)
+    assert plain.sum() >= PLAIN_ANGLES.get(name, 0)
     np.testing.assert_allclose(total_ours[plain], total_theirs[plain], rtol=TOTAL_REL,
                                atol=TOTAL_ABS)
+    np.testing.assert_allclose(total_ours[plain], total_theirs[plain], rtol=PLAIN_REL,
+                               atol=PLAIN_ABS)
     assert clean.mean() >= 0.5
+    # where a known muscle acts at every angle the totals above compare nothing: the total of
+    # the other muscles, at every clean angle
+    rest_ours = ours[clean][:, ~known].sum(axis=1)
+    rest_theirs = theirs[clean][:, ~known].sum(axis=1)
+    assert np.abs(rest_theirs).max() > 1.0          # measured 5.0 to 73 N m: they do act
+    np.testing.assert_allclose(rest_ours, rest_theirs, rtol=REST_REL, atol=REST_ABS)
 
 
 def test_elbow_forearm_wrist_totals_match_opensim(runs):
-    """These curves have no muscle with a known difference acting: totals within 1 % at every
-    angle where OpenSim's paths are continuous."""
+    """These curves' totals are within 1 % or 0.15 N m at every angle where OpenSim's paths
+    are continuous, though a muscle of KNOWN_STRENGTH acts in most (measured up to 0.63 N m,
+    0.8 %: its known difference is smaller than the tolerance here)."""
     theirs = runs.opensim.curves
     for name in ("elbow_flexion", "elbow_extension", "forearm_pronation", "forearm_supination",
                  "wrist_flexion", "wrist_extension", "wrist_radial_deviation",
                  "wrist_ulnar_deviation", "shoulder_flexion", "shoulder_adduction"):
         rows = theirs[theirs.protocol == name]
         clean = rows.jumps.isna().to_numpy()
+        assert len(clean) >= 15 and clean.mean() >= 0.9, name   # measured 23 of 25 to all
         np.testing.assert_allclose(runs.results[name].moment[clean],
                                    rows.moment_Nm.to_numpy()[clean], rtol=TOTAL_REL,
                                    atol=TOTAL_ABS, err_msg=name)
@@ -192,7 +230,7 @@ def test_paper_numbers_this_model_reproduces(runs):
     assert table["elbow flexion peak moment"] == pytest.approx(103.0, rel=0.10)       # 108.2
     assert table["elbow extension peak moment"] == pytest.approx(43.0, rel=0.20)      # 49.6
     assert table["supination peak moment"] == pytest.approx(17.0, rel=0.05)           # 17.4
-    assert table["supination moment at 0 deg elbow flexion"] == pytest.approx(8.0, rel=0.3)
+    assert table["supination moment at 0 deg elbow flexion"] == pytest.approx(8.0, rel=0.3)  # 10.0
     assert table["shoulder flexion moment drop over 0-90 deg flexion"] == pytest.approx(
         34.0, rel=0.3)                                                                 # 26.0
 
@@ -207,7 +245,7 @@ def test_paper_numbers_this_model_departs_from(runs):
                             ("wrist extension peak moment", (2.0, 3.0))):
         row = ours.loc[quantity]
         assert ratio[0] < row.model / row.paper < ratio[1]
-        assert row.model == pytest.approx(row.opensim, rel=TOTAL_REL)
+        assert row.model == pytest.approx(row.opensim, rel=1e-5)      # measured 1.7e-6
 
 
 def test_paper_trends_as_opensim(runs):
@@ -226,8 +264,9 @@ def test_report_on_mobl_with_opensim(runs):
     out = runs.folder / "report"
     report = write_holzbaur_report(runs.model, out, opensim=runs.opensim)
     table = pd.read_csv(out / "model_vs_paper.csv").set_index("quantity")
+    # measured 4.6e-9: both fibre equilibria stop near 1e-8 F_max
     assert table.loc["elbow flexion peak moment", "opensim"] == pytest.approx(
-        table.loc["elbow flexion peak moment", "model"], rel=TOTAL_REL)
+        table.loc["elbow flexion peak moment", "model"], rel=5e-8)
     text = (out / "report.md").read_text()
     assert "`index_mcp_passive`: model 'Right' has no coordinate 'MCP2_flex'" in text
     assert "(MOBL_ARMS_41.osim)" in text
@@ -241,4 +280,5 @@ def test_fdsr_length_is_continuous(runs):
     angles = np.arange(60.0, 72.01, 0.25)
     lengths = brachium.muscle_tendon_lengths(runs.model, protocol.postures(runs.model, angles))
     fdsr = lengths[:, runs.model.muscle_names.index("FDSR")]
-    assert np.abs(np.diff(fdsr)).max() < 1e-3
+    # measured 5.1e-5 m per 0.25 deg (its moment arm's share): a far-side jump shows above that
+    assert np.abs(np.diff(fdsr)).max() < 1.5e-4

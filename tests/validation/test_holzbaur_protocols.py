@@ -5,7 +5,7 @@ A flexion (extension) protocol sums the muscles whose moment arm is positive (ne
 posture. Oracle: OpenSim's tendon forces x -dL/dq of OpenSim's path lengths
 (golden/arm26_path_lengths.csv, as in test_arm26_max_isometric.py), summed over the muscles
 OpenSim's own moment arms put in that direction. Tolerance 0.5 % (the issue's group-moment
-tolerance).
+tolerance), and 1e-5 (measured 1.5e-6, extensors).
 """
 
 from pathlib import Path
@@ -18,6 +18,7 @@ from brachium.analysis.protocols import Protocol, run_protocol
 
 GOLDEN = Path(__file__).with_name("golden") / "arm26_path_lengths.csv"
 REL = 5e-3
+MEASURED_REL = 1e-5
 
 
 @pytest.fixture(scope="module")
@@ -40,6 +41,7 @@ def test_protocol_sums_the_muscles_acting_in_its_direction(arm26, oracle, direct
         r = np.array([arms[(a, muscle)] for a in angles])
         expected += np.where(direction * r > 0, forces[f"{muscle}_tendon_force"] * r, 0.0)
     np.testing.assert_allclose(result.moment, expected, rtol=REL)
+    np.testing.assert_allclose(result.moment, expected, rtol=MEASURED_REL)
     summed = {n for j, n in enumerate(result.muscle_names) if result.muscle_moment[:, j].any()}
     assert summed == ({"BIClong", "BICshort", "BRA"} if direction > 0
                       else {"TRIlong", "TRIlat", "TRImed"})
@@ -47,3 +49,4 @@ def test_protocol_sums_the_muscles_acting_in_its_direction(arm26, oracle, direct
     k = int(np.argmax(direction * result.moment))
     assert (angles[k], result.moment[k]) == pytest.approx(
         (85, 66.65) if direction > 0 else (35, -42.83), rel=REL)
+    assert k == int(np.argmax(direction * expected))

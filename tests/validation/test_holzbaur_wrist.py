@@ -5,8 +5,9 @@ wrist of the Holzbaur lineage, with an index finger) against OpenSim 4.6 run liv
 This is the model that has the index MCP joint (``MCP2_flex``), so the passive MCP protocols of
 Figs. 6C and 7A run here. wrist.osim carries ECU twice (``ECU_pre-surgery`` and the transferred
 ``ECU_post-surgery``); the paper's intact wrist has one, so the paper comparison leaves the
-transferred one out. Tolerances: totals within 0.5 % or 0.01 N m of OpenSim at every angle
-where OpenSim's paths have no jump (measured: 4e-4 N m).
+transferred one out. Tolerances: totals within 0.05 % or 2e-3 N m of OpenSim at every angle
+where OpenSim's paths have no jump (measured: 1.3e-4 relative, 7.4e-4 N m, wrist extension);
+peaks within 0.5 % (measured 1.2e-3 relative for the intact wrist's extension peak).
 """
 
 import json
@@ -23,6 +24,7 @@ from brachium.analysis.holzbaur_report import OpenSimValues, without_muscles
 
 WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_holzbaur_worker.py"
 REL, ABS = 5e-3, 0.01
+CURVE_REL, CURVE_ABS = 5e-4, 2e-3
 
 
 @pytest.fixture(scope="module")
@@ -51,10 +53,13 @@ def test_curves_match_opensim(runs):
         rows = theirs[theirs.protocol == name]
         ours = runs.curves[runs.curves.protocol == name]
         clean = rows.jumps.isna().to_numpy()
-        assert clean.mean() > 0.6, name          # measured: 0.72 (wrist flexion) to 1
+        assert len(rows) >= 14 and clean.mean() > 0.6, name   # measured: 0.72 (wrist flexion) to 1
         np.testing.assert_allclose(ours.moment_Nm.to_numpy()[clean],
                                    rows.moment_Nm.to_numpy()[clean], rtol=REL, atol=ABS,
                                    err_msg=name)
+        np.testing.assert_allclose(ours.moment_Nm.to_numpy()[clean],
+                                   rows.moment_Nm.to_numpy()[clean], rtol=CURVE_REL,
+                                   atol=CURVE_ABS, err_msg=name)
 
 
 def test_passive_mcp_moments_match_opensim(runs):
@@ -65,8 +70,11 @@ def test_passive_mcp_moments_match_opensim(runs):
     name = "index_mcp_passive_vs_wrist_flexion"
     ours = runs.curves[runs.curves.protocol == name].moment_Nm.to_numpy()
     theirs = runs.opensim.curves[runs.opensim.curves.protocol == name].moment_Nm.to_numpy()
-    np.testing.assert_allclose(ours, theirs, atol=1e-4)
-    assert ours[0] == pytest.approx(0.0136, abs=5e-4)              # wrist -70 deg
+    np.testing.assert_allclose(ours, theirs, atol=1e-4)            # measured 7.3e-5
+    # largest (and a flexion moment) at full wrist extension, -70 deg; OpenSim's value there
+    # (measured 0.01356 against 0.01353 N m)
+    assert ours.argmax() == 0 and ours[0] > 0
+    assert ours[0] == pytest.approx(theirs[0], rel=5e-3)
     assert np.all(np.diff(ours[:9]) < 0)                            # extension raises it
     trends = hc.check_trends(runs.curves).set_index("claim").holds
     assert trends["passive index MCP flexion moment increases with wrist extension"] == 1.0
@@ -90,8 +98,12 @@ def test_paper_wrist_peaks(runs, reference, opensim_python, tmp_path):
     assert table.loc["wrist flexion peak moment", "model"] == pytest.approx(10.7, rel=0.1)
     assert table.loc["wrist extension peak moment", "model"] == pytest.approx(7.3, rel=0.2)
     assert 20 <= table.loc["wrist flexion peak angle", "model"] <= 40     # "between 20 and 40"
-    both = hc.compare_with_paper(runs.curves).set_index("quantity")
-    assert both.loc["wrist extension peak moment", "model"] == pytest.approx(8.16, abs=0.01)
+    # with the transferred ECU as well (wrist.osim as it is): stronger in extension than the
+    # intact wrist, and as OpenSim computes it (measured 8.1632 against 8.1629 N m)
+    both = hc.compare_with_paper(runs.curves, opensim=runs.opensim.curves).set_index("quantity")
+    extension = both.loc["wrist extension peak moment"]
+    assert extension.model > table.loc["wrist extension peak moment", "model"] + 1.0
+    assert extension.model == pytest.approx(extension.opensim, rel=2e-4)
 
 
 def test_wrist_trends_as_opensim(runs):

@@ -87,4 +87,4 @@ def test_no_muscle_force_gives_the_weight_carried(arm26, so):
     assert first["r_elbow_on_r_ulna_radius_hand_in_ground_fy"] == pytest.approx(
         masses["r_ulna_radius_hand"] * g, rel=2e-3)
     assert first["r_shoulder_on_r_humerus_in_ground_fy"] == pytest.approx(
-        (masses["r_ulna_radius_hand"] + masses["r_humerus"]) * g, rel=2e-3)
+        (masses["r_ulna_radius_hand"] + masses["r_humerus"]) * g, rel=1e-3)   # measured 1.9e-4

@@ -9,9 +9,10 @@ Entries where OpenSim's result is not sane are skipped and counted: no force (it
 a non-finite length, or a fibre longer than twice optimal (MoBL-ARMS's wrapping fails at many
 postures, see ../shared/reference/README.md).
 
-Tolerances: the requirement is 1 % of OpenSim's tendon force. Millard: also within 1e-6 of max
-isometric force (measured 2e-8: both solves stop near 1e-8 F_max). Schutte: OpenSim's solve stops
-once fibre and tendon differ by 0.01 N, so small forces are allowed 0.05 N (measured 0.012 N).
+Tolerances: the requirement is 1 % of OpenSim's tendon force. Millard: also within 1e-7 of max
+isometric force (measured 1.5e-8: both solves stop near 1e-8 F_max). Schutte: OpenSim's solve
+stops once fibre and tendon differ by 0.01 N, so small forces are allowed 0.05 N (measured
+0.012 N).
 """
 
 import subprocess
@@ -27,7 +28,7 @@ from brachium.muscle import solve_isometric_equilibrium
 WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_muscle_worker.py"
 POSTURES = 200
 FORCE_REL = 1e-2
-MILLARD_FMAX_REL = 1e-6
+MILLARD_FMAX_REL = 1e-7
 SCHUTTE_ABS = 0.05               # N
 MODELS = {
     "MOBL_ARMS_41.osim": ("elv_angle", "shoulder_elv", "shoulder_rot", "elbow_flexion",

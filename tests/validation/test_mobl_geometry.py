@@ -181,7 +181,7 @@ def test_coupled_coordinates_match_opensim_assembly(mobl):
     values = coordinate_values(model, q)
     full = ca.Function("full", [q], [ca.vertcat(*[values[c.name] for c in model.coordinates])])
     ours = np.array(full.map(POSTURES)(mobl["q"].T)).T
-    assert np.abs(ours - mobl["osim"]["q"]).max() < 1e-8
+    assert np.abs(ours - mobl["osim"]["q"]).max() < 5e-9          # measured 6.9e-10
 
 
 def test_lengths_match_where_opensim_is_sane(mobl):
@@ -227,7 +227,7 @@ def test_ligaments_match_opensim(mobl):
     lengths, tension, _ = ligament_forces(model, mobl["q"])
     pcsa = np.array([lig.pcsa_force for lig in model.ligaments])
     assert np.abs(lengths - osim["ligament_length"]).max() < 1e-6
-    assert (np.abs(tension - osim["ligament_tension"]) / pcsa).max() < 1e-5
+    assert (np.abs(tension - osim["ligament_tension"]) / pcsa).max() < 5e-6     # 6.5e-7
     assert (osim["ligament_tension"] > 1.0).sum() > 20            # stretched at some postures
 
 
@@ -262,6 +262,7 @@ def test_moment_arms_match_opensim_differences(mobl):
     print(f"left out: {jump.sum()} triples with a jump in OpenSim's stencil, {switch.sum()} with "
           "a conditional point switching inside it")
     used = (~_insane(mobl))[:, :, None] & ~jump & ~switch
+    assert used.sum() >= 60000                      # measured 64,438 of 70,000 triples
     error = np.abs(mobl["arm"] - theirs)[used]
     within, within_all = (error < ARM_TOL).mean(), (error < ARM_TOL_ALL).mean()
     print(f"moment arms: {used.sum()} triples, {within:.3%} within 0.5 mm, {within_all:.3%} "
@@ -309,6 +310,7 @@ def sweeps(mobl) -> tuple[dict, dict]:
 
 def test_ours_continuous_and_plausible_where_opensim_fails(sweeps):
     steps, bad = sweeps
+    assert len(steps) >= 15                         # measured: 19 muscles fail somewhere
     assert {m for m, s in steps.items() if s > CONTINUITY} <= KNOWN_DISCONTINUOUS
     assert {m for m, b in bad.items() if b} <= KNOWN_IMPLAUSIBLE
 

@@ -1,6 +1,6 @@
 """The arm26 elbow minimum-time problem (shoulder fixed, rest at 0.1 rad to rest at 1.6 rad) in
 brachium and in OpenSim Moco 4.6 with the same formulation (bench/ballistic.py states it; Moco
-in bench/moco_min_time_worker.py, its own process): the final times agree within 2 %.
+in bench/moco_min_time_worker.py, its own process): the final times agree within 0.3 % (measured 0.06 %).
 
 With compliant tendons Moco takes about 20 minutes, so its answer is a golden file
 (golden/moco_min_time_compliant.json, made by golden/make_moco_min_time_compliant.py). Moco's
@@ -36,9 +36,10 @@ def test_final_time_matches_moco(arm26, reference, opensim_python, tmp_path):
     coarse = solve(replace(problem, nodes=10, scheme="trapezoidal"))
     ours = solve(problem, coarse)
     assert ours.success
-    assert abs(ours.final_time / moco["final_time"] - 1) < 0.02        # measured 6e-4
+    assert abs(ours.final_time / moco["final_time"] - 1) < 3e-3        # measured 6e-4
     last = ours.states.iloc[-1]
-    assert abs(last["r_elbow_flex"] - 1.6) < 1e-6 and abs(last["r_elbow_flex_u"]) < 1e-6
+    # measured 0: bounds, which IPOPT keeps exactly
+    assert abs(last["r_elbow_flex"] - 1.6) < 1e-12 and abs(last["r_elbow_flex_u"]) < 1e-12
 
 
 def test_compliant_tendons_match_moco_golden(arm26):
@@ -51,6 +52,7 @@ def test_compliant_tendons_match_moco_golden(arm26):
     last, forces = ours.states.iloc[-1], ours.forces.iloc[-1]
     for muscle in problem.model.muscles:
         theirs = moco["end"][muscle.name]
+        # measured up to 2.5e-5 m (BIClong), 1.7e-3 (BRA), 4.3e-3 (TRIlat): the two meshes
         assert abs(last[f"{muscle.name}.fiber_length"] - theirs["fiber_length"]) < 1e-4
         assert abs(last[f"{muscle.name}.activation"] - theirs["activation"]) < 0.01
         tendon = forces[muscle.name] / muscle.max_isometric_force

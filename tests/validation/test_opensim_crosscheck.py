@@ -1,11 +1,12 @@
 """Cross-check against OpenSim 4.6 run live (in a worker process) at random arm26 postures,
 beyond the grid of the stored oracles.
 
-Muscles without ellipsoid wraps must agree to 1e-6 m everywhere. With ellipsoid wraps (TRIlong,
+Muscles without ellipsoid wraps must agree to 1e-6 m everywhere (measured 3.3e-16 m, so checked
+to 1e-12 m). With ellipsoid wraps (TRIlong,
 BIClong) OpenSim's reported length is, at some postures, not the length of the path it has built
 (its own points and surface arcs): those postures are detected (reported vs built differ by more
 than 1 µm), counted, and there we compare with the built path. Everywhere lengths agree to
-0.05 mm.
+0.05 mm (measured 0.020 mm, TRIlong; 4.5e-4 mm, BIClong).
 """
 
 import subprocess
@@ -34,7 +35,7 @@ def test_random_postures_against_live_opensim(arm26, reference, opensim_python, 
     ours = brachium.muscle_tendon_lengths(arm26, q)
     index = {n: i for i, n in enumerate(arm26.muscle_names)}
     for name in STRAIGHT_OR_CYLINDER:
-        np.testing.assert_allclose(ours[:, index[name]], reported[:, index[name]], atol=1e-6,
+        np.testing.assert_allclose(ours[:, index[name]], reported[:, index[name]], atol=1e-12,
                                    err_msg=name)
     faults = np.abs(reported - built) > CONSISTENT
     # measured: TRIlong's reported length is off its own path at 79 of these 300 postures

@@ -75,7 +75,7 @@ def test_custom_joint_matches_opensim(opensim_python, tmp_path):
                                atol=1e-12)
     # straight path: OpenSim's computeMomentArm is -dL/dq here too
     np.testing.assert_allclose(brachium.moment_arms(model, q)[:, 0, :], theirs[:, 0, 1:],
-                               atol=1e-9)
+                               atol=1e-12)                              # measured 2.2e-16
 
 
 def _body_origins(model, q):
@@ -110,4 +110,5 @@ def test_spline_joints_and_couplers_match_opensim(name, reference, opensim_pytho
                     str(tmp_path / "q.npy"), str(tmp_path / "out.npy")], check=True,
                    capture_output=True)
     theirs = np.load(tmp_path / "out.npy")
-    np.testing.assert_allclose(_body_origins(model, q), theirs, atol=1e-9)
+    # measured 5.9e-12 m: OpenSim's assembly of the coupled coordinates (accuracy 1e-12)
+    np.testing.assert_allclose(_body_origins(model, q), theirs, atol=5e-11)

@@ -11,7 +11,7 @@ import brachium
 
 WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_geometry_worker.py"
 SWEPT = ("elbow_flexion", "pro_sup", "deviation", "flexion")
-TOLERANCE = 1e-5        # m
+TOLERANCE = 1e-12       # m; measured 3.3e-14
 
 
 def test_wrist_lengths_match_opensim(reference, opensim_python, tmp_path):

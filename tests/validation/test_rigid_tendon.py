@@ -21,7 +21,8 @@ def test_rigid_tendon_force_matches_opensim(reference, mobl_model, opensim_pytho
     ours = np.array([float(rigid_tendon_force(muscle, a, lm, v))
                      for a, lm, v in zip(activation, length, speed, strict=True)])
     assert np.ptp(theirs) > 100.0                        # the states span real forces
-    np.testing.assert_allclose(ours, theirs, rtol=1e-6, atol=1e-6 * muscle.max_isometric_force)
+    # measured 9.5e-14 relative, 2.9e-11 N: the same force law to roundoff
+    np.testing.assert_allclose(ours, theirs, rtol=1e-11, atol=1e-9)
 
 
 def test_forward_simulation_with_a_rigid_tendon_muscle():
@@ -73,4 +74,5 @@ def test_forward_simulation_with_a_rigid_tendon_muscle():
     np.testing.assert_allclose(ours, oracle.y.T, atol=1e-6)
     expected = [float(rigid_tendon_force(muscle, 1.0, length(q2), slope(q2) * w2))
                 for q2, w2 in ours[:, [1, 3]]]
-    np.testing.assert_allclose(result.muscles["flexor.tendon_force"], expected, rtol=1e-6)
+    # measured 2.3e-9: ``slope`` is a central difference (its roundoff, eps l / h)
+    np.testing.assert_allclose(result.muscles["flexor.tendon_force"], expected, rtol=1e-8)

@@ -34,14 +34,15 @@ def test_hard_cone_keeps_every_frame_inside(arm26, setting):
     motion, free, glenoid, _ = setting
     hard = static_optimization(arm26, motion, stability=glenoid)
     assert not hard.failures
-    assert np.abs(hard.residuals.to_numpy()).max() < 1e-8
+    assert np.abs(hard.residuals.to_numpy()).max() < 1e-11          # measured 7.6e-15
     ratio = hard.stability_ratio.to_numpy()
     assert ratio.min() >= 0 and ratio.max() <= 1                    # measured min 0.0036
     assert np.abs(hard.forces - free.forces).to_numpy().max() > 1.0  # the cone changed forces
     reactions = hard.joint_reactions(arm26, ["r_shoulder"], expressed_in="parent")
     force = reactions[[f"r_shoulder_on_r_humerus_in_parent_f{a}" for a in "xyz"]].to_numpy()
-    assert (force @ glenoid.cone_rows().T <= 1e-6).all()            # every linearised plane
-    np.testing.assert_allclose(glenoid.stability_ratio(force), ratio, atol=1e-9)
+    # every linearised plane; measured 8.9e-15 N (forces up to 100 N: roundoff)
+    assert (force @ glenoid.cone_rows().T <= 1e-11).all()
+    np.testing.assert_allclose(glenoid.stability_ratio(force), ratio, atol=1e-12)  # measured 0
 
 
 def test_soft_cone_and_report_only(arm26, setting):
@@ -49,7 +50,8 @@ def test_soft_cone_and_report_only(arm26, setting):
     soft = static_optimization(arm26, motion, stability=glenoid, stability_mode="soft")
     assert not soft.failures and soft.stability_ratio.min() >= -1e-6
     report = static_optimization(arm26, motion, stability=glenoid, stability_mode="report")
-    np.testing.assert_allclose(report.forces.to_numpy(), free.forces.to_numpy(), atol=1e-9)
+    np.testing.assert_allclose(report.forces.to_numpy(), free.forces.to_numpy(),
+                               atol=1e-11)                               # measured 1.1e-16 N
     assert report.stability_ratio.min() < 0
 
 
@@ -85,7 +87,7 @@ def test_mobl_arm_elevation_stays_in_the_glenoid(mobl_model, reference):
     assert not free.failures and not hard.failures
     assert free.stability_ratio.min() < 0
     ratio = hard.stability_ratio.to_numpy()
-    assert ratio.min() >= -1e-9 and ratio.max() <= 1                # measured 0 .. 0.006
-    assert np.abs(hard.residuals.to_numpy()).max() < 1e-8
+    assert ratio.min() >= -1e-12 and ratio.max() <= 1               # measured -5e-15 .. 0.17
+    assert np.abs(hard.residuals.to_numpy()).max() < 1e-11          # measured 2.7e-14
     reserve_columns = [c for c in hard.forces.columns if c.endswith("_reserve")]
     assert hard.forces[reserve_columns].abs().max().max() < 0.05    # N·m; measured 0.012

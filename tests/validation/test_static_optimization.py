@@ -74,11 +74,12 @@ def test_opensim_formulation_gives_the_exact_solution(arm26, ik, reference, open
     tau = tau[["r_shoulder_elev_moment", "r_elbow_flex_moment"]].to_numpy()
     R = result.problem.moment_arms
     exact = np.array([_exact(R[k] * strength[k], tau[k], 0.01) for k in range(len(tau))])
-    np.testing.assert_allclose(ours, exact, rtol=0, atol=2e-3)        # measured 8e-6
-    # joint moments reproduced exactly (our own inverse dynamics)
-    assert np.abs(result.residuals.to_numpy()).max() < 1e-6           # measured 1e-14 N·m
+    np.testing.assert_allclose(ours, exact, rtol=0, atol=4e-5)        # measured 7.8e-6
+    # joint moments reproduced exactly (our own inverse dynamics); roundoff, with a margin
+    assert np.abs(result.residuals.to_numpy()).max() < 1e-11          # measured 1.3e-14 N·m
     moments = np.einsum("kcn,kn->kc", R, result.forces.to_numpy())
-    np.testing.assert_allclose(moments, result.generalized_forces.to_numpy(), atol=1e-6)
+    np.testing.assert_allclose(moments, result.generalized_forces.to_numpy(),
+                               atol=1e-11)                              # measured 1.3e-14
     # The oracle is OpenSim's problem: OpenSim 4.6's own answer lies within its optimizer's
     # tolerance of it (measured 4.3e-3). (``arm26_so_qp_check.csv`` solved it with
     # computeMomentArm, which on arm26 is not −dL/dq: 4.2 mm off for TRIlong about the
@@ -106,7 +107,7 @@ def test_stress_cost_is_the_non_physiological_problem(arm26, ik):
     opensim_like = static_optimization(arm26, ik, cost="activation", strength="max_isometric",
                                        activation_floor=0.0)
     np.testing.assert_allclose(stress.forces.to_numpy(), opensim_like.forces.to_numpy(),
-                               atol=1e-6)
+                               atol=1e-9)           # measured 0: the same QP scaled by K
 
 
 @pytest.mark.parametrize("jit", [False, True], ids=["vm", "jit"])
@@ -127,6 +128,7 @@ def test_rigid_tendon_strength_matches_opensim(arm26, ik, reference, jit, reques
     ours = result.problem.scale[frames, columns]
     relative = np.abs(ours / probe.C_rigid_with_speed.to_numpy() - 1)
     wrapped = (probe.muscle == "BRA").to_numpy()
+    assert wrapped.sum() >= 20 and (~wrapped).sum() >= 100     # the probe: 25 and 125 rows
     assert relative[~wrapped].max() < 2e-5          # measured 7.7e-6 (OpenSim's fv to 1e-6)
     assert relative[wrapped].max() < 1e-3           # measured 7.3e-4
 
@@ -138,7 +140,8 @@ def test_exact_speed_is_the_derivative_of_length(arm26):
     h = 1e-6
     numeric = (np.array(lengths(q0 + h * qdot)) - np.array(lengths(q0 - h * qdot))).ravel() / (2 * h)
     _, arms = compile_model(arm26).geometry(q0)
-    np.testing.assert_allclose(-np.array(arms) @ qdot, numeric, atol=1e-8)
+    # measured 2.9e-11: the central difference's roundoff (eps l / h ~ 6e-11)
+    np.testing.assert_allclose(-np.array(arms) @ qdot, numeric, atol=3e-10)
 
 
 def test_compliant_tendon_strength_matches_opensim_equilibrium(arm26, ik, reference):
@@ -153,4 +156,5 @@ def test_compliant_tendon_strength_matches_opensim_equilibrium(arm26, ik, refere
     columns = [arm26.muscle_names.index(m) for m in probe.muscle]
     p = result.problem
     total = (p.scale + p.passive)[frames, columns]
-    np.testing.assert_allclose(total, probe.A_compliant_isometric.to_numpy(), rtol=1e-4)
+    # measured 2.6e-7: OpenSim's equilibrateMuscles stops there
+    np.testing.assert_allclose(total, probe.A_compliant_isometric.to_numpy(), rtol=2e-6)

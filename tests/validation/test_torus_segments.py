@@ -53,5 +53,7 @@ def test_segments_match_opensim(opensim_python, tmp_path):
           f"{1 - off[constrained].mean():.2%} of {off[constrained].size}; "
           f"largest {np.abs(ours - theirs).max() * 1e3:.2f} mm")
     assert wrapped.sum() > 0.2 * wrapped.size
+    assert off[~constrained].size >= 500            # measured 600
     assert not off[~constrained].any()
+    assert np.abs(ours - theirs)[~constrained].max() < 2e-5     # measured 4.9e-6
     assert off[constrained].mean() <= 0.001     # measured 1 of 3,400 (0.21 mm)

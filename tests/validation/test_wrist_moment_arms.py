@@ -37,9 +37,12 @@ def test_wrist_moment_arms_match_opensim_differences(reference, opensim_python, 
     jump = np.abs(stencil[..., 1] - 2 * osim["length"][..., None] + stencil[..., 0]) > JUMP
     switch = _conditional_switch(dict(model=model, q=q, columns=columns))
     used = ~jump & ~switch
+    assert used.sum() >= 5900                       # measured: all 6,000 triples
     error = np.abs(arms - theirs)[used]
     print(f"wrist: {used.sum()} triples ({jump.sum()} jumps, {switch.sum()} switches left out); "
           f"{(error < 5e-4).mean():.3%} within 0.5 mm, largest {error.max() * 1e3:.3f} mm; "
           f"lengths within {np.abs(lengths - osim['length']).max() * 1e3:.5f} mm")
-    assert np.abs(lengths - osim["length"]).max() < 1e-4
-    assert (error < 5e-4).mean() >= 0.99 and error.max() < 2e-3
+    assert np.abs(lengths - osim["length"]).max() < 1e-12          # measured 4e-14
+    assert (error < 5e-4).mean() >= 0.99 and error.max() < 2e-3     # as MoBL-ARMS's targets
+    # measured 3.0e-10 m: the difference quotient's own error at STEP = 1e-4 rad
+    assert error.max() < 3e-9

@@ -9,9 +9,10 @@ from pathlib import Path
 import typer
 
 from ..errors import BrachiumWarning, InputError
+from ..loading import load_model
 from ..validation.paths import input_file, output_folder
 from .errors import PARTIAL, command
-from .main import MODEL_HELP, OUTPUT, _load, app
+from .main import MODEL_HELP, OUTPUT, app
 from .motion import RANGE_HELP, lowpass_option, parse_lowpass
 
 
@@ -52,7 +53,7 @@ def static_optimization_command(
     from ..load_sharing import static_optimization
 
     output = output_folder(output)
-    m = _load(model)
+    m = load_model(model)
     _check_joints(m, joint)
     options = dict(cost=cost, strength=strength, passive=passive, activation_floor=floor,
                    reserves=reserves, lowpass_hz=parse_lowpass(lowpass),

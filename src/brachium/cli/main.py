@@ -49,10 +49,6 @@ MAX_SWEEP = 1_000_000     # postures a sweep may hold (a typo in --step must not
 MAX_NODES = 2_000         # collocation intervals of --nodes
 
 
-def _load(model: str) -> Model:
-    return load_model(model)
-
-
 def _sweep(model: Model, coordinate: str, start: float, stop: float, step: float,
            fixed: list[str]) -> np.ndarray:
     """Postures (N, C) in rad: ``coordinate`` from start to stop (deg), others at defaults/--set."""
@@ -91,7 +87,7 @@ def info(model: str = typer.Argument(..., help=MODEL_HELP)):
 
     Example: brachium info ../shared/reference/models/arm26.osim
     """
-    m = _load(model)
+    m = load_model(model)
     typer.echo(f"model {m.name}  ({m.source or 'built-in'})")
     typer.echo(f"{len(m.bodies)} bodies, {len(m.joints)} joints, {len(m.coordinates)} coordinates, "
                f"{len(m.muscles)} muscles, {len(m.wrap_objects)} wrap objects")
@@ -125,7 +121,7 @@ def moment_arms_command(
     --set r_shoulder_elev=45 --output ma.csv --plot ma.png
     """
     output, plot = output_file(output), plot and output_file(plot, "--plot")
-    m = _load(model)
+    m = load_model(model)
     _has_muscles(m)
     q = _postures(m, coordinate, start, stop, step, fixed, postures)
     lengths, arms = muscle_tendon_lengths(m, q), moment_arms(m, q)
@@ -170,7 +166,7 @@ def strength(
     Example: brachium strength MOBL_ARMS_41.osim --protocol wrist_flexion --output wf.csv
     """
     output, plot = output_file(output), plot and output_file(plot, "--plot")
-    m = _load(model)
+    m = load_model(model)
     _has_muscles(m)
     if protocol is not None:
         _run_named_protocol(m, protocol, output, plot)
@@ -243,7 +239,7 @@ def report(
     from ..analysis.holzbaur_report import OpenSimValues, write_holzbaur_report
 
     output = output_folder(output)
-    m = _load(model)
+    m = load_model(model)
     values = None if opensim is None else OpenSimValues.read(opensim)
     result = write_holzbaur_report(m, output, opensim=values, exclude=exclude,
                                    scapula_fixed=scapula_fixed, progress=typer.echo)
@@ -297,7 +293,7 @@ def ballistic(
     if not 2 <= nodes <= MAX_NODES:
         raise InputError(f"--nodes {nodes}: between 2 and {MAX_NODES} collocation intervals")
     output = output_folder(output)
-    m = _load(model)
+    m = load_model(model)
     parse = lambda items, option: {k: float(np.radians(v)) for k, v in  # noqa: E731
                                    parse_assignments(items, option).items()} or None
     solution, written = run(m, output, start=parse(start, "--start"), end=parse(end, "--end"),
@@ -330,7 +326,7 @@ def calibrate(
     from ..builtin import protocols_for
 
     output = output_folder(output)
-    m = _load(model)
+    m = load_model(model)
     curves = read_torque_curves(data, m, protocols_for(m))
     result = fit(m, curves, [s.strip() for s in muscles.split(",")], force=force, bounds=bounds)
     written = result.write(output)

@@ -11,9 +11,10 @@ from ..io.c3d import read_c3d
 from ..io.storage import write_storage
 from ..io.tables import write_csv_atomic
 from ..io.trc import read_trc
+from ..loading import load_model
 from ..validation.paths import input_file, output_file, output_folder
 from .errors import PARTIAL, command, parse_assignments
-from .main import MODEL_HELP, OUTPUT, _load, app
+from .main import MODEL_HELP, OUTPUT, app
 
 RANGE_HELP = ("Take frames beyond the coordinates' ranges as they are (by default a frame "
               "more than 1° or 1 mm outside is refused).")
@@ -52,7 +53,7 @@ def ik(
     output = output_file(output)
     errors = output.with_name(output.stem + "_errors.csv")
     input_file(markers, "markers")
-    m = _load(model)
+    m = load_model(model)
     weights = parse_assignments(weight, "--weight", "a number")
     table = read_c3d(markers).markers if markers.suffix.lower() == ".c3d" else read_trc(markers)
     result = inverse_kinematics(m, table, weights=weights)
@@ -84,7 +85,7 @@ def inverse_dynamics_command(
 
     output = output_file(output)
     input_file(motion, "motion")
-    m = _load(model)
+    m = load_model(model)
     forces = inverse_dynamics(m, motion, lowpass_hz=parse_lowpass(lowpass), smoothing=smoothing,
                               check_range=not allow_outside_range)
     typer.echo(f"wrote {write_storage(forces, output)}")
@@ -114,7 +115,7 @@ def forward(
     from ..motion.forward import simulate
 
     output = output_folder(output)
-    m = _load(model)
+    m = load_model(model)
     table = read_storage(input_file(controls, "controls"))
     if table.empty:
         raise InputError(f"{controls}: no rows of controls")

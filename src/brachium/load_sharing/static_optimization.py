@@ -183,21 +183,9 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
     ranges (``check_range=False`` takes frames beyond the ranges as they are), EMG within 0..1
     over the whole motion, the options."""
     motion = as_motion(motion)
-    if stability_mode not in ("hard", "soft", "report"):
-        raise InputError(f"stability_mode '{stability_mode}': expected 'hard', 'soft' or "
-                         "'report'")
-    if epsilon != "auto":
-        _choose_epsilon(epsilon, np.zeros(0), epsilon_tolerance)      # checks it before solving
-    if not (np.isfinite(epsilon_tolerance) and epsilon_tolerance > 0):
-        raise InputError(f"epsilon_tolerance must be > 0, got {epsilon_tolerance}")
+    _check_options(stability_mode, epsilon, epsilon_tolerance)
     states = motion_states(model, motion, lowpass_hz=lowpass_hz, jit=jit, check_range=check_range)
-    if emg is not None:
-        emg = check_normalised_emg(model, emg, states.times)
-        if emg_sd is not None:
-            emg_sd = check_normalised_emg(model, emg_sd, states.times, "EMG standard deviation",
-                                          upper=None)
-    elif emg_sd is not None:
-        raise InputError("emg_sd needs emg (the standard deviation of which EMG?)")
+    emg, emg_sd = _checked_emg(model, emg, emg_sd, states.times)
     problem = build_problem(model, states, cost=cost, strength=strength, passive=passive,
                             activation_floor=activation_floor, reserves=reserves, jit=jit)
     lower, upper = problem.lower.copy(), problem.upper.copy()
@@ -233,6 +221,29 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
     if stability is not None:
         result.reaction_cache["parent"] = {stability.joint: terms}
     return result
+
+
+def _check_options(stability_mode: str, epsilon, epsilon_tolerance: float) -> None:
+    """The options, before any work."""
+    if stability_mode not in ("hard", "soft", "report"):
+        raise InputError(f"stability_mode '{stability_mode}': expected 'hard', 'soft' or "
+                         "'report'")
+    if epsilon != "auto":
+        _choose_epsilon(epsilon, np.zeros(0), epsilon_tolerance)
+    if not (np.isfinite(epsilon_tolerance) and epsilon_tolerance > 0):
+        raise InputError(f"epsilon_tolerance must be > 0, got {epsilon_tolerance}")
+
+
+def _checked_emg(model: Model, emg, emg_sd, times: np.ndarray):
+    """EMG (0..1) and its standard deviation (>= 0) over the motion's ``times``, or Nones."""
+    if emg is None:
+        if emg_sd is not None:
+            raise InputError("emg_sd needs emg (the standard deviation of which EMG?)")
+        return None, None
+    emg = check_normalised_emg(model, emg, times)
+    if emg_sd is not None:
+        emg_sd = check_normalised_emg(model, emg_sd, times, "EMG standard deviation", upper=None)
+    return emg, emg_sd
 
 
 @dataclass(frozen=True)
