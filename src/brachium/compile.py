@@ -7,6 +7,7 @@ expressions once. Moment arms are exact derivatives, r = -dl/dq, by automatic di
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 
@@ -28,9 +29,13 @@ from .native import compiler, jit_fallback, native
 from .path import implicit
 from .path.geometry_path import (
     FIRST_PASSES,
+    PathNodes,
+    _wrap_frame,
     path_length,
     path_length_passes,
+    path_nodes,
     point_position,
+    points_length,
     runs_in_passes,
     straight_path,
 )
@@ -236,6 +241,70 @@ def muscle_straight_path(model: Model, m: int, q, rooted: dict | None = None
     muscle = model.muscles[m]
     poses = _root_poses(model, muscle, q, {} if rooted is None else rooted)
     return straight_path(model, muscle.path, poses, q, segment_filters(model)[m])
+
+
+@functools.lru_cache(maxsize=16)
+def straight_lengths(model: Model) -> ca.Function:
+    """Every muscle's straight-path length (m) through its active points alone, every wrap
+    left out: q (C) -> (M,). Small (no wraps): the virtual machine evaluates it in ~30 µs a
+    posture on MoBL-ARMS."""
+    q = ca.SX.sym("q", len(model.coordinates))
+    rooted: dict[str, dict] = {}
+    total = ca.vertcat(*[points_length(model, m.path, _root_poses(model, m, q, rooted), q)
+                         for m in model.muscles]) if model.muscles else ca.DM(0, 1)
+    return _function("straight_lengths", [q], [total], ["q"], ["lengths"])
+
+
+@functools.lru_cache(maxsize=256)
+def wrap_subset_geometry(model: Model, m: int, kept: tuple[int, ...],
+                         original: Model | None = None) -> ca.Function:
+    """Muscle ``m``'s geometry with only the wraps ``kept`` (indices into its active wraps):
+    q (C) -> (length (m), moment arms (1 x C)), under the segment filters :func:`compile_model`
+    uses for ``original`` (default ``model``; a variant of it with other wrap quadrants keeps
+    them); the candidates :mod:`brachium.path_checks` repairs with."""
+    reduced, filters = _wrap_subset(model, m, kept, original)
+    q = ca.SX.sym("q", len(model.coordinates))
+    lengths, arms = path_geometry(model, [reduced], q, [filters])
+    return ca.Function(f"{reduced.name}_wraps", [q], [lengths[0], arms], ["q"],
+                       ["length", "moment_arms"])
+
+
+@functools.lru_cache(maxsize=256)
+def wrap_subset_nodes(model: Model, m: int, kept: tuple[int, ...] | None = None,
+                      original: Model | None = None) -> tuple[ca.Function, PathNodes]:
+    """The path muscle ``m`` builds (all its wraps, or only ``kept``, as in
+    :func:`wrap_subset_geometry`) as a function q (C) -> [node positions (3 x K), active, keys,
+    segments (1 x K), then (R (3 x 3), p (3)) of each of the muscle's own active wrap objects in
+    ``original`` (default ``model``)], all in the frame of the path's common root; and the
+    symbolic nodes (for their fixed owners and first flags)."""
+    reduced, filters = _wrap_subset(model, m, kept, original)
+    q = ca.SX.sym("q", len(model.coordinates))
+    poses = _root_poses(model, model.muscles[m], q, {})     # the full path's root serves all
+    nodes = path_nodes(model, reduced.path, poses, q, filters)
+    source = original or model
+    frames = []
+    for wrap in _active_path_wraps(source, m):
+        frame = _wrap_frame(source.wrap_object(wrap.wrap_object), poses)
+        frames += [frame.R, frame.p]
+    outputs = [nodes.positions, nodes.active, nodes.keys, nodes.segments, *frames]
+    return ca.Function(f"{reduced.name}_nodes", [q], outputs), nodes
+
+
+def _active_path_wraps(model: Model, m: int) -> list:
+    """Muscle ``m``'s wraps over active wrap objects."""
+    return [w for w in model.muscles[m].path.wraps if model.wrap_object(w.wrap_object).active]
+
+
+def _wrap_subset(model: Model, m: int, kept: tuple[int, ...] | None, original: Model | None):
+    """(muscle ``m`` with only the active wraps ``kept`` (all if None), its segment filter
+    under ``original``'s filters)."""
+    active = _active_path_wraps(model, m)
+    kept = tuple(range(len(active))) if kept is None else kept
+    muscle = model.muscles[m]
+    reduced = dataclasses.replace(muscle, path=dataclasses.replace(
+        muscle.path, wraps=tuple(active[i] for i in kept)))
+    filters = segment_filters(original or model)[m]
+    return reduced, (lambda w, end: filters(kept[w], end))
 
 
 def runs_in_passes_at(model: Model, m: int) -> bool:

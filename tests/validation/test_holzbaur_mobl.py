@@ -7,8 +7,8 @@ Oracles and tolerances:
 - isometric moments, every protocol and angle where OpenSim's paths have no jump: per muscle
   (tendon force x moment arm) within 1 % or 0.05 N m; the protocol's total within 1 % or
   0.15 N m, and within 0.01 % or 3e-3 N m (measured 5e-5, 9e-4 N m), where no muscle with a
-  known, measured path difference (KNOWN_STRENGTH) acts (only the wrist sweeps and one
-  supination angle: elsewhere such a muscle acts at every angle); the total of the other
+  known, measured path difference (KNOWN_STRENGTH) acts (only the wrist sweeps: elsewhere
+  such a muscle acts at every angle); the total of the other
   muscles within 0.5 % or 0.03 N m at every clean angle;
 - the paper (Holzbaur et al. 2005, Results): the numbers MoBL-ARMS 4.1 still reproduces within
   stated tolerances; where it departs (its forearm muscles are several times stronger than the
@@ -40,9 +40,10 @@ PLAIN_REL, PLAIN_ABS = 1e-4, 3e-3
 #: (elbow flexion, shoulder external rotation) and 2.2e-3 relative (forearm supination)
 REST_REL, REST_ABS = 5e-3, 0.03
 #: angles per protocol with no KNOWN_STRENGTH muscle acting (measured: all angles of the wrist
-#: sweeps, one of forearm_supination; none elsewhere)
+#: sweeps; none elsewhere: SUP, a known difference since its long-way wraps are repaired, acts at
+#: every supination angle)
 PLAIN_ANGLES = {"wrist_flexion": 29, "wrist_extension": 29, "wrist_radial_deviation": 15,
-                "wrist_ulnar_deviation": 15, "forearm_supination": 1}
+                "wrist_ulnar_deviation": 15}
 
 #: Moment arms at the paper's postures that differ from OpenSim's by more than ARM_MM.
 KNOWN_ARMS = {"TMIN": "1.3 mm at neutral (coronal plane): a torus/multi-wrap case of the "
@@ -52,9 +53,9 @@ KNOWN_ARMS = {"TMIN": "1.3 mm at neutral (coronal plane): a torus/multi-wrap cas
 #: Muscles whose moments differ from OpenSim's by more than MUSCLE_REL/ABS somewhere on the
 #: paper's sweeps, with the measured reason. Neither side is copied: see the README.
 KNOWN_STRENGTH = {
-    "TMIN": "internal rotation beyond 45 deg at 60 deg abduction: both OpenSim and brachium wrap "
-            "it the long way (340 mm, fibres 3.3 x optimal); OpenSim's path also jumps between "
-            "0 and 5 deg",
+    "TMIN": "internal rotation beyond 45 deg at 60 deg abduction: OpenSim wraps it the long way "
+            "(340 mm, fibres 3.3 x optimal), ours is repaired there (brachium.path_checks: "
+            "quadrants lifted); OpenSim's path also jumps between 0 and 5 deg",
     "INFSP": "OpenSim's moment arm jumps between grid angles (-19.5 to -16.8 mm from 10 to 15 deg "
              "of the external-rotation sweep); ours is smooth at 0.5 deg steps",
     "SUBSC": "OpenSim's moment arm is off trend at 35 deg abduction (ours smooth)",
@@ -68,6 +69,10 @@ KNOWN_STRENGTH = {
                "-7.69 mm at elbow 0; its difference quotient is the same for steps of 0.001 to "
                "1 deg) though the lengths agree to 1 um there: supination moment up to 4 % off",
     "BICshort": "as BIClong",
+    "SUP": "OpenSim wraps SUP's radius cylinder (quadrant-restricted) the long way round at "
+           "pronated angles of the pronation sweep, 2.4 x its straight path, and its moment arm "
+           "turns to pronation; ours is repaired there (brachium.path_checks: the quadrant "
+           "lifted, the short way round) and stays a supinator",
 }
 
 
@@ -219,9 +224,23 @@ def test_elbow_forearm_wrist_totals_match_opensim(runs):
         rows = theirs[theirs.protocol == name]
         clean = rows.jumps.isna().to_numpy()
         assert len(clean) >= 15 and clean.mean() >= 0.9, name   # measured 23 of 25 to all
-        np.testing.assert_allclose(runs.results[name].moment[clean],
-                                   rows.moment_Nm.to_numpy()[clean], rtol=TOTAL_REL,
-                                   atol=TOTAL_ABS, err_msg=name)
+        ours, total = runs.results[name].moment, rows.moment_Nm.to_numpy()
+        if name == "forearm_pronation":     # OpenSim's long-way SUP: a stronger pronator
+            total = total - _sup_difference(runs, name)
+        np.testing.assert_allclose(ours[clean], total[clean], rtol=TOTAL_REL, atol=TOTAL_ABS,
+                                   err_msg=name)
+
+
+def _sup_difference(runs, name) -> np.ndarray:
+    """OpenSim's SUP moment minus ours (N m per angle) where our SUP path was repaired (its
+    long way round), zero elsewhere: the whole difference of the totals there."""
+    ours, theirs, _ = _per_muscle(runs, name)
+    sup = runs.results[name].muscle_names.index("SUP")
+    repaired = runs.results[name].path_checks.repaired[:, sup]
+    print("SUP at repaired angles, OpenSim / ours (N m):",
+          np.round(theirs[repaired, sup], 2), np.round(ours[repaired, sup], 2))
+    assert repaired.sum() >= 10                                 # measured 18 of 37 angles
+    return np.where(repaired, theirs[:, sup] - ours[:, sup], 0.0)
 
 
 def test_paper_numbers_this_model_reproduces(runs):

@@ -29,9 +29,11 @@ import numpy as np
 import pytest
 
 import brachium
+from brachium.analysis.geometry import checked_geometry
 from brachium.compile import _segment_reach, compile_model
 from brachium.kinematics import body_transforms, coordinate_values
 from brachium.model import ConditionalPathPoint, WrapCylinder, WrapEllipsoid, WrapSphere
+from brachium.path.crossings import _active_side, _inside
 from brachium.path.geometry_path import _range, _wrap_frame, path_length
 
 WORKER = Path(__file__).resolve().parents[2] / "bench" / "opensim_fd_worker.py"
@@ -99,25 +101,6 @@ def _opensim_failing(model, q, osim, no_wrap) -> dict[str, np.ndarray]:
         "fibre beyond twice optimal": (length - slack) / optimal > 2,
         "runs through a wrap object": _through_wrap_object(model, q, osim),
     }
-
-
-def _inside(obj, local: np.ndarray, margin: float) -> np.ndarray:
-    """Per point (wrap frame, m): more than ``margin`` inside the surface."""
-    if isinstance(obj, WrapEllipsoid):
-        d = np.array(obj.dimensions)
-        return np.linalg.norm(local / d, axis=-1) < 1 - margin / d.min()
-    if isinstance(obj, WrapSphere):
-        return np.linalg.norm(local, axis=-1) < obj.radius - margin
-    radial = np.hypot(local[..., 0], local[..., 1])
-    return (radial < obj.radius - margin) & (np.abs(local[..., 2]) < obj.length / 2 - margin)
-
-
-def _active_side(obj, local: np.ndarray) -> np.ndarray:
-    quadrant = obj.quadrant.lower()
-    if quadrant == "all":
-        return np.ones(local.shape[:-1], bool)
-    sign = -1 if quadrant.startswith("-") else 1
-    return sign * local[..., "xyz".index(quadrant[-1])] > 0
 
 
 def _wrap_frames(model, q) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -320,3 +303,44 @@ def test_ours_continuous_and_plausible_where_opensim_fails(sweeps):
 def test_all_muscles_continuous_and_plausible_where_opensim_fails(sweeps):
     steps, bad = sweeps
     assert max(steps.values()) <= CONTINUITY and not any(bad.values())
+
+
+def test_path_checks_change_nothing_where_opensim_is_sane(mobl):
+    """The default path mode repairs only pairs where OpenSim's own path fails too (the
+    classification above), and leaves every sane pair's length and moment arms as they are."""
+    geometry = checked_geometry(compile_model(mobl["model"]), mobl["q"])
+    repaired = geometry.checks.repaired
+    insane = _insane(mobl)
+    names = mobl["model"].muscle_names
+    per_muscle = {names[j]: int(c) for j, c in enumerate(repaired.sum(0)) if c}
+    print(f"repaired {repaired.sum()} pairs ({per_muscle}); OpenSim NaN at "
+          f"{(repaired & ~np.isfinite(mobl['osim']['length'])).sum()} of them")
+    assert repaired.sum() > 100          # measured 139 (SUP 89, TMIN 40, INFSP 10) at these 200
+    assert not (repaired & ~insane).any(), np.argwhere(repaired & ~insane)
+    sane = ~insane
+    np.testing.assert_array_equal(geometry.lengths[sane], mobl["length"][sane])
+    arms = geometry.moment_arms[:, :, mobl["columns"]]
+    np.testing.assert_array_equal(arms[sane], mobl["arm"][sane])
+
+
+def test_surface_crossings_match_opensims_where_the_paths_agree(mobl):
+    """brachium.path.crossings on our built path flags the pairs the classification above flags
+    on OpenSim's built path (an independent implementation, on OpenSim's own path points),
+    wherever the two paths have the same length (0.1 mm)."""
+    from brachium.path.crossings import crossed_surfaces
+
+    model, q = mobl["model"], mobl["q"]
+    same = np.abs(mobl["length"] - mobl["osim"]["path_length"]) <= LENGTH_TOL
+    theirs = mobl["failing"]["runs through a wrap object"]
+    ours = np.zeros_like(theirs)
+    for j, muscle in enumerate(model.muscles):
+        if muscle.path.wraps:
+            ours[:, j] = crossed_surfaces(model, j, q) != ""
+    names = model.muscle_names
+    print("crossings, ours / OpenSim's where the paths agree:",
+          {names[j]: (int((ours & same)[:, j].sum()), int((theirs & same)[:, j].sum()))
+           for j in range(len(names)) if (ours | theirs)[:, j].any()})
+    # measured: 37 of OpenSim's 38 crossings found, 1 more (TMIN, LAT3: the two paths' tangent
+    # points differ at the 1 mm depth margin), of 9,890 pairs whose paths agree
+    assert (ours & theirs & same).sum() >= 35
+    assert (ours != theirs)[same].sum() <= 3

@@ -6,14 +6,52 @@ import numpy as np
 
 from ..compile import CompiledModel, compile_model
 from ..model import Model
+from ..path_checks import PathChecks, check_paths
 from ..validation.postures import as_postures
 
 PARALLEL_THREADS = 2
 PARALLEL_MIN_FRAMES = 64
 
 
+class PathGeometry(tuple):
+    """``(lengths, moment_arms)`` (unpacks as that pair; moment arms None where not asked
+    for), with ``checks``: the :class:`~brachium.path_checks.PathChecks` of the paths, each
+    failed (frame, muscle) repaired and flagged."""
+
+    def __new__(cls, lengths: np.ndarray, moment_arms: np.ndarray | None, checks: PathChecks):
+        self = super().__new__(cls, (lengths, moment_arms))
+        self.checks = checks
+        return self
+
+    @property
+    def lengths(self) -> np.ndarray:
+        return self[0]
+
+    @property
+    def moment_arms(self) -> np.ndarray | None:
+        return self[1]
+
+
+def checked_geometry(compiled: CompiledModel, q: np.ndarray, *, with_moment_arms: bool = True,
+                     surfaces: bool = False) -> PathGeometry:
+    """Lengths (N, M) and, if asked, moment arms (N, M, C) at the postures q (N, C), impossible
+    paths repaired, with their flags (:mod:`brachium.path_checks`; ``surfaces``: also the
+    built paths' crossings of their own wrap surfaces)."""
+    raw = raw_geometry(compiled, q, with_moment_arms)
+    lengths, arms = raw if with_moment_arms else (raw, None)
+    return PathGeometry(*check_paths(compiled.model, q, lengths, arms, surfaces=surfaces))
+
+
 def evaluate_geometry(compiled: CompiledModel, q: np.ndarray, *, with_moment_arms: bool = True):
-    """Lengths (N, M) and, if asked, moment arms (N, M, C) at the postures q (N, C)."""
+    """Lengths (N, M) and, if asked, moment arms (N, M, C) at the postures q (N, C); impossible
+    paths repaired, each muscle with repairs or flags named in one :class:`PathWarning`."""
+    geometry = checked_geometry(compiled, q, with_moment_arms=with_moment_arms)
+    geometry.checks.warn()
+    return tuple(geometry) if with_moment_arms else geometry.lengths
+
+
+def raw_geometry(compiled: CompiledModel, q: np.ndarray, with_moment_arms: bool = True):
+    """The compiled functions' lengths (and moment arms), as computed: no checks."""
     n = q.shape[0]
     if compiled.batch is not None:
         lengths, arms = compiled.batch(q)
@@ -44,9 +82,16 @@ def moment_arms(model: Model, q, *, jit: bool = False) -> np.ndarray:
     return evaluate_geometry(compile_model(model, jit=jit), as_postures(model, q))[1]
 
 
-def lengths_and_moment_arms(model: Model, q, *, jit: bool = False):
-    """Both at once (one evaluation): lengths (N, M) in m and moment arms (N, M, C)."""
-    return evaluate_geometry(compile_model(model, jit=jit), as_postures(model, q))
+def lengths_and_moment_arms(model: Model, q, *, jit: bool = False,
+                            check_surfaces: bool = False) -> PathGeometry:
+    """Both at once (one evaluation): lengths (N, M) in m and moment arms (N, M, C), as a
+    pair with ``checks`` (:class:`PathGeometry`); each repaired or flagged muscle is named in a
+    :class:`PathWarning`. ``check_surfaces``: also test every path for straight segments
+    through its own wrap surfaces (slower: :func:`~brachium.path_checks.check_paths`)."""
+    geometry = checked_geometry(compile_model(model, jit=jit), as_postures(model, q),
+                                surfaces=check_surfaces)
+    geometry.checks.warn()
+    return geometry
 
 
 def lengthening_velocities(model: Model, q, qdot) -> np.ndarray:

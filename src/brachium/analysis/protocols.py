@@ -12,6 +12,7 @@ import pandas as pd
 
 from ..errors import ModelError
 from ..model import Model
+from ..path_checks import PathChecks, path_tables, with_path_message
 from ..results import Result
 from .geometry import as_postures
 from .strength import max_isometric_moment
@@ -98,6 +99,8 @@ class ProtocolResult(Result):
     moment: np.ndarray                 # (N,)
     normalized_fiber_length: np.ndarray
     converged: bool
+    path_checks: PathChecks | None = None
+    """Muscle paths repaired or flagged at the protocol's postures."""
 
     @property
     def success(self) -> bool:
@@ -105,11 +108,12 @@ class ProtocolResult(Result):
 
     @property
     def message(self) -> str:
-        return ("all fibres equilibrated" if self.converged
-                else f"{self.protocol.name}: not every fibre equilibrated")
+        return with_path_message("all fibres equilibrated" if self.converged
+                           else f"{self.protocol.name}: not every fibre equilibrated",
+                           self.path_checks)
 
     def tables(self) -> dict[str, pd.DataFrame]:
-        return {self.protocol.name: self.to_dataframe()}
+        return {self.protocol.name: self.to_dataframe(), **path_tables(self.path_checks)}
 
     def figures(self, folder: Path) -> list[Path]:
         from ..plots import plot_curves
@@ -151,4 +155,5 @@ def run_protocol(model: Model, protocol: Protocol, angles_deg=None, *,
         muscle_moment = np.where(acting, strength.moment, 0.0)
     return ProtocolResult(protocol, np.degrees(q[:, model.coordinate_index(protocol.sweep)]),
                           model.muscle_names, muscle_moment, muscle_moment.sum(axis=1),
-                          strength.state.normalized_fiber_length, strength.success)
+                          strength.state.normalized_fiber_length, strength.success,
+                          strength.path_checks)

@@ -13,8 +13,9 @@ from ..compile import compile_model
 from ..errors import InputError
 from ..model import Model
 from ..muscle.equilibrium import MuscleState, solve_isometric_equilibrium
+from ..path_checks import PathChecks, path_tables, with_path_message
 from ..results import Result
-from .geometry import as_postures, evaluate_geometry
+from .geometry import as_postures, checked_geometry
 
 
 @dataclass(frozen=True)
@@ -35,6 +36,8 @@ class IsometricStrength(Result):
     groups: dict[str, list[str]]
     group_moment: dict[str, np.ndarray]
     state: MuscleState
+    path_checks: PathChecks | None = None
+    """Muscle paths repaired or flagged at these postures (:mod:`brachium.path_checks`)."""
 
     @property
     def success(self) -> bool:
@@ -43,7 +46,8 @@ class IsometricStrength(Result):
     @property
     def message(self) -> str:
         failures = self.state.failures(self.muscle_names)
-        return "all fibres equilibrated" if not failures else "; ".join(failures[:10])
+        text = "all fibres equilibrated" if not failures else "; ".join(failures[:10])
+        return with_path_message(text, self.path_checks)
 
     def to_dataframe(self) -> pd.DataFrame:
         """Wide table: one row per posture; angles in degrees, forces in N, moments in N·m."""
@@ -59,7 +63,7 @@ class IsometricStrength(Result):
         return pd.DataFrame(columns)
 
     def tables(self) -> dict[str, pd.DataFrame]:
-        return {"strength": self.to_dataframe()}
+        return {"strength": self.to_dataframe(), **path_tables(self.path_checks)}
 
     def summary(self) -> dict:
         return {"coordinate": self.coordinate, "postures": len(self.q),
@@ -107,7 +111,9 @@ def max_isometric_moment(model: Model, q, coordinate: str, *, activations=None,
     "positive"/"negative"). jit=True: native geometry code (see ``compile_model``)."""
     q = as_postures(model, q)
     column = model.coordinate_index(coordinate)
-    lengths, arms = evaluate_geometry(compile_model(model, jit=jit), q)
+    geometry = checked_geometry(compile_model(model, jit=jit), q)
+    geometry.checks.warn()
+    lengths, arms = geometry
     arm = arms[:, :, column]
     a = _activations(model, activations, len(q))
     state = solve_isometric_equilibrium(list(model.muscles), lengths, a)
@@ -121,4 +127,5 @@ def max_isometric_moment(model: Model, q, coordinate: str, *, activations=None,
     group_moment = {g: moment[:, [index[m] for m in members]].sum(axis=1)
                     for g, members in groups.items()}
     return IsometricStrength(coordinate, model.muscle_names, model.coordinate_names, q, a, arm,
-                             state.tendon_force, moment, groups, group_moment, state)
+                             state.tendon_force, moment, groups, group_moment, state,
+                             geometry.checks)

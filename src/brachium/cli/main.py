@@ -13,7 +13,7 @@ import pandas as pd
 import typer
 from typer.core import TyperGroup
 
-from .. import max_isometric_moment, moment_arms, muscle_tendon_lengths
+from .. import lengths_and_moment_arms, max_isometric_moment
 from ..errors import InputError
 from ..io.tables import read_postures, write_csv_atomic
 from ..loading import load_model
@@ -114,8 +114,12 @@ def moment_arms_command(
     postures: Path = typer.Option(None, help="CSV of postures (coordinate columns, deg)."),
     output: Path = typer.Option(Path("moment_arms.csv"), *OUTPUT, help="CSV to write."),
     plot: Path = typer.Option(None, help="PNG of moment arms about --coordinate."),
+    check_surfaces: bool = typer.Option(False, help="Also flag (and repair) paths whose "
+                                        "straight segments run through their own wrap "
+                                        "surfaces (slower)."),
 ):
-    """Muscle-tendon lengths (m) and moment arms (mm) over a sweep or a postures file.
+    """Muscle-tendon lengths (m) and moment arms (mm) over a sweep or a postures file;
+    impossible paths are repaired and listed in <output>_path_checks.csv.
 
     Example: brachium moment-arms arm26.osim --coordinate r_elbow_flex --from 0 --to 130
     --set r_shoulder_elev=45 --output ma.csv --plot ma.png
@@ -124,13 +128,17 @@ def moment_arms_command(
     m = load_model(model)
     _has_muscles(m)
     q = _postures(m, coordinate, start, stop, step, fixed, postures)
-    lengths, arms = muscle_tendon_lengths(m, q), moment_arms(m, q)
+    geometry = lengths_and_moment_arms(m, q, check_surfaces=check_surfaces)
+    lengths, arms = geometry
+    ok = geometry.checks.path_ok
     columns = {f"{c}_deg": np.degrees(q[:, i]) for i, c in enumerate(m.coordinate_names)}
     for j, name in enumerate(m.muscle_names):
         columns[f"{name}_length_m"] = lengths[:, j]
+        columns[f"{name}_path_ok"] = ok[:, j]
         for i, c in enumerate(m.coordinate_names):
             columns[f"{name}_moment_arm_{c}_mm"] = 1000 * arms[:, j, i]
     typer.echo(f"wrote {write_csv_atomic(pd.DataFrame(columns), output)}")
+    _write_path_checks(geometry.checks, output)
     if plot is not None and coordinate is not None:
         i = m.coordinate_index(coordinate)
         curves = {name: 1000 * arms[:, j, i] for j, name in enumerate(m.muscle_names)}
@@ -176,6 +184,7 @@ def strength(
     q = _postures(m, coordinate, start, stop, step, fixed, postures)
     result = max_isometric_moment(m, q, coordinate, activations=activation)
     typer.echo(f"wrote {write_csv_atomic(result.to_dataframe(), output)}")
+    _write_path_checks(result.path_checks, output)
     if plot is not None:
         i = m.coordinate_index(coordinate)
         curves = dict(zip(m.muscle_names, result.moment.T, strict=True))
@@ -189,6 +198,15 @@ def strength(
         raise typer.Exit(1)
 
 
+def _write_path_checks(checks, output: Path) -> None:
+    """Beside ``output``, ``<stem>_path_checks.csv``: one row per repaired or flagged
+    (posture, muscle), header only where every path passed (each muscle with a row was
+    printed as a warning). Written every time, so no earlier run's file is left to mislead."""
+    table = checks.flags.rename(columns={"frame": "posture"})
+    target = output.with_name(f"{output.stem}_path_checks.csv")
+    typer.echo(f"wrote {write_csv_atomic(table, target)}")
+
+
 def _run_named_protocol(m: Model, name: str, output: Path, plot: Path | None) -> None:
     from ..analysis.protocols import run_protocol
     from ..builtin import find_protocol
@@ -196,6 +214,7 @@ def _run_named_protocol(m: Model, name: str, output: Path, plot: Path | None) ->
     result = run_protocol(m, find_protocol(m, name))
     p = result.protocol
     typer.echo(f"wrote {write_csv_atomic(result.to_dataframe(), output)}")
+    _write_path_checks(result.path_checks, output)
     k = int(np.argmax(p.direction * result.moment))
     typer.echo(f"{p.name}: peak {result.moment[k]:+.2f} N m at {p.sweep} "
                f"{result.angles_deg[k]:g} deg")
@@ -300,6 +319,8 @@ def ballistic(
                             nodes=nodes, muscle_dynamics=tendons)
     typer.echo(f"IPOPT: {solution.status}, {solution.iterations} iterations; t_f = "
                f"{solution.final_time:.4f} s")
+    if solution.path_checks is not None:
+        solution.path_checks.warn()
     typer.echo(f"wrote {len(written)} files to {output}")
     if not solution.success:
         typer.echo(f"failed: {solution.violations}", err=True)

@@ -123,6 +123,7 @@ def forward(
     result = simulate(m, table, t_start=start, t_end=t_end, step=step, method=method, jit=jit)
     for path in result.write(output):
         typer.echo(f"wrote {path}")
+    result.path_checks.warn()
     if not result.success:
         typer.echo(f"warning: integration stopped early: {result.message}", err=True)
         raise typer.Exit(PARTIAL)

@@ -24,11 +24,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..analysis.geometry import evaluate_geometry
+from ..analysis.geometry import checked_geometry
 from ..compile import compile_model
 from ..errors import InputError
 from ..model import Model
 from ..motion.inverse_dynamics import MotionStates, generalized_force_label
+from ..path_checks import PathChecks
 from .strength import compliant_tendon_strength, rigid_tendon_strength
 
 COSTS = ("stress", "activation")
@@ -52,6 +53,7 @@ class LoadSharingProblem:
     upper: np.ndarray            # (N, n)
     mt_length: np.ndarray        # (N, M) m
     cost: str
+    path_checks: PathChecks | None = None   # repaired and flagged muscle paths, per frame
 
     @property
     def A(self) -> np.ndarray:
@@ -87,7 +89,8 @@ def build_problem(model: Model, states: MotionStates, *, cost: str = "stress",
     if activation_floor is not None and not 0 <= activation_floor < 1:
         raise InputError(f"activation floor must lie in 0..1 (exclusive of 1), got "
                          f"{activation_floor}")
-    lengths, arms = evaluate_geometry(compile_model(model, jit=jit), states.q)
+    geometry = checked_geometry(compile_model(model, jit=jit), states.q)
+    lengths, arms = geometry
     columns = [model.coordinate_index(c) for c in states.coordinates]
     R = arms[:, :, columns].transpose(0, 2, 1)                      # (N, C, M)
     f_max = np.array([m.max_isometric_force for m in muscles])
@@ -121,7 +124,8 @@ def build_problem(model: Model, states: MotionStates, *, cost: str = "stress",
         scale=np.hstack([scale, np.broadcast_to(optimal, pad)]),
         passive=np.hstack([p, np.zeros(pad)]), tau=states.tau,
         lower=np.hstack([lower, np.full(pad, -np.inf)]),
-        upper=np.hstack([upper, np.full(pad, np.inf)]), mt_length=lengths, cost=cost)
+        upper=np.hstack([upper, np.full(pad, np.inf)]), mt_length=lengths, cost=cost,
+        path_checks=geometry.checks)
 
 
 def _reserves(model: Model, coordinates, reserves) -> list[tuple[str, float]]:

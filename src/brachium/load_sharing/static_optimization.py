@@ -11,6 +11,7 @@ Infeasible frames keep NaN and are reported by frame, time and cause; the others
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -22,6 +23,7 @@ from ..errors import InputError
 from ..model import Model
 from ..motion.inverse_dynamics import MotionStates, motion_states
 from ..muscle.driven import emg_driven_forces
+from ..path_checks import PathWarning
 from ..results import Result
 from ..validation.emg import check_normalised_emg
 from ..validation.motion import as_motion
@@ -91,10 +93,12 @@ class StaticOptimizationResult(Result):
 
     @property
     def message(self) -> str:
-        if not self.failures:
-            return f"all {len(self.forces)} frames solved"
-        return (f"{len(self.failures)} of {len(self.forces)} frames failed; first: "
+        text = (f"all {len(self.forces)} frames solved" if not self.failures else
+                f"{len(self.failures)} of {len(self.forces)} frames failed; first: "
                 f"{self.failures[0]}")
+        if self.warnings:
+            text += (f"; {len(self.warnings)} frame warning(s), first: {self.warnings[0]}")
+        return text
 
     def to_dataframe(self) -> pd.DataFrame:
         """Muscle (and reserve) forces per frame, N (N·m for rotational reserves)."""
@@ -294,10 +298,13 @@ class _EalsBounds:
 
 
 def _driven(model, problem, states, excitations) -> pd.DataFrame:
-    """F^EMG along the smoothed motion."""
+    """F^EMG along the smoothed motion (its repaired paths are the problem's, reported in the
+    result's ``warnings``, so not warned about again here)."""
     smoothed = pd.DataFrame(states.q, index=pd.Index(problem.times, name="time"),
                             columns=model.coordinate_names)
-    return emg_driven_forces(model, smoothed, excitations, check_range=False)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PathWarning)
+        return emg_driven_forces(model, smoothed, excitations, check_range=False)
 
 
 def _sensitivity(model, problem, states, eals, emg_sd, x, lower, upper):
@@ -403,4 +410,13 @@ def _result(problem, solutions, eals, failures, states):
         epsilon=eals.epsilon if eals else None, emg_forces=eals.table if eals else None,
         epsilon_per_frame=eals.per_frame if eals else None,
         failures=sorted(failures, key=lambda r: r.frame),
-        warnings=eals.warnings(problem.times) if eals else [], states=states)
+        warnings=_warnings(problem, eals), states=states)
+
+
+def _warnings(problem, eals) -> list[FrameReport]:
+    """EMG gaps released (EALS) and muscle paths repaired or flagged, by frame."""
+    reports = eals.warnings(problem.times) if eals else []
+    if problem.path_checks is not None:
+        reports += [FrameReport(k, problem.times[k], text)
+                    for k, text in problem.path_checks.frame_messages().items()]
+    return sorted(reports, key=lambda r: r.frame)

@@ -32,6 +32,7 @@ from ..muscle.activation import activation_rate
 from ..muscle.contraction import fiber_force_residual, fiber_velocity, rigid_tendon_force, tendon_force
 from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family
+from ..path_checks import PathChecks, path_tables, trajectory_checks, with_path_message
 from ..results import Result
 from ..staged_geometry import staged_geometry
 from ..validation.excitations import check_excitation_table, check_excitation_values
@@ -54,10 +55,24 @@ class SimulationResult(Result):
 
     states: pd.DataFrame
     success: bool
-    message: str
+    report: str
+    """The integrator's report."""
     tendon_forces: Callable[[np.ndarray], np.ndarray] = field(repr=False, compare=False)
     """States (K, S) -> tendon forces (K, M), N."""
     backend: str = "vm"
+    model: Model | None = field(default=None, repr=False, compare=False)
+
+    @functools.cached_property
+    def path_checks(self) -> PathChecks | None:
+        """Muscle paths that were impossible at output times (used as computed: the integrator
+        cannot change them; :func:`~brachium.path_checks.trajectory_checks`), computed when
+        first asked for (on a large model, the geometry's first build)."""
+        return None if self.model is None else trajectory_checks(self.model, self.states)
+
+    @property
+    def message(self) -> str:
+        """The integrator's report, then any impossible paths along the states."""
+        return with_path_message(self.report, self.path_checks)
 
     @functools.cached_property
     def muscles(self) -> pd.DataFrame:
@@ -71,7 +86,7 @@ class SimulationResult(Result):
         return self.states
 
     def tables(self) -> dict[str, pd.DataFrame]:
-        return {"states": self.states, "muscles": self.muscles}
+        return {"states": self.states, "muscles": self.muscles, **path_tables(self.path_checks)}
 
     def to_sto(self, path: str | Path) -> Path:
         """Write the states as an OpenSim ``.sto`` (radians)."""
@@ -138,7 +153,7 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     states = pd.DataFrame(y, index=pd.Index(times[:len(y)], name="time"), columns=system.names)
     return SimulationResult(states, success, message,
                             functools.partial(_tendon_forces, model, excitation_floor, actuators,
-                                              jit), backend)
+                                              jit), backend, model)
 
 
 def _output_times(t_start: float, t_end: float, step: float) -> np.ndarray:

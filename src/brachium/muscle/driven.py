@@ -17,6 +17,7 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
+from ..analysis.geometry import evaluate_geometry
 from ..compile import compile_model
 from ..errors import InputError, ModelError, SolverError
 from ..model import Model, Muscle
@@ -34,7 +35,8 @@ def emg_driven_forces(model: Model, motion: pd.DataFrame, excitations: pd.DataFr
                       ) -> pd.DataFrame:
     """Tendon force (N) per frame of ``motion`` (coordinates table, as ``io.read_storage``
     gives it) for each muscle with a column in ``excitations`` (normalised EMG, 0..1, on the
-    same frames, e.g. from ``emg.process_emg(..., times=motion.index)``)."""
+    same frames, e.g. from ``emg.process_emg(..., times=motion.index)``); impossible paths along
+    the motion are repaired first (:mod:`brachium.path_checks`, one warning per muscle)."""
     q = motion_coordinates(model, motion, check_range=check_range)
     times = motion.index.to_numpy(float)
     excitations = as_table(excitations, "excitations")
@@ -45,7 +47,7 @@ def emg_driven_forces(model: Model, motion: pd.DataFrame, excitations: pd.DataFr
     check_finite(excitations, "excitations")
     names = [m for m in model.muscle_names if m in excitations.columns]
     columns = [model.muscle_names.index(n) for n in names]
-    lengths = np.array(compile_model(model).lengths.map(len(times))(q.T)).T[:, columns]
+    lengths = evaluate_geometry(compile_model(model), q, with_moment_arms=False)[:, columns]
     muscles = tuple(model.muscles[j] for j in columns)
     forces = _driven(muscles, times, lengths, excitations[names].to_numpy(float), rtol, atol)
     return pd.DataFrame(forces, index=pd.Index(times, name="time"), columns=names)

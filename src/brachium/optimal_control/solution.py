@@ -11,6 +11,7 @@ import pandas as pd
 from ..io.storage import write_storage
 from ..model import Model
 from ..muscle.families import curve_family
+from ..path_checks import PathChecks, path_tables, trajectory_checks, with_path_message
 from ..results import Result
 
 
@@ -43,6 +44,8 @@ class Solution(Result):
     solve_seconds: float
     violations: str = ""
     model: Model | None = None
+    path_checks: PathChecks | None = None
+    """Muscle paths that were impossible at nodes of the solution (used as computed)."""
 
     @classmethod
     def from_values(cls, problem, x, u, t_f, objective, stats, ok, elapsed, violations
@@ -58,20 +61,24 @@ class Solution(Result):
                    states=pd.DataFrame(x.T, index=times, columns=problem.state_names),
                    controls=pd.DataFrame(u.T, index=times, columns=problem.control_names),
                    forces=pd.DataFrame(forces.T, index=times, columns=muscles),
-                   solve_seconds=elapsed, violations=violations, model=problem.model)
+                   solve_seconds=elapsed, violations=violations, model=problem.model,
+                   path_checks=trajectory_checks(problem.model, pd.DataFrame(
+                       x.T, columns=problem.state_names)))
 
     @property
     def message(self) -> str:
         """IPOPT's status, and where a failed iterate breaks the constraints."""
         text = f"IPOPT: {self.status} after {self.iterations} iterations"
-        return text if self.success or not self.violations else f"{text}; {self.violations}"
+        text = text if self.success or not self.violations else f"{text}; {self.violations}"
+        return with_path_message(text, self.path_checks)
 
     def to_dataframe(self) -> pd.DataFrame:
         """States per node (index time, s)."""
         return self.states
 
     def tables(self) -> dict[str, pd.DataFrame]:
-        return {"states": self.states, "controls": self.controls, "forces": self.forces}
+        return {"states": self.states, "controls": self.controls, "forces": self.forces,
+                **path_tables(self.path_checks)}
 
     def figures(self, folder: Path) -> list[Path]:
         return [self.plot(folder / "solution.png")]

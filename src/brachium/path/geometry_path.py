@@ -161,6 +161,64 @@ def path_length_passes(model: Model, path: GeometryPath, poses: dict[str, Transf
     return length, stopped
 
 
+@dataclass(frozen=True)
+class PathNodes:
+    """The path as built, a column per node: the original path points, then each active wrap's
+    two tangent points. ``positions`` (3 x K, m, in the frame of ``poses``), ``active`` (0/1)
+    and ``keys`` (the order along the path) per node, ``segments`` (the original point each
+    node is or precedes); ``owners`` (-1, or the wrap's index among the active wraps) and
+    ``firsts`` (a wrap's first tangent point, followed by the surface arc) are fixed."""
+
+    positions: ca.SX
+    active: ca.SX
+    keys: ca.SX
+    segments: ca.SX
+    owners: tuple[int, ...]
+    firsts: tuple[bool, ...]
+
+
+def path_nodes(model: Model, path: GeometryPath, poses: dict[str, Transform], q: ca.SX,
+               may_wrap: SegmentFilter | None = None, passes: int = PASSES) -> PathNodes:
+    """The nodes of the path :func:`path_length_passes` measures, after the pass at which
+    OpenSim's loop stops (or the last)."""
+    points = _point_nodes(model, path, poses, q)
+    wraps, allowed = _active_wraps(model, path, may_wrap)
+    single = len(path.wraps) < 2
+    placed: dict[int, tuple[_Node, _Node]] = {}
+    memory: dict[int, tuple[_Node, _Node]] = {}
+    in_passes = runs_in_passes(model, path, may_wrap)
+    orders = [range(len(wraps))] + ([_interacting(path, wraps, allowed)] * (passes - 1)
+                                    if in_passes else [])
+    chosen, stopped, last = None, ca.DM(0), ca.DM(ca.inf)
+    for order in orders:
+        _wrap_pass(model, path, points, wraps, order, placed, memory, poses, allowed, single)
+        columns = _node_columns(points, placed, len(wraps))
+        chosen = columns if chosen is None else [ca.if_else(stopped, old, new)
+                                                 for old, new in zip(chosen, columns, strict=True)]
+        if in_passes:
+            reported = _length(_current(points, placed), stale=True)
+            stopped = ca.fmax(stopped, ca.fabs(reported - last) < CONVERGED)
+            last = reported
+    positions, active, keys, segments = chosen
+    owners = (-1,) * len(points) + tuple(w for w in range(len(wraps)) for _ in range(2))
+    firsts = (False,) * len(points) + (True, False) * len(wraps)
+    return PathNodes(positions, active, keys, segments, owners, firsts)
+
+
+def _node_columns(points: list[_Node], placed: dict, n_wraps: int) -> list[ca.SX]:
+    """[positions (3 x K), active, keys, segments (1 x K)]: the points, then per wrap its pair
+    (inactive zeros where it has none)."""
+    nodes: list[_Node | None] = list(points)
+    for w in range(n_wraps):
+        nodes += list(placed.get(w, (None, None)))
+    def column(node, field, size=1):
+        return ca.SX.zeros(size) if node is None else ca.SX(getattr(node, field))
+    return [ca.horzcat(*[column(n, "position", 3) for n in nodes]),
+            ca.horzcat(*[column(n, "active") for n in nodes]),
+            ca.horzcat(*[column(n, "key") for n in nodes]),
+            ca.horzcat(*[column(n, "segment") for n in nodes])]
+
+
 def straight_path(model: Model, path: GeometryPath, poses: dict[str, Transform], q: ca.SX,
                   may_wrap: SegmentFilter | None = None) -> tuple[ca.SX, ca.SX] | None:
     """(length (m) through the active path points alone, 0/1 whether no wrap takes any segment
@@ -180,6 +238,13 @@ def straight_path(model: Model, path: GeometryPath, poses: dict[str, Transform],
             hit = _may_wrap(obj, X_WG.apply(slot.start.position), X_WG.apply(slot.end))
             clear = clear * (1 - slot.valid * hit)
     return _length(points), clear
+
+
+def points_length(model: Model, path: GeometryPath, poses: dict[str, Transform], q: ca.SX
+                  ) -> ca.SX:
+    """Length (m) of the straight path through the active path points alone, every wrap left
+    out: wrapping over convex surfaces only lengthens a path, so no wrapped path is shorter."""
+    return _length(_point_nodes(model, path, poses, q))
 
 
 def _active_wraps(model: Model, path: GeometryPath, may_wrap: SegmentFilter | None
