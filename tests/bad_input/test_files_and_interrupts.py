@@ -75,8 +75,15 @@ def test_a_failure_while_writing_leaves_the_earlier_results(corpus_files, tmp_pa
 
 
 def _brachium(*args, **options) -> subprocess.Popen:
+    """``python -m brachium ARGS`` with Ctrl-C as a terminal delivers it: SIGINT at its default
+    even where this test runs as a background job (which inherits SIGINT ignored)."""
     return subprocess.Popen([sys.executable, "-m", "brachium", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **options)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint,
+                            **options)
+
+
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 @pytest.mark.parametrize("stage", ["python", "ipopt"])
