@@ -10,7 +10,8 @@ every wrap left out (wrapping over convex surfaces only ever lengthens a path):
 - shorter than l0 by more than ``SHORTER`` (1 mm);
 - longer than ``LONGER`` (1.5) × l0;
 - on request (``surfaces=True``), a straight segment running through one of the muscle's own
-  wrap surfaces (:mod:`.path.crossings`).
+  wrap surfaces (:mod:`.path.crossings`), and a torus closest-point search that stalled
+  (:mod:`.path.torus_searches`: flagged, not changed; the path is OpenSim's).
 
 **Repair rule.** A pair that fails is given the path of a *candidate*: the muscle's path with
 fewer wraps (the failed ones left out), or with the quadrant restriction of its wraps lifted
@@ -42,7 +43,9 @@ import pandas as pd
 
 from .errors import BrachiumWarning
 from .model import Model
-from .path.crossings import crossed_surfaces
+from .path.built_path import built_path
+from .path.crossings import crossed_surfaces, crossings
+from .path.torus_searches import stalled_searches
 
 SHORTER = 1e-3      # m below the straight path
 LONGER = 1.5        # x the straight path
@@ -55,6 +58,7 @@ STRAIGHT = "straight path (no wrap)"
 NO_CANDIDATE = "none possible (straight path not finite)"
 NOT_CLEAR = "no candidate clear of the surfaces"
 THROUGH = "runs through its wrap surface"
+STALLED = "torus closest-point search stalled"
 COLUMNS = ["frame", "muscle", "check", "coordinate", "surface", "value", "straight_length",
            "repair"]
 
@@ -140,12 +144,14 @@ def check_paths(model: Model, q: np.ndarray, lengths: np.ndarray,
     """(lengths, moment arms, checks): ``lengths`` (N, M, m) and ``arms`` (N, M, C) at
     postures ``q`` (N, C) with every failed pair repaired (copies; the inputs stay) unless not
     ``repair`` (a simulation has used them as they are), and the flags (see the module
-    docstring). ``surfaces``: also test every built path for straight segments through the
-    muscle's own wrap surfaces (:mod:`.path.crossings`; on MoBL-ARMS about 7 ms a posture
-    on CasADi's virtual machine, a quarter of the geometry's own time there)."""
+    docstring). ``surfaces``: also check every built path: straight segments through the
+    muscle's own wrap surfaces (:mod:`.path.crossings`), torus searches that stalled
+    (:mod:`.path.torus_searches`); on MoBL-ARMS about 7 ms a posture on CasADi's virtual
+    machine, a quarter of the geometry's own time there."""
     straight = _straight_lengths(model, q)
     codes = _length_checks(lengths, straight)
-    crossed = _crossed(model, q, codes) if surfaces else np.full(codes.shape, "", dtype=object)
+    crossed, stalled = (_built_path_checks(model, q, codes) if surfaces else
+                        (np.full(codes.shape, "", dtype=object),) * 2)
     codes[crossed != ""] = THROUGH
     out_lengths, out_arms = lengths.copy(), None if arms is None else arms.copy()
     rows = []
@@ -156,6 +162,9 @@ def check_paths(model: Model, q: np.ndarray, lengths: np.ndarray,
         rows += [(int(n), model.muscles[m].name, codes[n, m], "", crossed[n, m],
                   float(lengths[n, m]), float(straight[n, m]), label)
                  for n, label in zip(frames, labels, strict=True)]
+    rows += [(int(n), model.muscles[m].name, STALLED, "", stalled[n, m], float(lengths[n, m]),
+              float(straight[n, m]), "") for n, m in zip(*np.nonzero(stalled != ""), strict=True)
+             if codes[n, m] == ""]
     if out_arms is not None:
         rows += _arm_flags(model, out_arms, straight)
     flags = pd.DataFrame(rows, columns=COLUMNS).sort_values(["frame", "muscle"], kind="stable")
@@ -169,14 +178,18 @@ def _straight_lengths(model: Model, q: np.ndarray) -> np.ndarray:
     return np.array(straight_lengths(model).map(len(q))(q.T)).T.reshape(len(q), -1)
 
 
-def _crossed(model: Model, q: np.ndarray, codes: np.ndarray) -> np.ndarray:
-    """(N, M): the surface each built path runs through, where its length passed."""
+def _built_path_checks(model: Model, q: np.ndarray, codes: np.ndarray):
+    """(N, M) each: the surface each built path runs through, and the torus whose search
+    stalled on it ("" where none), where the length passed."""
     crossed = np.full(codes.shape, "", dtype=object)
+    stalled = np.full(codes.shape, "", dtype=object)
     for m in range(len(model.muscles)):
         frames = np.nonzero(codes[:, m] == "")[0]
         if _active_wraps(model, m) and frames.size:
-            crossed[frames, m] = crossed_surfaces(model, m, q[frames])
-    return crossed
+            path = built_path(model, m, q[frames])
+            crossed[frames, m] = crossings(model, m, path)
+            stalled[frames, m] = stalled_searches(model, path)
+    return crossed, stalled
 
 
 def _repair_muscle(model, m, q, frames, straight, codes, lengths, arms) -> list[str]:

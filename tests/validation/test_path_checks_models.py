@@ -99,6 +99,40 @@ def test_mobl_surface_crossings_found_and_repaired_clear(mobl_model):
     assert not outside_band(geometry.lengths, straight).any()
 
 
+def test_mobl_stalled_torus_searches_stall_in_minpack_too(mobl_model):
+    """The torus searches flagged as stalled (|R dR/du| of the kept search above 1e-8 m) stall in
+    MINPACK itself: scipy's leastsq (lmdif) with OpenSim's settings, on the same segment, stops
+    where R dR/du (central differences) is not zero either, in one direction or both."""
+    from scipy.optimize import leastsq
+
+    from brachium.path.built_path import built_path
+    from brachium.path_checks import STALLED
+    from tests.test_lmdif import SETTINGS, _torus_residual
+
+    q = mobl_postures(mobl_model, 1000)
+    flags = checked_geometry(compile_model(mobl_model), q, surfaces=True).checks.flags
+    stalled = flags[flags["check"] == STALLED]
+    print(stalled.groupby("muscle").size())
+    assert len(stalled) >= 10 and set(stalled["muscle"]) <= {"ECU", "EDCL", "INFSP"}  # 18 + 1
+    for row in stalled.head(6).itertuples():
+        m = mobl_model.muscle_names.index(row.muscle)
+        path = built_path(mobl_model, m, q[[row.frame]])
+        j = next(k for k, w in enumerate(path.wraps) if w.wrap_object == row.surface)
+        first = int(np.nonzero((path.owners == j) & path.firsts)[0][0])
+        rank = path.rank[0]
+        ends = [path.local(j, path.positions[:, path.order[0, rank[first] + step]])[0]
+                for step in (-1, 2)]
+        radius = mobl_model.wrap_object(row.surface).outer_radius
+        worst = 0.0
+        for a, b in (ends, ends[::-1]):
+            residual = _torus_residual(a, b, radius)
+            u = leastsq(lambda x, f=residual: [float(f(x[0]))], [0.0], gtol=0.0, maxfev=500,
+                        epsfcn=0.0, **SETTINGS)[0][0]
+            slope = (float(residual(u + 1e-7)) - float(residual(u - 1e-7))) / 2e-7
+            worst = max(worst, abs(float(residual(u)) * slope))
+        assert worst > 1e-8, (row.frame, row.muscle, worst)
+
+
 @pytest.mark.slow
 def test_mobl_50000_postures_with_machine_code(mobl_model):
     """The issue's sample: 50,000 postures, jit=True (about 16 minutes to compile on 2 cores

@@ -36,7 +36,7 @@ def checked_geometry(compiled: CompiledModel, q: np.ndarray, *, with_moment_arms
                      surfaces: bool = False) -> PathGeometry:
     """Lengths (N, M) and, if asked, moment arms (N, M, C) at the postures q (N, C), impossible
     paths repaired, with their flags (:mod:`brachium.path_checks`; ``surfaces``: also the
-    built paths' crossings of their own wrap surfaces)."""
+    built paths' crossings of their own wrap surfaces and stalled torus searches)."""
     raw = raw_geometry(compiled, q, with_moment_arms)
     lengths, arms = raw if with_moment_arms else (raw, None)
     return PathGeometry(*check_paths(compiled.model, q, lengths, arms, surfaces=surfaces))
@@ -87,7 +87,8 @@ def lengths_and_moment_arms(model: Model, q, *, jit: bool = False,
     """Both at once (one evaluation): lengths (N, M) in m and moment arms (N, M, C), as a
     pair with ``checks`` (:class:`PathGeometry`); each repaired or flagged muscle is named in a
     :class:`PathWarning`. ``check_surfaces``: also test every path for straight segments
-    through its own wrap surfaces (slower: :func:`~brachium.path_checks.check_paths`)."""
+    through its own wrap surfaces and for stalled torus searches (slower:
+    :func:`~brachium.path_checks.check_paths`)."""
     geometry = checked_geometry(compile_model(model, jit=jit), as_postures(model, q),
                                 surfaces=check_surfaces)
     geometry.checks.warn()

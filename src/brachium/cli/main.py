@@ -116,7 +116,7 @@ def moment_arms_command(
     plot: Path = typer.Option(None, help="PNG of moment arms about --coordinate."),
     check_surfaces: bool = typer.Option(False, help="Also flag (and repair) paths whose "
                                         "straight segments run through their own wrap "
-                                        "surfaces (slower)."),
+                                        "surfaces, and flag stalled torus searches (slower)."),
 ):
     """Muscle-tendon lengths (m) and moment arms (mm) over a sweep or a postures file;
     impossible paths are repaired and listed in <output>_path_checks.csv.

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import Model, WrapCylinder, WrapEllipsoid, WrapSphere
+from .built_path import BuiltPath, built_path
 from .geometry_path import _range
 
 DEPTH = 1e-3            # m inside a surface
@@ -23,44 +24,35 @@ def crossed_surfaces(model: Model, m: int, q: np.ndarray, kept: tuple[int, ...] 
     """(F,) the name of a wrap surface of muscle ``m`` that its built path runs through at each
     posture of ``q`` (F, C), "" where none; ``kept``: only these of its active wraps take part
     (all if None), in ``variant`` of the model (e.g. quadrants lifted) where given."""
-    from ..compile import wrap_subset_nodes
+    return crossings(model, m, built_path(model, m, q, kept, variant))
 
-    function, nodes = wrap_subset_nodes(variant or model, m, kept, model if variant else None)
-    values = [np.array(v) for v in function.map(len(q))(q.T)]
-    n, k = len(q), len(nodes.owners)
-    positions = values[0].reshape(3, n, k).transpose(1, 2, 0)            # (F, K, 3)
-    active, keys, segments = (values[i].reshape(n, k) > 0.5 if i == 1 else values[i].reshape(n, k)
-                              for i in (1, 2, 3))
-    order = np.argsort(np.where(active, keys, np.inf), axis=1, kind="stable")
-    found = np.full(n, "", dtype=object)
-    wraps = [w for w in model.muscles[m].path.wraps if model.wrap_object(w.wrap_object).active]
-    for j, wrap in enumerate(wraps):
+
+def crossings(model: Model, m: int, path: BuiltPath) -> np.ndarray:
+    """(F,) the surface muscle ``m``'s built ``path`` runs through at each posture, or ""."""
+    found = np.full(len(path.order), "", dtype=object)
+    for j, wrap in enumerate(path.wraps):
         obj = model.wrap_object(wrap.wrap_object)
-        if not isinstance(obj, WrapEllipsoid | WrapSphere | WrapCylinder):
-            continue
-        R = values[4 + 2 * j].reshape(3, n, 3).transpose(1, 0, 2)          # (F, 3, 3)
-        p = values[5 + 2 * j].reshape(3, n).T                               # (F, 3)
-        hit = _crossing(obj, _range(model.muscles[m].path, wrap), nodes, positions, active,
-                        segments, order, R, p)
-        found[(found == "") & hit] = obj.name
+        if isinstance(obj, WrapEllipsoid | WrapSphere | WrapCylinder):
+            hit = _crossing(obj, j, _range(model.muscles[m].path, wrap), path)
+            found[(found == "") & hit] = obj.name
     return found
 
 
-def _crossing(obj, bounds, nodes, positions, active, segments, order, R, p) -> np.ndarray:
-    """(F,) whether a straight segment of the ordered nodes crosses ``obj`` (frame R, p)."""
+def _crossing(obj, j: int, bounds, path: BuiltPath) -> np.ndarray:
+    """(F,) whether a straight segment of the path crosses wrap j's ``obj``."""
     first, last = bounds
-    rows = np.arange(len(order))
-    owners, firsts = np.array(nodes.owners), np.array(nodes.firsts)
+    order, rows = path.order, np.arange(len(path.order))
     hit = np.zeros(len(order), bool)
     for s in range(order.shape[1] - 1):
         a, b = order[:, s], order[:, s + 1]
-        arc = firsts[a] & (owners[a] == owners[b]) & (owners[a] >= 0)
-        end = segments[rows, b]
-        valid = active[rows, a] & active[rows, b] & ~arc & (end >= first + 1) & (end <= last)
+        arc = path.firsts[a] & (path.owners[a] == path.owners[b]) & (path.owners[a] >= 0)
+        end = path.segments[rows, b]
+        valid = (path.active[rows, a] & path.active[rows, b] & ~arc & (end >= first + 1)
+                 & (end <= last))
         if not valid.any():
             continue
-        start = np.einsum("fk,fkl->fl", positions[rows, a] - p, R)          # wrap frame
-        step = np.einsum("fk,fkl->fl", positions[rows, b] - positions[rows, a], R)
+        start = path.local(j, path.positions[rows, a])
+        step = path.local(j, path.positions[rows, b]) - start
         outside = ~_inside(obj, start, 0.0) & ~_inside(obj, start + step, 0.0)
         hit |= valid & outside & _dips(obj, start, step)
     return hit

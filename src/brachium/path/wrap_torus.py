@@ -52,7 +52,8 @@ from .segment_wrap import (
 )
 from .wrap_cylinder import wrap_cylinder
 
-__all__ = ["SegmentWrap", "search_conditions", "searches", "wrap_torus"]
+__all__ = ["SegmentWrap", "chosen_search_condition", "search_conditions", "searches",
+           "wrap_torus"]
 
 CYLINDER_LENGTH = 10000.0
 """Length (m) of OpenSim's stand-in cylinder: effectively infinite."""
@@ -114,12 +115,30 @@ def _closest(start, end, u, radius):
 
 def _choose(a1, d1, a2, d2, axis, sign):
     """OpenSim's choice of the two search results; (point, found)."""
+    first, found = _first_chosen(a1, d1, a2, d2, axis, sign)
+    return ca.if_else(first, a1, a2), found
+
+
+def _first_chosen(a1, d1, a2, d2, axis, sign):
+    """(0/1 whether OpenSim keeps the first search's result, 0/1 whether it keeps one)."""
     nearer_first = d1 < d2
     if sign == 0:
-        return ca.if_else(nearer_first, a1, a2), ca.SX(1)
+        return nearer_first, ca.SX(1)
     s1, s2 = on_side(a1[axis], sign), on_side(a2[axis], sign)
-    first = ca.if_else(ca.logic_and(s1, s2), nearer_first, s1)
-    return ca.if_else(first, a1, a2), ca.logic_or(s1, s2)
+    return ca.if_else(ca.logic_and(s1, s2), nearer_first, s1), ca.logic_or(s1, s2)
+
+
+def chosen_search_condition(p1, p2, *, outer_radius: float, quadrant: str) -> ca.SX:
+    """R dR/du (m) of the closest-point search whose result OpenSim keeps for segment p1->p2
+    (torus frame): zero where lmdif stopped at a root of its residual R or a minimum of |R|;
+    larger where it stalled short of both."""
+    axis, sign = QUADRANT_AXIS_SIGN[quadrant.lower()]
+    along = searches(p1, p2, outer_radius=outer_radius)
+    a1, d1 = _closest(p1, p2, along[0], outer_radius)
+    a2, d2 = _closest(p2, p1, along[1], outer_radius)
+    first, _ = _first_chosen(a1, d1, a2, d2, axis, sign)
+    conditions, _ = search_conditions(p1, p2, along, outer_radius=outer_radius)
+    return ca.if_else(first, conditions[0], conditions[1])
 
 
 def _cylinder_rotation(a):

@@ -1,0 +1,60 @@
+"""A muscle's path as built at many postures, in numbers: its nodes in path order and the frames
+of its wrap objects, for the checks that need the path's points (:mod:`.crossings`,
+:mod:`.torus_searches`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model import Model, PathWrap
+
+
+@dataclass(frozen=True)
+class BuiltPath:
+    """F postures of one muscle's built path. ``positions`` (F, K, 3) m, ``active`` (F, K),
+    ``segments`` (F, K: the original point each node is or precedes), ``order`` (F, K: node
+    indices along the path, inactive ones last) and ``rank`` (its inverse), ``owners`` (K: -1
+    or the wrap's index), ``firsts`` (K: a wrap's first tangent point); ``wraps``: the
+    muscle's active wraps, ``frames[j]``: (R (F, 3, 3), p (F, 3)) of wrap j's object, all in
+    the frame of the path's common root."""
+
+    positions: np.ndarray
+    active: np.ndarray
+    segments: np.ndarray
+    order: np.ndarray
+    rank: np.ndarray
+    owners: np.ndarray
+    firsts: np.ndarray
+    wraps: tuple[PathWrap, ...]
+    frames: tuple[tuple[np.ndarray, np.ndarray], ...]
+
+    def local(self, j: int, points: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """Points (one per posture, or per posture of ``rows``; (F, 3) m) in the frame of wrap
+        j's object."""
+        R, p = self.frames[j]
+        if rows is not None:
+            R, p = R[rows], p[rows]
+        return np.einsum("fk,fkl->fl", points - p, R)
+
+
+def built_path(model: Model, m: int, q: np.ndarray, kept: tuple[int, ...] | None = None,
+               variant: Model | None = None) -> BuiltPath:
+    """Muscle ``m``'s built path at the postures ``q`` (F, C): with all its active wraps, or only
+    ``kept``, in ``variant`` of the model (e.g. quadrants lifted) where given; the wrap objects'
+    frames are ``model``'s."""
+    from ..compile import wrap_subset_nodes
+
+    function, nodes = wrap_subset_nodes(variant or model, m, kept, model if variant else None)
+    values = [np.array(v) for v in function.map(len(q))(q.T)]
+    n, k = len(q), len(nodes.owners)
+    active = values[1].reshape(n, k) > 0.5
+    order = np.argsort(np.where(active, values[2].reshape(n, k), np.inf), axis=1, kind="stable")
+    wraps = tuple(w for w in model.muscles[m].path.wraps
+                  if model.wrap_object(w.wrap_object).active)
+    frames = tuple((values[4 + 2 * j].reshape(3, n, 3).transpose(1, 0, 2),
+                    values[5 + 2 * j].reshape(3, n).T) for j in range(len(wraps)))
+    return BuiltPath(values[0].reshape(3, n, k).transpose(1, 2, 0), active,
+                     values[3].reshape(n, k), order, np.argsort(order, axis=1),
+                     np.array(nodes.owners), np.array(nodes.firsts), wraps, frames)
