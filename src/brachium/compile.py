@@ -31,6 +31,7 @@ from .path.geometry_path import (
     FIRST_PASSES,
     PathNodes,
     _wrap_frame,
+    active_wraps,
     path_length,
     path_length_passes,
     path_nodes,
@@ -283,22 +284,17 @@ def wrap_subset_nodes(model: Model, m: int, kept: tuple[int, ...] | None = None,
     nodes = path_nodes(model, reduced.path, poses, q, filters)
     source = original or model
     frames = []
-    for wrap in _active_path_wraps(source, m):
+    for wrap in active_wraps(source, source.muscles[m].path):
         frame = _wrap_frame(source.wrap_object(wrap.wrap_object), poses)
         frames += [frame.R, frame.p]
     outputs = [nodes.positions, nodes.active, nodes.keys, nodes.segments, *frames]
     return ca.Function(f"{reduced.name}_nodes", [q], outputs), nodes
 
 
-def _active_path_wraps(model: Model, m: int) -> list:
-    """Muscle ``m``'s wraps over active wrap objects."""
-    return [w for w in model.muscles[m].path.wraps if model.wrap_object(w.wrap_object).active]
-
-
 def _wrap_subset(model: Model, m: int, kept: tuple[int, ...] | None, original: Model | None):
     """(muscle ``m`` with only the active wraps ``kept`` (all if None), its segment filter
     under ``original``'s filters)."""
-    active = _active_path_wraps(model, m)
+    active = active_wraps(model, model.muscles[m].path)
     kept = tuple(range(len(active))) if kept is None else kept
     muscle = model.muscles[m]
     reduced = dataclasses.replace(muscle, path=dataclasses.replace(

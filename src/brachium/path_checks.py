@@ -45,6 +45,7 @@ from .errors import BrachiumWarning
 from .model import Model
 from .path.built_path import built_path
 from .path.crossings import crossed_surfaces, crossings
+from .path.geometry_path import active_wraps
 from .path.torus_searches import stalled_searches
 
 SHORTER = 1e-3      # m below the straight path
@@ -185,7 +186,7 @@ def _built_path_checks(model: Model, q: np.ndarray, codes: np.ndarray):
     stalled = np.full(codes.shape, "", dtype=object)
     for m in range(len(model.muscles)):
         frames = np.nonzero(codes[:, m] == "")[0]
-        if _active_wraps(model, m) and frames.size:
+        if active_wraps(model, model.muscles[m].path) and frames.size:
             path = built_path(model, m, q[frames])
             crossed[frames, m] = crossings(model, m, path)
             stalled[frames, m] = stalled_searches(model, path)
@@ -256,7 +257,7 @@ def _crossings(model: Model, m: int, q: np.ndarray, kept: tuple[int, ...] | None
 def _candidate_levels(model: Model, m: int):
     """Lists of (label, kept wraps, quadrants lifted) by the number of wraps kept, most first
     (the full set only with lifted quadrants: as it is, it failed); the straight path last."""
-    wraps = _active_wraps(model, m)
+    wraps = active_wraps(model, model.muscles[m].path)
     for size in range(len(wraps), -1, -1):
         level = []
         for kept in itertools.combinations(range(len(wraps)), size):
@@ -279,10 +280,6 @@ def _label(left_out: list[str], lifted: bool, restricted: list[str] = ()) -> str
     if lifted:
         parts.append(f"quadrant of {', '.join(restricted)} lifted")
     return "; ".join(parts)
-
-
-def _active_wraps(model: Model, m: int) -> list:
-    return [w for w in model.muscles[m].path.wraps if model.wrap_object(w.wrap_object).active]
 
 
 def _candidate(model: Model, m: int, kept: tuple[int, ...], lifted: bool) -> ca.Function:

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from brachium.analysis.geometry import checked_geometry, raw_geometry
-from brachium.compile import compile_model, sample_postures, straight_lengths
-from brachium.path_checks import ARM_BOUND, LONGER, MOMENT_ARM, SHORTER
+from brachium.compile import compile_model, sample_postures
+from brachium.path_checks import ARM_BOUND, LONGER, MOMENT_ARM, SHORTER, _straight_lengths
 
 INDEPENDENT = ("elv_angle", "shoulder_elv", "shoulder_rot", "elbow_flexion", "pro_sup",
                "deviation", "flexion")
@@ -32,10 +32,6 @@ def mobl_postures(model, n: int, seed: int = 24) -> np.ndarray:
     return q
 
 
-def _straight(model, q):
-    return np.array(straight_lengths(model).map(len(q))(q.T)).T.reshape(len(q), -1)
-
-
 def outside_band(lengths, straight) -> np.ndarray:
     """(N, M): not finite, negative, or outside [straight - SHORTER, LONGER x straight]."""
     with np.errstate(invalid="ignore"):
@@ -45,7 +41,7 @@ def outside_band(lengths, straight) -> np.ndarray:
 
 def assert_checked(model, q, raw, raw_arms, geometry) -> dict:
     """The issue's conditions; returns the counts before and after."""
-    straight = _straight(model, q)
+    straight = _straight_lengths(model, q)
     before, after = outside_band(raw, straight), outside_band(geometry.lengths, straight)
     checks = geometry.checks
     assert not after.any(), np.argwhere(after)[:5]
@@ -95,7 +91,7 @@ def test_mobl_surface_crossings_found_and_repaired_clear(mobl_model):
         assert (crossed_surfaces(mobl_model, m, q[frames]) == rows["surface"].to_numpy()).all()
         changed = geometry.lengths[frames, m] != raw[frames, m]
         np.testing.assert_array_equal(changed, (rows["repair"] != "").to_numpy())
-    straight = _straight(mobl_model, q)
+    straight = _straight_lengths(mobl_model, q)
     assert not outside_band(geometry.lengths, straight).any()
 
 

@@ -158,11 +158,11 @@ def _check_tracking(tracking: dict, names: list[str], model: str) -> None:
 
 def _check_actuated(model: Model, values: dict) -> None:
     """Every free coordinate that must move has a muscle with a moment arm about it somewhere
-    (20 sampled postures)."""
-    from ..analysis.geometry import evaluate_geometry
+    (20 sampled postures: their paths are not the user's, so not checked or warned about)."""
+    from ..analysis.geometry import raw_geometry
     from ..compile import compile_model, sample_postures
 
-    arms = evaluate_geometry(compile_model(model), sample_postures(model, 20))[1]   # (N, M, C)
+    arms = raw_geometry(compile_model(model), sample_postures(model, 20))[1]   # (N, M, C)
     for name in free_coordinates(model):
         if name in values and not np.any(np.abs(arms[:, :, model.coordinate_index(name)]) > 1e-9):
             raise InputError(f"no muscle of model '{model.name}' crosses coordinate '{name}'")

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import Model, PathWrap
+from .geometry_path import active_wraps
 
 
 @dataclass(frozen=True)
@@ -51,8 +52,7 @@ def built_path(model: Model, m: int, q: np.ndarray, kept: tuple[int, ...] | None
     n, k = len(q), len(nodes.owners)
     active = values[1].reshape(n, k) > 0.5
     order = np.argsort(np.where(active, values[2].reshape(n, k), np.inf), axis=1, kind="stable")
-    wraps = tuple(w for w in model.muscles[m].path.wraps
-                  if model.wrap_object(w.wrap_object).active)
+    wraps = tuple(active_wraps(model, model.muscles[m].path))
     frames = tuple((values[4 + 2 * j].reshape(3, n, 3).transpose(1, 0, 2),
                     values[5 + 2 * j].reshape(3, n).T) for j in range(len(wraps)))
     return BuiltPath(values[0].reshape(3, n, k).transpose(1, 2, 0), active,

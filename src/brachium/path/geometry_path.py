@@ -247,12 +247,16 @@ def points_length(model: Model, path: GeometryPath, poses: dict[str, Transform],
     return _length(_point_nodes(model, path, poses, q))
 
 
+def active_wraps(model: Model, path: GeometryPath) -> list[PathWrap]:
+    """The path's wraps over active wrap objects, in the path's order."""
+    return [w for w in path.wraps if model.wrap_object(w.wrap_object).active]
+
+
 def _active_wraps(model: Model, path: GeometryPath, may_wrap: SegmentFilter | None
                   ) -> tuple[list[PathWrap], SegmentFilter]:
     """The path's wraps over active wrap objects, and the segment filter (all segments if
     None)."""
-    wraps = [w for w in path.wraps if model.wrap_object(w.wrap_object).active]
-    return wraps, may_wrap or (lambda index, end: True)
+    return active_wraps(model, path), may_wrap or (lambda index, end: True)
 
 
 def _may_wrap(obj: WrapObject, p1: ca.SX, p2: ca.SX) -> ca.SX:
