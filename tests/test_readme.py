@@ -1,14 +1,18 @@
-"""The README's Python example runs as written (from the repository root)."""
+"""The Python examples of the README and the user guide run as written (from the repository
+root)."""
 
 import re
+
+import pytest
 
 from .conftest import REPO
 
 
-def test_readme_python_example_runs(reference, monkeypatch):
-    text = (REPO / "README.md").read_text()
+@pytest.mark.parametrize("page", ["README.md", "docs/guide.md"])
+def test_python_examples_run(page, reference, monkeypatch):
+    text = (REPO / page).read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
-    assert blocks, "README has no python example"
+    assert blocks, f"{page} has no python example"
     monkeypatch.chdir(REPO)
     for block in blocks:
-        exec(compile(block, "README.md", "exec"), {})
+        exec(compile(block, page, "exec"), {})
