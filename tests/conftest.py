@@ -5,7 +5,7 @@ when it is absent; with BRACHIUM_REQUIRE_REFERENCE=1 (set by .ci/run) they fail 
 Likewise tests that need the ``opensim`` package and BRACHIUM_REQUIRE_OPENSIM=1, and tests of
 native code (a C compiler, four-lane AVX2 code, CasADi's CVODES plugin) and
 BRACHIUM_REQUIRE_JIT=1, which also makes the library raise where ``jit=True`` would fall back
-to the virtual machine (``native.jit_fallback``); the session then starts by saying which of
+to the virtual machine (``native.shared_library.jit_fallback``); the session then starts by saying which of
 the three is missing.
 """
 
@@ -36,7 +36,7 @@ def missing_native_code() -> list[str]:
     """What ``jit=True`` needs that this machine lacks (empty where it has it all)."""
     from brachium.motion import cvodes_adams
     from brachium.native import compiler
-    from brachium.simd import simd_available
+    from brachium.native.simd import simd_available
 
     missing = []
     if compiler() is None:
@@ -66,7 +66,7 @@ def c_compiler():
 @pytest.fixture(scope="session")
 def simd(c_compiler):
     """Skip (fail under BRACHIUM_REQUIRE_JIT) where four-lane AVX2 code cannot be built."""
-    from brachium.simd import simd_available
+    from brachium.native.simd import simd_available
 
     if not simd_available():
         _skip_or_fail("BRACHIUM_REQUIRE_JIT", "no four-lane machine code (x86-64 with AVX2 and "

@@ -9,8 +9,8 @@ import daqp
 import numpy as np
 import pytest
 
-from brachium.batch import map_frames
 from brachium.load_sharing import qp
+from brachium.native.batch import map_frames
 
 
 def _problems(frames=40, n=6, rows=2, seed=0):

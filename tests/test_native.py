@@ -6,7 +6,7 @@ import pytest
 
 import brachium
 from brachium.compile import compile_model
-from brachium.simd import simd_available
+from brachium.native.simd import simd_available
 
 from .test_geometry import hinge_model
 
@@ -22,7 +22,7 @@ def test_native_matches_vm_and_is_cached(tmp_path, monkeypatch):
     native = brachium.moment_arms(model, q, jit=True)
     assert compile_model(model, jit=True).backend == JIT_BACKEND
     np.testing.assert_allclose(native, brachium.moment_arms(model, q), rtol=1e-13)
-    libraries = list(tmp_path.glob("*.so"))
+    libraries = list(tmp_path.glob("*/*.so"))      # <cache>/<environment>/<entry>.so
     assert len(libraries) == 1
     compile_model.cache_clear()
     stamp = libraries[0].stat().st_mtime_ns

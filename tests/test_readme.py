@@ -8,7 +8,7 @@ import pytest
 from .conftest import REPO
 
 
-@pytest.mark.parametrize("page", ["README.md", "docs/guide.md"])
+@pytest.mark.parametrize("page", ["README.md", "docs/guide.md", "docs/compiled-code.md"])
 def test_python_examples_run(page, reference, monkeypatch):
     text = (REPO / page).read_text()
     blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)

@@ -1,4 +1,4 @@
-"""Staged geometry (brachium.staged_geometry): the branches that skip the wraps where none can
+"""Staged geometry (brachium.native.staged_geometry): the branches that skip the wraps where none can
 act, and the later passes where OpenSim's loop stops, must give the lengths and Jacobians of the
 single expression of all wraps and passes."""
 
@@ -15,8 +15,9 @@ from brachium.compile import (
     staged_muscles,
 )
 from brachium.dynamics import free_coordinates, full_coordinate_vector
-from brachium.motion.forward import _native_rhs, _system
-from brachium.staged_geometry import FIRST_PASSES, staged_geometry
+from brachium.motion.forward import _native_rhs
+from brachium.motion.muscle_ode import muscle_driven_ode
+from brachium.native.staged_geometry import FIRST_PASSES, staged_geometry
 
 
 def _free_postures(model, n, seed):
@@ -61,7 +62,7 @@ def test_staged_passes_equal_all_passes_arm26(arm26):
 @pytest.mark.usefixtures("c_compiler")
 def test_native_rhs_with_staged_passes_equals_vm(arm26):
     """The compiled right-hand side (staged) against the VM's (one expression), random states."""
-    rhs, native = _system(arm26, True, ()).rhs, _native_rhs(arm26, True, ())
+    rhs, native = muscle_driven_ode(arm26, True, ()).rhs, _native_rhs(arm26, True, ())
     names, postures = _free_postures(arm26, 50, seed=8)
     rng = np.random.default_rng(2)
     n, m = len(names), len(arm26.muscles)

@@ -9,12 +9,11 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 
-from .batch import StagedBatch
 from .kinematics import body_transforms, common_root, coordinate_values
 from .kinematics.transforms import body_fixed_xyz
 from .model import (
@@ -26,6 +25,15 @@ from .model import (
     WrapSphere,
 )
 from .native import compiler, jit_fallback, native
+from .native.batch import BatchFunction
+from .native.geometry_batch import (
+    ByMuscle,
+    build_geometry_batch,
+    cached_geometry_batch,
+    geometry_key,
+)
+from .native.progress import Build
+from .native.simd import LARGE, simd_available
 from .path import implicit
 from .path.geometry_path import (
     FIRST_PASSES,
@@ -40,7 +48,6 @@ from .path.geometry_path import (
     runs_in_passes,
     straight_path,
 )
-from .simd import LARGE, BatchFunction, simd_available, simd_batch
 
 SAMPLED_POSTURES = 400      # postures used to decide which segments a wrap may act on
 NEAR_MARGIN = 0.01          # m added to a surface's size when deciding "near"
@@ -48,17 +55,30 @@ NEAR_MARGIN = 0.01          # m added to a surface's size when deciding "near"
 
 @dataclass(frozen=True)
 class CompiledModel:
-    """CasADi functions of one model. ``geometry``: q (C) -> (lengths (M), moment arms (M x C)).
-    ``batch``: the same as four-lane native code for many postures at once (jit=True on x86-64
-    with AVX2), else None. ``backend``: what evaluates them, ``"simd"`` (four-lane machine
+    """CasADi functions of one model. ``geometry``: q (C) -> (lengths (M), moment arms (M x C)),
+    ``lengths``: q -> lengths; both built when first asked for where ``batch`` came from the
+    cache. ``batch``: the same as four-lane native code for many postures at once (jit=True on
+    x86-64 with AVX2), else None. ``backend``: what evaluates them, ``"simd"`` (four-lane machine
     code), ``"native"`` (CasADi's generated C, compiled) or ``"vm"`` (CasADi's virtual
     machine)."""
 
     model: Model
-    lengths: ca.Function
-    geometry: ca.Function
-    batch: BatchFunction | _ByMuscle | None = None
+    batch: BatchFunction | ByMuscle | None = None
     backend: str = "vm"
+    prune: bool = True
+    functions: tuple[ca.Function, ca.Function] | None = field(default=None, repr=False)
+
+    @property
+    def lengths(self) -> ca.Function:
+        return self._functions[0]
+
+    @property
+    def geometry(self) -> ca.Function:
+        return self._functions[1]
+
+    @functools.cached_property
+    def _functions(self) -> tuple[ca.Function, ca.Function]:
+        return self.functions or vm_functions(self.model, self.prune)
 
 
 def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> CompiledModel:
@@ -73,31 +93,71 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
     """Build the length and moment-arm functions of every muscle.
 
     jit=True compiles them to machine code with the system C compiler (seconds the first time,
-    then cached on disk): four postures per instruction where AVX2 is available
-    (:mod:`brachium.simd`), else CasADi's scalar code; without a compiler it falls back to
-    CasADi's virtual machine."""
-    q = ca.SX.sym("q", len(model.coordinates))
-    filters = segment_filters(model) if prune else None
-    lengths, moment_arms = path_geometry(model, model.muscles, q, filters)
-    total = ca.vertcat(*lengths) if lengths else ca.DM(0, 1)
-    lengths_fn = _function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"])
-    geometry_fn = _function("geometry", [q], [total, moment_arms], ["q"],
-                            ["lengths", "moment_arms"])
+    then cached on disk, found again by the model's geometry without building anything):
+    four postures per instruction where AVX2 is available (:mod:`brachium.native.simd`), else
+    CasADi's scalar code; without a compiler it falls back to CasADi's virtual machine."""
     if jit and simd_available():
-        try:
-            return CompiledModel(model, lengths_fn, geometry_fn, _batch(model, geometry_fn, prune),
-                                 "simd")
-        except NotImplementedError:      # an operation without a four-lane form: scalar C
-            pass
+        key = geometry_key(model, prune)
+        batch = cached_geometry_batch(key)
+        if batch is None:
+            try:
+                batch = _geometry_batch(model, prune, key)
+            except NotImplementedError:      # an operation without a four-lane form: scalar C
+                batch = None
+        if batch is not None:
+            return CompiledModel(model, batch, "simd", prune)
     if jit and compiler() is not None:
-        geometry_fn = native(_cse(geometry_fn))       # one library; lengths come out of it
-        q_mx = ca.MX.sym("q", q.shape[0])
+        geometry_fn = native(_cse(vm_functions(model, prune)[1]))  # lengths come out of it
+        q_mx = ca.MX.sym("q", geometry_fn.nnz_in(0))
         lengths_fn = ca.Function("muscle_tendon_lengths", [q_mx], [geometry_fn(q_mx)[0]], ["q"],
                                  ["lengths"])
-        return CompiledModel(model, lengths_fn, geometry_fn, backend="native")
+        return CompiledModel(model, None, "native", prune, (lengths_fn, geometry_fn))
     if jit:
         jit_fallback("muscle geometry", "no C compiler (gcc, cc or clang) on PATH")
-    return CompiledModel(model=model, lengths=lengths_fn, geometry=geometry_fn)
+    return CompiledModel(model, prune=prune)
+
+
+_VM_FUNCTIONS: dict[str, tuple[ca.Function, ca.Function]] = {}
+VM_FUNCTIONS_KEPT = 16      # models' functions kept in memory
+
+
+def vm_functions(model: Model, prune: bool = True) -> tuple[ca.Function, ca.Function]:
+    """CasADi SX functions q -> lengths and q -> (lengths, moment arms) of every muscle, kept
+    per geometry (:func:`~.native.geometry_batch.geometry_key`): models that differ only in
+    muscle force parameters share them."""
+    key = geometry_key(model, prune)
+    if key not in _VM_FUNCTIONS:
+        if len(_VM_FUNCTIONS) >= VM_FUNCTIONS_KEPT:
+            del _VM_FUNCTIONS[next(iter(_VM_FUNCTIONS))]
+        _VM_FUNCTIONS[key] = _build_vm_functions(model, prune)
+    return _VM_FUNCTIONS[key]
+
+
+def _build_vm_functions(model: Model, prune: bool) -> tuple[ca.Function, ca.Function]:
+    with Build(f"the muscle geometry expressions of {model.name} ({len(model.muscles)} muscles)",
+               cached=False):
+        q = ca.SX.sym("q", len(model.coordinates))
+        filters = segment_filters(model) if prune else None
+        lengths, moment_arms = path_geometry(model, model.muscles, q, filters)
+        total = ca.vertcat(*lengths) if lengths else ca.DM(0, 1)
+        lengths_fn = _function("muscle_tendon_lengths", [q], [total], ["q"], ["lengths"])
+        geometry_fn = _function("geometry", [q], [total, moment_arms], ["q"],
+                                ["lengths", "moment_arms"])
+    return lengths_fn, geometry_fn
+
+
+def _geometry_batch(model: Model, prune: bool, key: str):
+    """Four-lane native geometry (:func:`.native.geometry_batch.build_geometry_batch`); with
+    ``prune``, the muscles whose wraps run in passes (:func:`staged_muscles`, whose segment
+    filters they use) staged."""
+    geometry_fn = vm_functions(model, prune)[1]
+    q = ca.SX.sym("q", geometry_fn.nnz_in(0))
+    rooted: dict[str, dict] = {}
+    with Build(f"the wrap-pass expressions of {model.name}", cached=False):
+        staged = {m: _first_passes_row(model, m, q, rooted)
+                  for m in (staged_muscles(model) if prune else ())}
+    return build_geometry_batch(key, geometry_fn, q, staged, list(model.muscle_names),
+                                f"the muscle geometry of {model.name}")
 
 
 @functools.lru_cache(maxsize=16)
@@ -126,45 +186,6 @@ def _cse(fn: ca.Function) -> ca.Function:
     inputs = fn.sx_in()
     return ca.Function(fn.name(), inputs, fn.call(inputs), fn.name_in(), fn.name_out(),
                        {"cse": True})
-
-
-@dataclass(frozen=True)
-class _ByMuscle:
-    """Batched geometry from a function whose output is (M, 1 + C): each muscle's length and
-    moment-arm row side by side; called like the plain batch, (lengths, moment arms)."""
-
-    batch: BatchFunction
-
-    def __call__(self, q: np.ndarray) -> list[np.ndarray]:
-        out = self.batch(q)[0]
-        return [out[:, :, :1], out[:, :, 1:]]
-
-
-def _batch(model: Model, geometry_fn: ca.Function, prune: bool):
-    """Four-lane native geometry. For a large model the outputs are reordered muscle by muscle,
-    so that the instruction list computes each muscle's length and its derivatives together:
-    fewer values stay alive across the program (MoBL-ARMS: 16 k instead of 177 k). Muscles whose
-    wraps run in passes (:func:`staged_muscles`; with ``prune``, whose segment filters they
-    use) run their first passes in the batch, and all of them only at the frames where
-    OpenSim's loop goes on."""
-    q = ca.SX.sym("q", geometry_fn.nnz_in(0))
-    lengths, arms = geometry_fn(q)
-    rows = [ca.horzcat(lengths[i], arms[i, :]) for i in range(lengths.shape[0])]
-    rooted: dict[str, dict] = {}
-    staged = {m: _first_passes_row(model, m, q, rooted)
-              for m in (staged_muscles(model) if prune else ())}
-    if not staged and geometry_fn.n_instructions() <= LARGE:
-        return simd_batch(geometry_fn)
-    if not staged:
-        return _ByMuscle(simd_batch(ca.Function("geometry_by_muscle", [q], [ca.vertcat(*rows)],
-                                                {"cse": True})))
-    first = [staged[m][0] if m in staged else row for m, row in enumerate(rows)]
-    flags = ca.vertcat(*[stopped for _, stopped in staged.values()])
-    return _ByMuscle(StagedBatch(
-        simd_batch(ca.Function("geometry_first_passes", [q], [ca.vertcat(*first), flags],
-                               {"cse": True})),
-        tuple((m, simd_batch(ca.Function(f"{model.muscles[m].name}_all_passes", [q], [rows[m]],
-                                         {"cse": True}))) for m in staged)))
 
 
 def staged_muscles(model: Model) -> tuple[int, ...]:

@@ -21,7 +21,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy.signal import butter, sosfiltfilt
 
 from .errors import BrachiumWarning, InputError
 from .validation.emg import check_raw_emg
@@ -141,6 +140,7 @@ def _pipeline(pipeline: EmgPipeline | str) -> EmgPipeline:
 
 
 def _zero_lag(values, kind: str, cutoff: float, rate: float, order: int) -> np.ndarray:
+    from scipy.signal import butter, sosfiltfilt  # on first use: importing scipy costs ~0.5 s
     cutoff = check_cutoff(cutoff, rate, kind, optional=False)
     return sosfiltfilt(butter(order, cutoff, btype=kind, fs=rate, output="sos"), values, axis=0)
 

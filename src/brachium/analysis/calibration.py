@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import least_squares
 
 from ..compile import compile_model
 from ..errors import InputError
@@ -195,6 +194,7 @@ def calibrate(model: Model, curves: list[TorqueCurve], muscles: list[str], *,
 
     force: "proportional" scales every fitted muscle's F_o by one factor (ratios, i.e. PCSA,
     kept) or "free" (one factor per muscle). bounds: each multiplier stays within 1 ± bounds."""
+    from scipy.optimize import least_squares  # on first use: importing scipy costs ~0.5 s
     unknown = [m for m in muscles if m not in model.muscle_names]
     if unknown or not muscles:
         raise InputError(f"muscles to fit: unknown {unknown} (model has {model.muscle_names})")

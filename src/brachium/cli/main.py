@@ -368,6 +368,7 @@ def _has_muscles(model: Model) -> None:
                             if model.disabled_forces else ""))
 
 
+from . import cache as _cache  # noqa: E402,F401  (registers cache info|clear|warm)
 from . import emg as _emg  # noqa: E402,F401  (registers emg process)
 from . import load_sharing as _load_sharing  # noqa: E402,F401  (registers so)
 from . import motion as _motion  # noqa: E402,F401  (registers ik, id, forward)

@@ -34,20 +34,21 @@ def _refuse_if_interrupted() -> None:
         raise KeyboardInterrupt
 
 
-def _umask() -> int:
-    umask = os.umask(0)
-    os.umask(umask)
-    return umask
+def umask() -> int:
+    """The process's umask (read by setting and restoring it)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def file_mode() -> int:
     """0666 less the process's umask: the mode ``open()`` would give a new file."""
-    return 0o666 & ~_umask()
+    return 0o666 & ~umask()
 
 
 def folder_mode() -> int:
     """0777 less the umask: the mode ``mkdir`` would give a new folder."""
-    return 0o777 & ~_umask()
+    return 0o777 & ~umask()
 
 
 def write_atomic(path: str | Path, write: Callable[[IO[str]], None]) -> Path:

@@ -13,7 +13,6 @@ Both are small linear programmes per frame (SciPy's HiGHS):
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog
 
 from .problem import LoadSharingProblem
 
@@ -24,6 +23,7 @@ FEASIBLE_WITHOUT_OTHERS = "the equations and bounds alone can be met (other cons
 
 def explain_infeasible(problem: LoadSharingProblem, frame: int, lower, upper) -> str:
     """A sentence naming what cannot be met at ``frame`` within ``lower``..``upper`` (n,)."""
+    from scipy.optimize import linprog  # on first use: importing scipy costs ~0.5 s
     A, b = problem.A[frame], problem.b[frame]
     C, n = A.shape
     cost = np.r_[np.zeros(n), np.ones(2 * C)]
@@ -52,6 +52,7 @@ def minimal_epsilon(problem: LoadSharingProblem, emg_force: np.ndarray, emg_colu
                     ) -> tuple[np.ndarray, list[int]]:
     """(ε per frame (NaN where no ε <= EPSILON_LIMIT works), frames where none does).
     ``emg_force`` (N, K) F^EMG in N for the unknowns ``emg_columns``."""
+    from scipy.optimize import linprog  # on first use: importing scipy costs ~0.5 s
     A, b = problem.A, problem.b
     N, C, n = A.shape
     epsilon = np.full(N, np.nan)

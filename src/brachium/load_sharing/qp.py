@@ -22,7 +22,7 @@ import casadi as ca
 import daqp
 import numpy as np
 
-from ..batch import map_frames
+from ..native.batch import map_frames
 
 EQUALITY, INEQUALITY, ACTIVE, LOWER, SOFT = 5, 0, 1, 2, 8   # DAQP's constraint flags
 SOLVED = (1, 2)                      # DAQP: optimal; optimal but a soft constraint is violated

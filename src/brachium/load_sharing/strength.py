@@ -20,7 +20,6 @@ import casadi as ca
 import numpy as np
 
 from .. import mathops as mo
-from ..batch import machine_code, map_frames
 from ..errors import ModelError, SolverError
 from ..model import Muscle
 from ..muscle import degroote2016, millard2012, thelen2003
@@ -28,6 +27,8 @@ from ..muscle.equilibrium import solve_isometric_equilibrium
 from ..muscle.families import curve_family, minimum_fiber_length
 from ..muscle.pennation import fiber_length_from_projection, pennation_angle
 from ..native import native_or_warn
+from ..native.batch import map_frames
+from ..native.simd import machine_code
 
 
 def compliant_tendon_strength(muscles: list[Muscle], mt_length) -> tuple[np.ndarray, np.ndarray]:

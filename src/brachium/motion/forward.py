@@ -22,26 +22,29 @@ import pandas as pd
 from scipy.integrate import solve_ivp
 from scipy.interpolate import interp1d
 
-from ..batch import map_frames
 from ..compile import compile_model
-from ..dynamics import compile_dynamics, free_coordinates, full_coordinate_vector
-from ..errors import InputError, ModelError, SolverError
+from ..dynamics import compile_dynamics, free_coordinates
+from ..errors import InputError, SolverError
 from ..io.storage import read_storage, write_storage
 from ..model import Model
-from ..muscle.activation import activation_rate
-from ..muscle.contraction import fiber_force_residual, fiber_velocity, rigid_tendon_force, tendon_force
 from ..muscle.equilibrium import solve_isometric_equilibrium
-from ..muscle.families import curve_family
+from ..native.batch import map_frames
+from ..native.staged_geometry import staged_geometry
 from ..path_checks import PathChecks, path_tables, trajectory_checks, with_path_message
 from ..results import Result
-from ..staged_geometry import staged_geometry
 from ..validation.excitations import check_excitation_table, check_excitation_values
 from ..validation.paths import input_file
 from ..validation.postures import check_ranges
 from . import cvodes_adams, dormand_prince
+from .muscle_ode import (
+    check_supported,
+    compliant_muscles,
+    equations,
+    muscle_driven_ode,
+    state_names,
+)
 
 Excitations = Callable[[float], np.ndarray] | pd.DataFrame | str | Path
-FIRST_ORDER_ACTIVATION = ("thelen2003", "millard2012", "degroote2016", "thelen2003_deprecated")
 
 
 @dataclass(frozen=True)
@@ -93,14 +96,6 @@ class SimulationResult(Result):
         return write_storage(self.states, path, name="states", in_degrees=False)
 
 
-@dataclass(frozen=True)
-class _System:
-    rhs: ca.Function           # (x, u) -> dx/dt
-    tendon: ca.Function        # x -> tendon forces (M)
-    names: list[str]
-    residual: ca.Function | None = None   # implicit: (x, u) -> fibre force balance (C)
-
-
 def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: float = 0.0,
              initial: dict | None = None, step: float = 0.01, rtol: float = 1e-6,
              atol: float = 1e-8, method: str = "adams", excitation_floor: bool = True,
@@ -137,7 +132,7 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
                                          (t_start, t_end))
     first = excite(t_start)                     # checks the excitations before building
     _check_initial(model, initial or {})
-    system = _system(model, excitation_floor, actuators)
+    check_supported(model)
     jit = jit and _native_available()
     compiled = _native(model, excitation_floor, actuators) if jit else None
     x0 = _initial_state(model, first[:len(model.muscles)], initial or {}, compiled)
@@ -150,7 +145,7 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     else:
         y, success, message = _scipy(run, method, excite, x0, times)
         backend = "native" if jit else "vm"
-    states = pd.DataFrame(y, index=pd.Index(times[:len(y)], name="time"), columns=system.names)
+    states = pd.DataFrame(y, index=pd.Index(times[:len(y)], name="time"), columns=state_names(model))
     return SimulationResult(states, success, message,
                             functools.partial(_tendon_forces, model, excitation_floor, actuators,
                                               jit), backend, model)
@@ -290,7 +285,7 @@ def _integrator(run, method: str, grid: tuple | None) -> ca.Function:
     """CVODES over ``grid`` (s) with controls u = c0 + c1 t on each interval; ``grid`` None:
     over one interval [p0, p0 + p1] (time scaled to [0, 1])."""
     model, floor, actuators, jit, rtol, atol = run
-    system = _system(model, floor, actuators)
+    system = muscle_driven_ode(model, floor, actuators)
     n_x, n_u = system.rhs.nnz_in(0), system.rhs.nnz_in(1)
     symbol = ca.MX.sym if jit else ca.SX.sym
     rhs = _native_rhs(model, floor, actuators) if jit else system.rhs
@@ -311,7 +306,7 @@ def _integrator(run, method: str, grid: tuple | None) -> ca.Function:
 def _scipy(run, method, excite, x0, times):
     """States at ``times`` by SciPy's ``solve_ivp`` (partial where it stops early)."""
     model, floor, actuators, jit, rtol, atol = run
-    system = _system(model, floor, actuators)
+    system = muscle_driven_ode(model, floor, actuators)
     rhs = _native_rhs(model, floor, actuators) if jit else system.rhs
     options = {}
     if method in ("BDF", "Radau", "LSODA") and not jit:
@@ -333,84 +328,11 @@ def _reserve_actuators(model: Model, reserves: dict) -> tuple[tuple[str, str, fl
 
 
 @functools.lru_cache(maxsize=8)
-def _system(model: Model, excitation_floor: bool = True, actuators: tuple = (),
-            implicit: bool = False) -> _System:
-    """The ODE of ``model`` as CasADi functions (built once per model and activation setting):
-    x = (q, q̇, activations, fibre lengths of the compliant-tendon muscles), u = (excitations,
-    actuator controls). ``implicit`` (optimal control): u also holds each compliant muscle's
-    normalised fibre velocity, the fibre lengths' derivative, and ``residual`` its force
-    balance (:func:`fiber_force_residual`), to be held at zero."""
-    for muscle in model.muscles:
-        if curve_family(muscle).__name__.rsplit(".", 1)[-1] not in FIRST_ORDER_ACTIVATION:
-            raise ModelError(f"muscle '{muscle.name}': forward simulation supports Thelen2003 "
-                             "(also OpenSim 2.x's), Millard2012 and DeGrooteFregly2016 muscles "
-                             "only")
-    names = free_coordinates(model)
-    n, m, c = len(names), len(model.muscles), len(_compliant(model))
-    x, u = ca.SX.sym("x", 2 * n + m + c), ca.SX.sym("u", _controls(model, actuators, implicit))
-    q = x[:n]
-    lengths = (compile_model(model).lengths(full_coordinate_vector(model, names, q)) if m
-               else ca.SX(0, 1))
-    xdot, tendon, residual = _equations(model, excitation_floor, actuators, implicit, x, u,
-                                        lengths, ca.jacobian(lengths, q))
-    opts = {"cse": True}
-    muscles = [model.muscles[i] for i in _compliant(model)]
-    labels = (names + [f"{c}_u" for c in names] + [f"{mu.name}.activation" for mu in model.muscles]
-              + [f"{mu.name}.fiber_length" for mu in muscles])
-    if implicit:
-        residual = ca.Function("fiber_force_balance", [x, u], [residual], opts)
-    return _System(ca.Function("rhs", [x, u], [xdot], opts),
-                   ca.Function("tendon", [x], [tendon], opts), labels, residual)
-
-
-def _controls(model: Model, actuators: tuple, implicit: bool) -> int:
-    """Number of controls: excitations, actuator controls, (implicit) fibre velocities."""
-    return len(model.muscles) + len(actuators) + (len(_compliant(model)) if implicit else 0)
-
-
-def _equations(model, excitation_floor, actuators, implicit, x, u, lengths, jacobian):
-    """(ẋ, tendon forces (N), fibre force balance or None) of states ``x`` and controls ``u``,
-    given the muscle-tendon ``lengths`` (m) and their Jacobian dl/dq (``jacobian``, M x N)."""
-    dynamics = compile_dynamics(model)
-    compliant = _compliant(model)
-    n, m, k = len(dynamics.coordinates), len(model.muscles), len(actuators)
-    q, qdot, a, lm = x[:n], x[n:2 * n], x[2 * n:2 * n + m], x[2 * n + m:]
-    speeds = ca.mtimes(jacobian, qdot)
-    fibre = {i: lm[j] for j, i in enumerate(compliant)}
-    tendon = _column([tendon_force(mu, lengths[i], fibre[i]) if i in fibre else
-                      rigid_tendon_force(mu, a[i], lengths[i], speeds[i])
-                      for i, mu in enumerate(model.muscles)])
-    tau = -ca.mtimes(jacobian.T, tendon) + dynamics.limit_forces(q, qdot)
-    for j, (_, coordinate, force) in enumerate(actuators):
-        tau[dynamics.coordinates.index(coordinate)] += force * u[m + j]
-    qddot = dynamics.forward(q, qdot, tau)
-    adot = _column([activation_rate(mu, u[i], a[i], excitation_floor)
-                    for i, mu in enumerate(model.muscles)])
-    muscles = [model.muscles[i] for i in compliant]
-    velocity = u[m + k:]
-    residual = None
-    if implicit:
-        lmdot = _column([velocity[j] * curve_family(mu).velocity_unit(mu)
-                         for j, mu in enumerate(muscles)])
-        residual = _column([fiber_force_residual(mu, a[i], lengths[i], fibre[i], velocity[j])
-                            for j, (i, mu) in enumerate(zip(compliant, muscles, strict=True))])
-    else:
-        lmdot = _column([fiber_velocity(mu, a[i], lengths[i], fibre[i])
-                         for i, mu in zip(compliant, muscles, strict=True)])
-    return ca.vertcat(qdot, qddot, adot, lmdot), tendon, residual
-
-
-@functools.lru_cache(maxsize=8)
 def _jacobian(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Function:
     """d rhs / dx for SciPy's implicit methods (CVODES derives its own)."""
-    rhs = _system(model, excitation_floor, actuators).rhs
+    rhs = muscle_driven_ode(model, excitation_floor, actuators).rhs
     x, u = ca.SX.sym("x", rhs.nnz_in(0)), ca.SX.sym("u", rhs.nnz_in(1))
     return ca.Function("rhs_jacobian", [x, u], [ca.jacobian(rhs(x, u), x)], {"cse": True})
-
-
-def _compliant(model: Model) -> list[int]:
-    """Indices of the muscles with a fibre-length state (compliant tendon)."""
-    return [i for i, mu in enumerate(model.muscles) if not mu.ignore_tendon_compliance]
 
 
 def _native_rhs(model: Model, excitation_floor: bool, actuators: tuple):
@@ -431,10 +353,19 @@ def _native(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Functi
 
 @functools.lru_cache(maxsize=8)
 def _native_library(model: Model, excitation_floor: bool, actuators: tuple) -> Path:
-    """The shared library of :func:`_native`'s function ``rhs``."""
+    """The shared library of :func:`_native`'s function ``rhs``; a later process finds it from
+    the model and settings without building the expressions (:func:`.native.cache.remembered_library`)."""
+    from ..native.cache import digest, remembered_library, source_digest
+
+    key = digest(repr((model, excitation_floor, actuators)), source_digest())
+    return remembered_library("rhs_index", key,
+                              lambda: _build_native_library(model, excitation_floor, actuators))
+
+
+def _build_native_library(model: Model, excitation_floor: bool, actuators: tuple) -> Path:
     from ..native import native_library
 
-    system = _system(model, excitation_floor, actuators)
+    system = muscle_driven_ode(model, excitation_floor, actuators)
     x_mx, u_mx = ca.MX.sym("x", system.rhs.nnz_in(0)), ca.MX.sym("u", system.rhs.nnz_in(1))
     if not model.muscles:
         return native_library(ca.Function("rhs", [x_mx, u_mx], [system.rhs(x_mx, u_mx),
@@ -443,7 +374,7 @@ def _native_library(model: Model, excitation_floor: bool, actuators: tuple) -> P
     shape = (len(model.muscles), len(names))
     x, u = ca.SX.sym("x", x_mx.shape[0]), ca.SX.sym("u", u_mx.shape[0])
     lengths, jacobian = ca.SX.sym("l", shape[0]), ca.SX.sym("dl_dq", *shape)
-    xdot, tendon, _ = _equations(model, excitation_floor, actuators, False, x, u, lengths,
+    xdot, tendon, _ = equations(model, excitation_floor, actuators, False, x, u, lengths,
                                  jacobian)
     given = ca.Function("rhs_of_geometry", [x, u, lengths, jacobian], [xdot, tendon],
                         {"cse": True})
@@ -457,13 +388,9 @@ def _tendon_forces(model: Model, excitation_floor: bool, actuators: tuple, jit: 
     """Tendon forces (K, M), N, at the states ``y`` (K, S): by the compiled right-hand side's
     second output where ``jit``, else by the virtual machine."""
     if not (jit and len(y) and model.muscles):
-        return map_frames(_system(model, excitation_floor, actuators).tendon, y)[0][:, :, 0]
+        return map_frames(muscle_driven_ode(model, excitation_floor, actuators).tendon, y)[0][:, :, 0]
     compiled = _native(model, excitation_floor, actuators).map(len(y))
     return np.array(compiled(y.T, np.zeros((compiled.size1_in(1), len(y))))[1]).T
-
-
-def _column(entries) -> ca.SX:
-    return ca.vertcat(ca.SX(0, 1), *entries)
 
 
 def _excitation_function(model: Model, excitations: Excitations, reserves=(),
@@ -500,7 +427,7 @@ def _initial_state(model, excitation, initial, compiled: ca.Function | None = No
     qdot = np.asarray(initial.get("qdot", np.zeros(len(names))), float)
     floor = np.array([mu.minimum_activation for mu in muscles])
     a = np.asarray(initial.get("activation", np.maximum(excitation, floor)), float)
-    compliant = _compliant(model)
+    compliant = compliant_muscles(model)
     if "fiber_length" in initial or not compliant:
         lm = np.asarray(initial.get("fiber_length", []), float)
     else:
@@ -520,7 +447,7 @@ def _muscle_lengths(model, q, activation, compiled: ca.Function | None) -> np.nd
     if compiled is None:
         full = compile_dynamics(model).full_coordinates(model, q)
         return np.array(compile_model(model).lengths(full[0])).reshape(1, -1)
-    fibres = [model.muscles[i].optimal_fiber_length for i in _compliant(model)]
+    fibres = [model.muscles[i].optimal_fiber_length for i in compliant_muscles(model)]
     x = np.concatenate([q, np.zeros_like(q), activation, fibres])
     return compiled(x, np.zeros(compiled.size1_in(1)))[2].full().reshape(1, -1)
 
@@ -530,7 +457,7 @@ def _check_initial(model: Model, initial: dict) -> None:
     ranges, activations in 0..1 and fibre lengths positive."""
     names = free_coordinates(model)
     sizes = {"q": len(names), "qdot": len(names), "activation": len(model.muscles),
-             "fiber_length": len(_compliant(model))}
+             "fiber_length": len(compliant_muscles(model))}
     unknown = set(initial) - set(sizes)
     if unknown:
         raise InputError(f"initial: unknown key(s) {sorted(unknown)}; expected {list(sizes)}")

@@ -16,13 +16,13 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import pandas as pd
-from scipy.interpolate import make_smoothing_spline
 
-from ..batch import machine_code, map_frames
 from ..dynamics import Dynamics, compile_dynamics
 from ..errors import InputError
 from ..model import Model
 from ..native import native_or_warn
+from ..native.batch import map_frames
+from ..native.simd import machine_code
 from ..validation.motion import as_motion, motion_coordinates
 from ..validation.sampling import check_times
 from ..validation.tables import source_of
@@ -116,6 +116,7 @@ def generalized_force_label(model: Model, coordinate: str) -> str:
 
 
 def _derivatives(times, q, lowpass_hz, smoothing, source):
+    from scipy.interpolate import make_smoothing_spline  # on first use: importing scipy costs ~0.5 s
     if smoothing == "opensim":
         return differentiate(times, q, lowpass_hz=lowpass_hz, what=source)
     if smoothing == "spline":

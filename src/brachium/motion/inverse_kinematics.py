@@ -20,7 +20,6 @@ import casadi as ca
 import numpy as np
 import pandas as pd
 
-from ..batch import machine_code, map_frames
 from ..dynamics import free_coordinates, full_coordinate_vector
 from ..errors import InputError
 from ..io.storage import write_storage
@@ -28,6 +27,8 @@ from ..io.trc import AXES
 from ..kinematics import body_transforms
 from ..model import Model
 from ..native import native_or_warn
+from ..native.batch import map_frames
+from ..native.simd import machine_code
 from ..results import Result
 from ..validation.markers import check_marker_table
 

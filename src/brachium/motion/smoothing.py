@@ -17,8 +17,6 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
-from scipy.signal import lfilter
 
 from ..errors import BrachiumWarning, InputError
 from ..validation.filters import check_cutoff
@@ -49,6 +47,7 @@ def butterworth3(values: np.ndarray, dt: float, cutoff: float) -> np.ndarray:
 
     def one_pass(x):
         """y = x for the first 3 samples, then the recursion (numerator a, denominator b)."""
+        from scipy.signal import lfilter  # on first use: importing scipy costs ~0.5 s
         x = np.asarray(x, float).reshape(len(x), -1)
         past = x[2::-1]                          # the first 3 samples, latest first
         # lfilter's state after inputs = outputs = past (scipy.signal.lfiltic, all columns)
@@ -106,5 +105,6 @@ def uniform_grid(times: np.ndarray) -> np.ndarray:
 def _quintic(t: np.ndarray, x: np.ndarray):
     """The interpolating natural quintic spline (third and fourth derivatives zero at the
     ends) through the samples ``x`` (N, K) at ``t``."""
+    from scipy.interpolate import make_interp_spline  # on first use: importing scipy costs ~0.5 s
     ends = [(3, np.zeros(x.shape[1])), (4, np.zeros(x.shape[1]))]
     return make_interp_spline(t, x, k=5, bc_type=(ends, ends), axis=0)

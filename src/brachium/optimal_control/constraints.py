@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..motion.forward import _system
+from ..motion.muscle_ode import muscle_driven_ode
 
 
 @dataclass(frozen=True)
@@ -99,7 +99,7 @@ def _midpoints(X, U, f, h):
 @functools.lru_cache(maxsize=8)
 def point_jacobian(model) -> ca.Function:
     """(x, u) → (f, A = ∂f/∂x, B = ∂f/∂u), sparse, for ``model``'s dynamics."""
-    rhs = _system(model, implicit=True).rhs
+    rhs = muscle_driven_ode(model, implicit=True).rhs
     x, u = ca.SX.sym("x", rhs.nnz_in(0)), ca.SX.sym("u", rhs.nnz_in(1))
     f = rhs(x, u)
     return ca.Function("point_jacobian", [x, u], [f, ca.jacobian(f, x), ca.jacobian(f, u)])

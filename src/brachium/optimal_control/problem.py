@@ -5,7 +5,7 @@ States x = (q, q̇, activations[, fibre lengths]) with OpenSim's names (``r_elbo
 [0, 1] and, for each compliant-tendon muscle, its normalised fibre velocity
 (``BIC.normalized_fiber_velocity``, in [−1, 1]) with the fibre's force balance held at every
 node (implicit contraction dynamics, De Groote-Fregly muscles). The dynamics are those of
-``brachium.simulate`` for the same model (``motion.forward._system``), so a solution replays by
+``brachium.simulate`` for the same model (``motion.muscle_ode.muscle_driven_ode``), so a solution replays by
 forward simulation. Objectives: final time, control effort ∫ Σ u² dt, tracking of
 coordinates; constraints: bounds, initial and final values, zero accelerations at either end.
 """
@@ -19,7 +19,7 @@ import numpy as np
 from ..dynamics import free_coordinates
 from ..errors import InputError
 from ..model import Model
-from ..motion.forward import _compliant, _system
+from ..motion.muscle_ode import compliant_muscles, muscle_driven_ode
 from ..muscle import degroote2016
 from ..muscle.families import curve_family, minimum_fiber_length
 from ..validation.units import coordinate_value
@@ -54,23 +54,23 @@ class OptimalControlProblem:
 
     @property
     def system(self):
-        """The dynamics in implicit form (``motion.forward._system``)."""
-        return _system(self.model, implicit=True)
+        """The dynamics in implicit form (``motion.muscle_ode.muscle_driven_ode``)."""
+        return muscle_driven_ode(self.model, implicit=True)
 
     @property
     def state_names(self) -> list[str]:
-        return self.system.names
+        return self.system.state_names
 
     @property
     def control_names(self) -> list[str]:
         """Excitations (by muscle name), then the compliant muscles' fibre velocities."""
         return list(self.model.muscle_names) + [
             f"{self.model.muscles[i].name}.normalized_fiber_velocity"
-            for i in _compliant(self.model)]
+            for i in compliant_muscles(self.model)]
 
     def control_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) per control: excitations in [0, 1], fibre velocities in [−1, 1]."""
-        m, c = len(self.model.muscles), len(_compliant(self.model))
+        m, c = len(self.model.muscles), len(compliant_muscles(self.model))
         return np.r_[np.zeros(m), -np.ones(c)], np.ones(m + c)
 
     def state_bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -101,7 +101,7 @@ class OptimalControlProblem:
             raise InputError(f"scheme '{self.scheme}': expected one of {SCHEMES}")
         if self.nodes < 2:
             raise InputError(f"nodes must be >= 2, got {self.nodes}")
-        for i in _compliant(self.model):
+        for i in compliant_muscles(self.model):
             if curve_family(self.model.muscles[i]) is not degroote2016:
                 raise InputError(f"muscle '{self.model.muscles[i].name}': compliant tendons "
                                  "are transcribed for De Groote-Fregly muscles; use "

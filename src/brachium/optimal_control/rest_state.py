@@ -21,7 +21,7 @@ from ..errors import InputError
 from ..load_sharing.qp import solve_frames
 from ..load_sharing.strength import compliant_tendon_strength, rigid_tendon_strength
 from ..model import Model
-from ..motion.forward import _compliant
+from ..motion.muscle_ode import compliant_muscles
 from ..muscle.contraction import isometric_state_at_force
 
 SIMILAR = 0.8        # a_i >= 0.8 a_j within a synergist group ("within 20 %")
@@ -55,7 +55,7 @@ def rest_state(model: Model, q: np.ndarray, synergists: dict[str, list[str]] | N
     with np.errstate(divide="ignore", invalid="ignore"):
         a = np.where(active > 0, (force - passive) / active, 0.0)
     fibres = []
-    for i in _compliant(model):
+    for i in compliant_muscles(model):
         a[i], length = isometric_state_at_force(model.muscles[i], lengths[i], force[i])
         fibres.append(float(length))
     return np.clip(a, 0.0, 1.0), np.array(fibres)
@@ -64,7 +64,7 @@ def rest_state(model: Model, q: np.ndarray, synergists: dict[str, list[str]] | N
 def _strength(model: Model, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(active strength, passive force) per muscle at rest (N): rigid tendons at zero speed,
     compliant ones in isometric equilibrium."""
-    muscles, compliant = model.muscles, _compliant(model)
+    muscles, compliant = model.muscles, compliant_muscles(model)
     active, passive = (v[0] for v in rigid_tendon_strength(muscles, lengths[None],
                                                           np.zeros((1, len(muscles)))))
     if compliant:

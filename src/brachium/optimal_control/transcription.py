@@ -21,7 +21,7 @@ import casadi as ca
 import numpy as np
 
 from ..errors import InputError
-from ..motion.forward import _compliant
+from ..motion.muscle_ode import compliant_muscles
 from .constraints import Layout, defect_constraints, point_jacobian, pointwise, rest_accelerations
 from .problem import OptimalControlProblem
 from .solution import Solution, guess_from, linear_guess
@@ -73,7 +73,7 @@ def _transcribe(problem, layout, scale) -> dict:
     constraints = [defects(z)]
     if problem.rest_acceleration:
         constraints.append(rest_accelerations(problem, rhs, point, scale, layout)(z))
-    if _compliant(problem.model):
+    if compliant_muscles(problem.model):
         constraints.append(pointwise(problem.system.residual, scale, layout, "balance")(z))
     return {"x": z, "f": _objective(problem, X, U, T), "g": ca.vertcat(*constraints)}
 
@@ -152,7 +152,7 @@ def _violations(problem, g, layout, t_f) -> str:
     balance = g[layout.n_x * N + rest.size:]
     if balance.size and np.abs(balance).max() > 1e-6:
         node, k = np.unravel_index(np.argmax(np.abs(balance)), (N + 1, balance.size // (N + 1)))
-        muscle = problem.model.muscles[_compliant(problem.model)[k]].name
+        muscle = problem.model.muscles[compliant_muscles(problem.model)[k]].name
         parts.append(f"fibre force balance of {muscle} off by {np.abs(balance).max():.3g} F_o "
                      f"at node {node}")
     return "; ".join(parts)

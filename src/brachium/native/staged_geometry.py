@@ -23,10 +23,10 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .compile import compile_model, muscle_length_passes, muscle_straight_path, staged_muscles
-from .dynamics import full_coordinate_vector
-from .model import Model
-from .path.geometry_path import FIRST_PASSES
+from ..compile import compile_model, muscle_length_passes, muscle_straight_path, staged_muscles
+from ..dynamics import full_coordinate_vector
+from ..model import Model
+from ..path.geometry_path import FIRST_PASSES
 
 
 def staged_geometry(model: Model, names: list[str]) -> ca.Function:

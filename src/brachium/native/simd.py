@@ -1,6 +1,6 @@
 """Batched native evaluation of a CasADi SX function, four postures per instruction (AVX2).
 
-Used by ``compile_model(model, jit=True)`` where available; elsewhere :mod:`brachium.native`.
+Used by ``compile_model(model, jit=True)`` where available; elsewhere :mod:`.shared_library`.
 
 CasADi's own code generator emits scalar C, one posture per call. Here the SX algorithm is walked
 instruction by instruction and written as AVX2 intrinsics on ``__m256d`` registers, so each line
@@ -10,7 +10,7 @@ evaluates four postures; transcendental functions come from glibc's vector math 
 is off so the arithmetic rounds as the scalar code does (transcendentals differ by a few ulp).
 
 Available on x86-64 with AVX2, gcc and libmvec; :func:`simd_available` says. Libraries are
-cached on disk like :mod:`brachium.native`.
+entries of :mod:`.cache`; :func:`machine_code` gives any SX function this form.
 """
 
 from __future__ import annotations
@@ -18,18 +18,19 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import hashlib
+import inspect
 import math
 import os
 import platform
 import subprocess
-import tempfile
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from .batch import LANES, BatchFunction
-from .native import cache_dir, compiler
+from .cache import build_entry, compiler, cpu_features
+from .progress import Build
 
 CHUNK = 1000           # SX instructions per generated C function
 FLAGS = ("-O2", "-mavx2", "-ffp-contract=off", "-fPIC")
@@ -85,16 +86,25 @@ static inline __m256d vsign(__m256d x) {
 """
 
 
+def generator_fingerprint() -> str:
+    """A hash of what decides the generated code and how it is built: the instruction forms,
+    the prelude, the chunking constants and flags, and the source of the functions that write
+    and compile it (not the rest of this module, whose edits leave cached libraries valid)."""
+    writers = (_constant, _instruction, _reads_writes, _liveness, _chunk, simd_source, _build)
+    constants = (CHUNK, FLAGS, LARGE, UNIT, BLOCK, WORK_BYTES, _BINARY, _UNARY, _PRELUDE, LANES)
+    digest = hashlib.sha256(repr(constants).encode())
+    for writer in writers:
+        digest.update(inspect.getsource(writer).encode())
+    return digest.hexdigest()
+
+
 def simd_available() -> bool:
     """x86-64 with AVX2, a C compiler and glibc's libmvec."""
     if platform.machine() not in ("x86_64", "AMD64") or compiler() is None:
         return False
     if ctypes.util.find_library("mvec") is None:
         return False
-    try:
-        return "avx2" in Path("/proc/cpuinfo").read_text()
-    except OSError:
-        return False
+    return "avx2" in cpu_features()
 
 
 def _constant(value: float) -> str:
@@ -208,23 +218,34 @@ def simd_source(fn: ca.Function, symbol: str) -> list[str]:
     return units
 
 
-def _build(units: list[str], library: Path, flags: tuple[str, ...], tmp: Path) -> None:
-    """Compile the units in parallel (as many at once as there are CPUs) and link them."""
+def _build(units: list[str], flags: tuple[str, ...], tmp: Path, build: Build) -> Path:
+    """Compile the units in parallel (as many at once as there are CPUs) and link them; the
+    compilers still running are stopped if this is interrupted."""
     objects, running = [], []
-    for j, text in enumerate(units):
-        c_file, obj = tmp / f"unit{j}.c", tmp / f"unit{j}.o"
-        c_file.write_text(text)
-        if len(running) >= (os.cpu_count() or 1):
+    try:
+        for j, text in enumerate(units):
+            c_file, obj = tmp / f"unit{j}.c", tmp / f"unit{j}.o"
+            c_file.write_text(text)
+            if len(running) >= (os.cpu_count() or 1):
+                _wait(running.pop(0))
+                build.step(len(objects) - len(running), len(units) + 1)
+            running.append(subprocess.Popen([compiler(), *flags, "-c", str(c_file), "-o",
+                                             str(obj)], stdout=subprocess.PIPE,
+                                            stderr=subprocess.PIPE))
+            objects.append(str(obj))
+        while running:
             _wait(running.pop(0))
-        running.append(subprocess.Popen([compiler(), *flags, "-c", str(c_file), "-o", str(obj)],
-                                        stdout=subprocess.PIPE, stderr=subprocess.PIPE))
-        objects.append(str(obj))
-    for process in running:
-        _wait(process)
+            build.step(len(objects) - len(running), len(units) + 1)
+    except BaseException:
+        for process in running:
+            process.kill()
+            process.wait()
+        raise
     built = tmp / "lib.so"
     subprocess.run([compiler(), "-shared", *objects, "-o", str(built), "-lmvec", "-lm"],
                    check=True, capture_output=True)
-    os.replace(built, library)
+    build.step(len(units) + 1, len(units) + 1)
+    return built
 
 
 def _wait(process: subprocess.Popen) -> None:
@@ -234,27 +255,80 @@ def _wait(process: subprocess.Popen) -> None:
 
 
 def _digest(fn: ca.Function, flags: tuple[str, ...]) -> str:
-    """Cache key: the function itself (CasADi's serialization), this code generator and the
-    compiler flags, so a cached library is found without writing its source again."""
+    """Cache key: the function itself (CasADi's serialization) and the compiler flags (the code
+    generator is in the cache's environment key), so a cached library is found without writing
+    its source again."""
     key = hashlib.sha256(fn.serialize().encode())
-    key.update(Path(__file__).read_bytes())
     key.update(" ".join(flags).encode())
     return key.hexdigest()[:20]
 
 
-def simd_batch(fn: ca.Function) -> BatchFunction:
-    """Compile ``fn`` (SX, one dense input) for four-lane batched evaluation, cached on disk."""
+COMPILE_RATE = {"-O1": 2200.0, "-O2": 3000.0}
+"""SX instructions compiled per second per core (arm26 and MoBL-ARMS, 2-core VM): the
+estimate a progress line gives."""
+
+
+def _estimate(instructions: int, flags: tuple[str, ...]) -> float:
+    """Seconds the compile of ``instructions`` with ``flags`` should take on this machine."""
+    rate = COMPILE_RATE["-O1" if "-O1" in flags else "-O2"]
+    return instructions / (rate * min(os.cpu_count() or 1, 1 + instructions // (CHUNK * UNIT)))
+
+
+def simd_batch(fn: ca.Function, what: str | None = None) -> BatchFunction:
+    """Compile ``fn`` (SX, one dense input) for four-lane batched evaluation, cached on disk;
+    ``what`` names it in progress lines."""
     symbol = f"{fn.name()}_simd"
     flags = tuple("-O1" if f == "-O2" and fn.n_instructions() > LARGE else f for f in FLAGS)
-    cache = cache_dir()
-    cache.mkdir(parents=True, exist_ok=True)
-    library = cache / f"{symbol}_{_digest(fn, flags)}.so"
-    if not library.exists():
-        with tempfile.TemporaryDirectory(dir=cache) as tmp:
-            _build(simd_source(fn, symbol), library, flags, Path(tmp))
+    what = what or f"four-lane machine code for {fn.name()}"
+
+    def build(tmp: Path) -> Path:
+        with Build(f"{what} ({fn.n_instructions():,} instructions)",
+                   _estimate(fn.n_instructions(), flags)) as progress:
+            return _build(simd_source(fn, symbol), flags, tmp, progress)
+
+    library = build_entry(symbol, _digest(fn, flags), build, what)
+    return load_batch(library, symbol, batch_layout(fn))
+
+
+def batch_layout(fn: ca.Function) -> dict:
+    """What :func:`load_batch` needs besides the library: sizes, output patterns, instructions
+    (JSON-ready, so a cached library loads without building ``fn``)."""
+    return {"n_in": fn.nnz_in(0), "n_out": [fn.nnz_out(i) for i in range(fn.n_out())],
+            "patterns": [[sp.size1(), sp.size2(), list(sp.row()), list(sp.get_col())]
+                         for sp in (fn.sparsity_out(i) for i in range(fn.n_out()))],
+            "instructions": fn.n_instructions()}
+
+
+def load_batch(library: Path, symbol: str, layout: dict) -> BatchFunction:
+    """The :class:`BatchFunction` of a compiled library."""
     lib = ctypes.CDLL(str(library))
     getattr(lib, symbol).restype = None
-    patterns = tuple((sp.size1(), sp.size2(), np.array(sp.row(), int), np.array(sp.get_col(), int))
-                     for sp in (fn.sparsity_out(i) for i in range(fn.n_out())))
-    return BatchFunction(lib, symbol, fn.nnz_in(0), tuple(fn.nnz_out(i) for i in range(fn.n_out())),
-                         patterns, fn.n_instructions())
+    patterns = tuple((rows, cols, np.array(nz_rows, int), np.array(nz_cols, int))
+                     for rows, cols, nz_rows, nz_cols in layout["patterns"])
+    return BatchFunction(lib, symbol, layout["n_in"], tuple(layout["n_out"]), patterns,
+                         layout["instructions"], path=library)
+
+
+def machine_code(fn: ca.Function):
+    """``fn`` (SX) as four-lane machine code for frames-first arrays: a callable taking one
+    array per input of ``fn`` (each (N, size), or 1-D for the same value at every frame) and
+    returning one (N, size) array per output; None where AVX2 code cannot be built
+    (:func:`simd_available`). Compiled once per function, cached on disk."""
+    if not simd_available():
+        return None
+    inputs = fn.sx_in()
+    batch = simd_batch(ca.Function(f"{fn.name()}_packed", [ca.vertcat(*inputs)],
+                                   [ca.vertcat(*fn.call(inputs))]))
+    ends = np.cumsum([0] + [fn.nnz_in(k) for k in range(fn.n_in())])
+    out_ends = np.cumsum([0] + [fn.nnz_out(k) for k in range(fn.n_out())])
+    pieces = list(zip(out_ends[:-1], out_ends[1:], strict=True))
+
+    def evaluate(*arrays):
+        n = next(len(a) for a in arrays if np.ndim(a) == 2)
+        packed = np.empty((n, ends[-1]))
+        for k, a in enumerate(arrays):      # a 1-D input broadcasts over the frames
+            packed[:, ends[k]:ends[k + 1]] = a
+        out = batch(packed)[0][:, :, 0]
+        return [out[:, start:stop] for start, stop in pieces]
+
+    return evaluate

@@ -1,17 +1,13 @@
-"""Compile CasADi functions to native code once, and keep the library on disk.
+"""Compile C to shared libraries kept in the cache: CasADi's generated code for any function
+(:func:`native`), and our own C sources (the integrators in ``motion/``, :func:`c_library`).
 
-The C source comes from CasADi's code generator; the system C compiler builds a shared library
-named by a hash of the source and the flags, in ``$BRACHIUM_CACHE`` (default
-``~/.cache/brachium``). A later process with the same model finds the library and loads it at
-once. Our own C sources (the integrators in ``motion/``) are built the same way
-(:func:`c_library`).
+A library is an entry of :mod:`.cache`, named by a hash of its source, headers, flags and the
+libraries it links; a later process with the same source loads it at once.
 """
 
 from __future__ import annotations
 
-import hashlib
 import os
-import shutil
 import subprocess
 import tempfile
 import warnings
@@ -19,14 +15,15 @@ from pathlib import Path
 
 import casadi as ca
 
-from .errors import BrachiumWarning, SolverError
+from ..errors import BrachiumWarning, SolverError
+from .cache import build_entry, compiler, digest
+from .progress import Build
 
 REQUIRE_JIT = "BRACHIUM_REQUIRE_JIT"
 """Environment variable: where set (not 0), ``jit=True`` that cannot build native code is an
 error instead of a warning (CI sets it, so a test can never pass on the virtual machine
 unnoticed)."""
 
-COMPILERS = ("gcc", "cc", "clang")
 FLAGS = ("-O2", "-fno-semantic-interposition", "-fno-math-errno", "-shared", "-fPIC")
 """``-fno-semantic-interposition`` lets the compiler inline CasADi's helpers (``casadi_sq``,
 ``casadi_fmax``...), which the generated code declares with external linkage: on arm26's
@@ -38,11 +35,6 @@ INLINE_MIN_MAX = {"  return fmax(x, y);": "  return (x > y || y != y) ? x : y;",
 not inline (their rule for NaN). The same rule written out (a NaN argument gives the other one),
 inlined: 8 % fewer instructions on arm26's forward right-hand side, the same outputs. Only the
 sign of a zero from fmax(0, -0) may differ, which C99 leaves open."""
-
-
-def compiler() -> str | None:
-    """The first C compiler on PATH, or None."""
-    return next((c for c in COMPILERS if shutil.which(c)), None)
 
 
 def jit_fallback(what: str, why: str, instead: str = "CasADi's virtual machine (same numbers, "
@@ -63,10 +55,6 @@ def native_or_warn(batch, what: str):
         jit_fallback(what, "four-lane machine code needs x86-64 with AVX2, a C compiler and "
                            "glibc's libmvec")
     return batch
-
-
-def cache_dir() -> Path:
-    return Path(os.environ.get("BRACHIUM_CACHE", Path.home() / ".cache" / "brachium"))
 
 
 def native(fn: ca.Function, options: dict | None = None) -> ca.Function:
@@ -93,30 +81,29 @@ def generated_source(fn: ca.Function) -> str:
 
 def c_library(name: str, source: str, salt: str = "", *, headers: dict[str, str] | None = None,
               link: tuple[Path, ...] = ()) -> Path:
-    """C ``source`` built into ``<cache>/<name>_<hash>.so`` (once: the hash covers the source,
-    the ``headers`` it includes ({file name: text}), ``salt``, the flags and the shared
+    """C ``source`` built into the cache entry ``<name>_<hash>.so`` (once: the hash covers the
+    source, the ``headers`` it includes ({file name: text}), ``salt``, the flags and the shared
     libraries it is linked with (``link``: paths, found again at run time by their folder)."""
     cc = compiler()
     if cc is None:
         raise RuntimeError("no C compiler (gcc, cc or clang) on PATH; use jit=False")
     headers = headers or {}
     libraries = [str(Path(path)) for path in link]
-    cache = cache_dir()
-    cache.mkdir(parents=True, exist_ok=True)
-    key = "".join([source, *headers.values(), salt, " ".join(FLAGS), *libraries])
-    library = cache / f"{name}_{hashlib.sha256(key.encode()).hexdigest()[:20]}.so"
-    if not library.exists():
-        with tempfile.TemporaryDirectory(dir=cache) as tmp:
-            written, built = Path(tmp) / f"{name}.c", Path(tmp) / "lib.so"
-            written.write_text(source)
-            for header, text in headers.items():
-                (Path(tmp) / header).write_text(text)
-            run_paths = [f"-Wl,-rpath,{folder}" for folder in
-                         dict.fromkeys(str(Path(path).parent) for path in libraries)]
+    key = digest(source, *headers.values(), salt, " ".join(FLAGS), *libraries)
+
+    def build(tmp: Path) -> Path:
+        written, built = tmp / f"{name}.c", tmp / "lib.so"
+        written.write_text(source)
+        for header, text in headers.items():
+            (tmp / header).write_text(text)
+        run_paths = [f"-Wl,-rpath,{folder}" for folder in
+                     dict.fromkeys(str(Path(path).parent) for path in libraries)]
+        with Build(f"native code for {name}"):
             subprocess.run([cc, *FLAGS, str(written), "-o", str(built), *libraries, *run_paths,
                             "-lm"], check=True, capture_output=True)
-            os.replace(built, library)
-    return library
+        return built
+
+    return build_entry(name, key, build, f"native code for {name}")
 
 
 def _inline_min_max(source: str) -> str:

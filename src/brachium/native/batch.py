@@ -1,6 +1,6 @@
 """Evaluation at many frames (frames first): a CasADi function through its mapped form
 (:func:`map_frames`), or a compiled four-lane library (:class:`BatchFunction`, from
-``simd.simd_batch``) on threads.
+:func:`.simd.simd_batch`) on threads.
 
 :func:`map_frames` hands NumPy memory to CasADi directly (``Function.buffer``): converting
 arrays to and from ``DM`` costs ~45 µs per 700 numbers, more than many small functions take.
@@ -19,6 +19,7 @@ import functools
 import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -43,6 +44,7 @@ class BatchFunction:
     patterns: tuple[tuple[int, int, np.ndarray, np.ndarray], ...]   # rows, cols, nz rows, nz cols
     instructions: int
     threads: int = 2
+    path: Path | None = None      # the library's file
 
     def __call__(self, x: np.ndarray) -> list[np.ndarray]:
         x = np.ascontiguousarray(x, dtype=float)
@@ -147,30 +149,3 @@ def _column_major(x, shape, n: int, name: str) -> np.ndarray:
     if cols == 1:
         return np.ascontiguousarray(x.reshape(n, rows))
     return np.ascontiguousarray(x.reshape(n, rows, cols).transpose(0, 2, 1)).reshape(n, rows * cols)
-
-
-def machine_code(fn: ca.Function):
-    """``fn`` (SX) as four-lane machine code for frames-first arrays: a callable taking one
-    array per input of ``fn`` (each (N, size), or 1-D for the same value at every frame) and
-    returning one (N, size) array per output; None where AVX2 code cannot be built
-    (``simd.simd_available``). Compiled once per function, cached on disk."""
-    from .simd import simd_available, simd_batch
-
-    if not simd_available():
-        return None
-    inputs = fn.sx_in()
-    batch = simd_batch(ca.Function(f"{fn.name()}_packed", [ca.vertcat(*inputs)],
-                                   [ca.vertcat(*fn.call(inputs))]))
-    ends = np.cumsum([0] + [fn.nnz_in(k) for k in range(fn.n_in())])
-    out_ends = np.cumsum([0] + [fn.nnz_out(k) for k in range(fn.n_out())])
-    pieces = list(zip(out_ends[:-1], out_ends[1:], strict=True))
-
-    def evaluate(*arrays):
-        n = next(len(a) for a in arrays if np.ndim(a) == 2)
-        packed = np.empty((n, ends[-1]))
-        for k, a in enumerate(arrays):      # a 1-D input broadcasts over the frames
-            packed[:, ends[k]:ends[k + 1]] = a
-        out = batch(packed)[0][:, :, 0]
-        return [out[:, start:stop] for start, stop in pieces]
-
-    return evaluate

@@ -1,0 +1,71 @@
+"""``brachium cache info|clear|warm``: see, empty and pre-build the cache of compiled code."""
+
+from __future__ import annotations
+
+import time
+
+import typer
+
+from ..loading import load_model
+from ..native import cache
+from .errors import command
+from .main import MODEL_HELP, BrachiumGroup, app
+
+cache_app = typer.Typer(cls=BrachiumGroup, no_args_is_help=True,
+                        help="The cache of compiled code ($BRACHIUM_CACHE).")
+app.add_typer(cache_app, name="cache")
+
+
+def _megabytes(size: int) -> str:
+    return f"{size / 1e6:.1f} MB"
+
+
+@command(cache_app)
+def info():
+    """Where the cache is, this machine's environment, and what it holds.
+
+    Example: brachium cache info
+    """
+    root, key = cache.cache_dir(), cache.environment_key()
+    typer.echo(f"cache {root}  (set {cache.CACHE} to move it)")
+    environment = cache.environment()
+    typer.echo(f"this environment {key}: casadi {environment['casadi']}, "
+               f"{environment['compiler']}, cpu {environment['cpu']}")
+    found = cache.entries(root)
+    own = [(path, record) for env, path, record in found if env == key]
+    typer.echo(f"  {len(own)} libraries, {_megabytes(sum(p.stat().st_size for p, _ in own))}")
+    for path, record in own:
+        built = f"built in {record['seconds']:.1f} s" if "seconds" in record else "no record"
+        typer.echo(f"  {path.name}  {_megabytes(path.stat().st_size)}  {built}  "
+                   f"{record.get('what', '')}")
+    others = [path for env, path, _ in found if env != key]
+    if others:
+        typer.echo(f"other environments: {len({p.parent.name for p in others})} "
+                   f"({len(others)} libraries, {_megabytes(sum(p.stat().st_size for p in others))}"
+                   "), not used here")
+
+
+@command(cache_app)
+def clear():
+    """Remove everything in the cache (every environment).
+
+    Example: brachium cache clear
+    """
+    freed = cache.clear()
+    typer.echo(f"cleared {cache.cache_dir()}: {_megabytes(freed)} freed")
+
+
+@command(cache_app)
+def warm(model: str = typer.Argument(..., help=MODEL_HELP)):
+    """Build a model's compiled muscle geometry now (lengths and moment arms, jit=True), so
+    that later processes start at once.
+
+    Example: brachium cache warm ../shared/reference/models/arm26.osim
+    """
+    from ..compile import compile_model
+
+    started = time.perf_counter()
+    m = load_model(model)
+    compiled = compile_model(m, jit=True)
+    typer.echo(f"{m.name}: muscle geometry ready ({compiled.backend}) in "
+               f"{time.perf_counter() - started:.1f} s; cache {cache.cache_dir()}")

@@ -1,0 +1,331 @@
+"""The on-disk cache of compiled code: where it lives, what an entry's name depends on, and how an
+entry is built safely.
+
+Layout: ``<cache>/<environment>/<name>_<digest>.so`` with ``<name>_<digest>.json`` beside it (its
+size and SHA-256, what it is, how long it took). ``<environment>`` is a hash of everything
+compiled code depends on besides its source (:func:`environment`): the four-lane code
+generator, CasADi's version, the C compiler and the CPU's instruction set, so one cache
+folder can be shared by machines of a cluster, each finding only the entries made for it.
+
+Building an entry (:func:`build_entry`) takes a lock on the entry (one process builds, the others
+wait and reuse it), builds in a temporary folder inside the cache and publishes by renaming, so an
+interrupted build leaves nothing half-written; an entry whose file does not match its record (a
+truncated copy, a crash between the two renames) is rebuilt. A cache folder that cannot be
+written to falls back, with one warning, to a temporary folder for this process.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import functools
+import hashlib
+import json
+import os
+import platform
+import shutil
+import subprocess
+import tempfile
+import time
+import warnings
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+
+from ..errors import BrachiumWarning
+from ..io.atomic import umask
+
+CACHE = "BRACHIUM_CACHE"
+"""Environment variable: the cache folder (default ``~/.cache/brachium``)."""
+COMPILERS = ("gcc", "cc", "clang")
+LIBRARY, RECORD, LOCK = ".so", ".json", ".lock"
+
+
+class CacheWarning(BrachiumWarning):
+    """The cache cannot be used as configured (read-only, corrupt entry); work goes on."""
+
+
+def cache_dir() -> Path:
+    """The configured cache folder (``$BRACHIUM_CACHE``, default ``~/.cache/brachium``)."""
+    return Path(os.environ.get(CACHE, Path.home() / ".cache" / "brachium"))
+
+
+def compiler() -> str | None:
+    """The first C compiler on PATH, or None."""
+    return next((c for c in COMPILERS if shutil.which(c)), None)
+
+
+def cpu_features() -> tuple[str, ...]:
+    """The instruction set compiled code is built for: the machine and, on x86-64, whether it has
+    AVX2 (four-lane code needs it; nothing is compiled for a particular CPU model)."""
+    machine = platform.machine()
+    features = [machine]
+    if machine in ("x86_64", "AMD64"):
+        try:
+            flags = next((line for line in Path("/proc/cpuinfo").read_text().splitlines()
+                          if line.startswith("flags")), "").split()
+        except OSError:
+            flags = []
+        features += [f for f in ("avx2",) if f in flags]
+    return tuple(features)
+
+
+@functools.lru_cache(maxsize=4)
+def _compiler_identity(cc: str | None) -> str:
+    if cc is None:
+        return "no compiler"
+    try:
+        version = subprocess.run([cc, "--version"], capture_output=True, text=True, timeout=30)
+        return f"{shutil.which(cc)}: {version.stdout.splitlines()[0] if version.stdout else ''}"
+    except (OSError, subprocess.SubprocessError):
+        return f"{cc}: unknown version"
+
+
+@functools.lru_cache(maxsize=1)
+def _generator_digest() -> str:
+    """What the four-lane code generator writes (:func:`.simd.generator_fingerprint`): code
+    whose source is not in its entry's key (it is keyed by the function it comes from)."""
+    from .simd import generator_fingerprint
+
+    return generator_fingerprint()
+
+
+@functools.lru_cache(maxsize=1)
+def source_digest() -> str:
+    """A hash of brachium's own Python source: what builds the expressions compiled code comes
+    from. Index records (a model → its libraries) include it, so a changed brachium never loads
+    a library made by another; the libraries themselves are keyed by their content."""
+    digest = hashlib.sha256()
+    package = Path(__file__).resolve().parents[1]
+    for source in sorted(package.rglob("*.py")):
+        digest.update(source.relative_to(package).as_posix().encode())
+        digest.update(source.read_bytes())
+    return digest.hexdigest()[:20]
+
+
+def remembered_library(name: str, key: str, build: Callable[[], Path]) -> Path:
+    """The library recorded under index ``name_key`` where it is still valid, else ``build()``
+    (which makes or finds it, e.g. from its generated source) recorded there: a later process
+    finds it without building what it comes from."""
+    record = read_record(name, key)
+    if record is not None:
+        entry = find_entry(*record.get("entry", "_").rsplit("_", 1))
+        if entry is not None:
+            return entry.library
+    library = build()
+    write_record(name, key, {"entry": library.stem})
+    return library
+
+
+def environment() -> dict[str, str]:
+    """What every entry depends on besides its own source."""
+    return {"generator": _generator_digest()[:16], "casadi": ca.__version__,
+            "compiler": _compiler_identity(compiler()), "cpu": " ".join(cpu_features()),
+            "libc": " ".join(platform.libc_ver())}
+
+
+def environment_key() -> str:
+    """The name of this environment's subfolder of the cache."""
+    text = json.dumps(environment(), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def digest(*parts: str | bytes) -> str:
+    """A 20-character hash of ``parts``, for an entry's name."""
+    h = hashlib.sha256()
+    for part in parts:
+        h.update(part.encode() if isinstance(part, str) else part)
+        h.update(b"\0")
+    return h.hexdigest()[:20]
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One compiled library in the cache and its record."""
+
+    library: Path
+
+    @property
+    def record(self) -> Path:
+        return self.library.with_suffix(RECORD)
+
+    def valid(self) -> bool:
+        """The library exists and matches its record (size and SHA-256)."""
+        return _matches_record(self.library, self.record)
+
+    def read_record(self) -> dict:
+        try:
+            return json.loads(self.record.read_text())
+        except (OSError, ValueError):
+            return {}
+
+
+def find_entry(name: str, key: str) -> Entry | None:
+    """The valid entry ``name_key`` of this environment, in the cache or this process's fallback
+    folder; None if there is none."""
+    for folder in _folders():
+        entry = Entry(folder / f"{name}_{key}{LIBRARY}")
+        if entry.valid():
+            return entry
+    return None
+
+
+def build_entry(name: str, key: str, build: Callable[[Path], Path], what: str) -> Path:
+    """The library of entry ``name_key``: found, or built by ``build(tmp)`` (which writes into
+    the temporary folder ``tmp`` and returns the library it made) under the entry's lock, then
+    published whole. ``what`` says what is built, for messages."""
+    found = find_entry(name, key)
+    if found is not None:
+        return found.library
+    folder = _writable_folder()
+    entry = Entry(folder / f"{name}_{key}{LIBRARY}")
+    with _locked(folder / f"{name}_{key}{LOCK}", what):
+        if entry.valid():                          # built by another process meanwhile
+            return entry.library
+        if entry.library.exists():
+            warnings.warn(f"cache entry {entry.library} does not match its record (truncated or "
+                          f"corrupt); rebuilding it", CacheWarning, stacklevel=3)
+        started = time.perf_counter()
+        with tempfile.TemporaryDirectory(dir=folder, prefix=".building-") as tmp:
+            built = build(Path(tmp))
+            record = Path(tmp) / "record.json"
+            record.write_text(json.dumps({
+                "what": what, "size": built.stat().st_size, "sha256": _sha256(built),
+                "seconds": round(time.perf_counter() - started, 3), "built": time.time(),
+                **environment()}, indent=1))
+            os.chmod(built, 0o777 & ~umask())
+            os.replace(built, entry.library)
+            os.replace(record, entry.record)
+    return entry.library
+
+
+def write_record(name: str, key: str, data: dict) -> None:
+    """A small JSON entry (an index of other entries), written atomically (to this process's
+    fallback folder where the cache cannot be written)."""
+    folder = _writable_folder()
+    target = folder / f"{name}_{key}{RECORD}"
+    with tempfile.NamedTemporaryFile("w", dir=folder, prefix=".writing-", delete=False) as out:
+        json.dump(data, out)
+    os.replace(out.name, target)
+
+
+def read_record(name: str, key: str) -> dict | None:
+    """The JSON entry written by :func:`write_record`, or None."""
+    for folder in _folders():
+        path = folder / f"{name}_{key}{RECORD}"
+        try:
+            return json.loads(path.read_text())
+        except FileNotFoundError:
+            continue
+        except (OSError, ValueError):
+            return None
+    return None
+
+
+def entries(root: Path | None = None) -> list[tuple[str, Path, dict]]:
+    """Every library under the cache: (environment key, path, record)."""
+    root = root or cache_dir()
+    found = []
+    for library in sorted(root.glob(f"*/*{LIBRARY}")):
+        entry = Entry(library)
+        found.append((library.parent.name, library, entry.read_record()))
+    return found
+
+
+def clear(root: Path | None = None) -> int:
+    """Remove every environment folder of the cache (and files of the old flat layout); returns
+    the bytes freed."""
+    root = root or cache_dir()
+    freed = 0
+    if not root.exists():
+        return 0
+    for path in root.iterdir():
+        freed += _size(path)
+        if path.is_dir():
+            shutil.rmtree(path, ignore_errors=True)
+        else:
+            path.unlink(missing_ok=True)
+    return freed
+
+
+def _size(path: Path) -> int:
+    if path.is_file():
+        return path.stat().st_size
+    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file())
+
+
+def _folders() -> list[Path]:
+    folders = [cache_dir() / environment_key()]
+    if _FALLBACK:
+        folders.append(_FALLBACK[0])
+    return folders
+
+
+_FALLBACK: list[Path] = []
+
+
+def _writable_folder() -> Path:
+    """This environment's folder of the cache, created; where it cannot be written, a temporary
+    folder for this process (one warning)."""
+    folder = cache_dir() / environment_key()
+    if _can_write(folder):
+        return folder
+    if not _FALLBACK:
+        _FALLBACK.append(Path(tempfile.mkdtemp(prefix="brachium-cache-")))
+        warnings.warn(f"the cache folder {cache_dir()} cannot be written to; compiled code is "
+                      f"kept in {_FALLBACK[0]} for this process only (set {CACHE} to a writable "
+                      f"folder)", CacheWarning, stacklevel=4)
+    return _FALLBACK[0]
+
+
+def _can_write(folder: Path) -> bool:
+    """``folder`` exists (made here if need be) and this process may write in it."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    return os.access(folder, os.W_OK)
+
+
+@contextlib.contextmanager
+def _locked(path: Path, what: str) -> Iterator[None]:
+    """An exclusive lock on ``path`` (flock: released if the holder dies); says so while waiting
+    for another process."""
+    from .progress import note
+
+    with open(path, "a") as handle:
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            note(f"waiting for another process building {what}")
+            fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def _matches_record(library: Path, record: Path) -> bool:
+    try:
+        data = json.loads(record.read_text())
+        if library.stat().st_size != data.get("size"):
+            return False
+    except (OSError, ValueError):
+        return False
+    return _verified(library, data.get("sha256"), library.stat().st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=1024)
+def _verified(library: Path, sha256: str | None, mtime_ns: int) -> bool:
+    """The library's SHA-256 is the recorded one (checked once per process and file version)."""
+    return sha256 is not None and _sha256(library) == sha256
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as data:
+        for block in iter(lambda: data.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
