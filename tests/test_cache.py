@@ -206,8 +206,7 @@ def test_info_lists_and_clear_empties_the_cache(fresh_cache, c_compiler):
     assert "1 libraries" in shown.output
     cleared = runner.invoke(app, ["cache", "clear"])
     assert cleared.exit_code == 0 and list(fresh_cache.iterdir()) == []
-    size = library.stat().st_size if library.exists() else None
-    assert size is None
+    assert not library.exists()
 
 
 def test_a_build_past_two_seconds_says_what_and_when_done(capsys, monkeypatch):
@@ -330,3 +329,31 @@ def test_warm_builds_a_models_geometry_and_the_index_that_finds_it(arm26, simd):
     assert done.exit_code == 0, done.output
     assert "arm26: muscle geometry ready (simd)" in done.output
     assert cache.read_record(INDEX, geometry_key(arm26, True))["kind"] == "staged"
+
+
+def test_a_filled_cache_gives_the_strength_code_without_building_it(arm26, simd):
+    """Rigid-tendon strengths (static optimization's) in a new process: the machine code is
+    loaded from its record without building the curve expressions, with the same numbers."""
+    from brachium.load_sharing.strength import rigid_tendon_strength
+
+    lengths = np.array([[m.tendon_slack_length + m.optimal_fiber_length * f for m in
+                         arm26.muscles] for f in (0.8, 1.0, 1.2)])
+    speeds = np.full_like(lengths, 0.05)
+    ours = rigid_tendon_strength(list(arm26.muscles), lengths, speeds, jit=True)
+    script = textwrap.dedent(f"""
+        import json, numpy as np, brachium
+        from brachium.load_sharing.strength import _strength_function, rigid_tendon_strength
+        model = brachium.load_model({arm26.source!r})
+        out = rigid_tendon_strength(list(model.muscles), np.array({lengths.tolist()!r}),
+                                    np.array({speeds.tolist()!r}), jit=True)
+        print(json.dumps({{"built": _strength_function.cache_info().currsize,
+                          "out": [o.tolist() for o in out]}}))
+    """)
+    env = {**os.environ, cache.CACHE: str(cache.cache_dir()), "PYTHONPATH": str(REPO / "src")}
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["built"] == 0
+    for theirs, mine in zip(result["out"], ours, strict=True):
+        np.testing.assert_allclose(theirs, mine, rtol=0, atol=1e-9)

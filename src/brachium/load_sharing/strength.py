@@ -28,7 +28,8 @@ from ..muscle.families import curve_family, minimum_fiber_length
 from ..muscle.pennation import fiber_length_from_projection, pennation_angle
 from ..native import native_or_warn
 from ..native.batch import map_frames
-from ..native.simd import machine_code
+from ..native.cache import digest, source_digest
+from ..native.simd import remembered_machine_code
 
 
 def compliant_tendon_strength(muscles: list[Muscle], mt_length) -> tuple[np.ndarray, np.ndarray]:
@@ -63,7 +64,10 @@ def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed, *, jit: bo
 
 @functools.lru_cache(maxsize=16)
 def _native_strength(muscles: tuple[Muscle, ...]):
-    return machine_code(_strength_function(muscles))
+    """Machine code of :func:`_strength_function`, found again from the muscles alone by a later
+    process (building the expressions of Millard curves takes seconds on MoBL-ARMS)."""
+    key = digest(repr(muscles), source_digest())
+    return remembered_machine_code("strength_index", key, lambda: _strength_function(muscles))
 
 
 @functools.lru_cache(maxsize=16)

@@ -23,13 +23,14 @@ import math
 import os
 import platform
 import subprocess
+from collections.abc import Callable
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from .batch import LANES, BatchFunction
-from .cache import build_entry, compiler, cpu_features
+from .cache import build_entry, compiler, cpu_features, find_entry, read_record, write_record
 from .progress import Build
 
 CHUNK = 1000           # SX instructions per generated C function
@@ -316,11 +317,40 @@ def machine_code(fn: ca.Function):
     (:func:`simd_available`). Compiled once per function, cached on disk."""
     if not simd_available():
         return None
+    return _packed_evaluator(*_packed(fn))
+
+
+def remembered_machine_code(name: str, key: str, build: Callable[[], ca.Function]):
+    """:func:`machine_code` of the function ``build()`` gives, recorded in the cache's index
+    ``name_key``: where the record and its library are there, loaded without calling
+    ``build`` (``key`` must cover everything the function depends on, brachium's source
+    included, :func:`.cache.source_digest`)."""
+    if not simd_available():
+        return None
+    record = read_record(name, key)
+    if record is not None:
+        entry = find_entry(*record["entry"].rsplit("_", 1))
+        if entry is not None:
+            batch = load_batch(entry.library, record["symbol"], record["layout"])
+            return _packed_evaluator(batch, record["ends"], record["out_ends"])
+    batch, ends, out_ends, packed = _packed(build())
+    write_record(name, key, {"entry": batch.path.stem, "symbol": batch.symbol,
+                             "layout": batch_layout(packed), "ends": ends, "out_ends": out_ends})
+    return _packed_evaluator(batch, ends, out_ends)
+
+
+def _packed(fn: ca.Function):
+    """``fn``'s inputs and outputs packed into one each, compiled: (batch, input ends, output
+    ends, the packed function)."""
     inputs = fn.sx_in()
-    batch = simd_batch(ca.Function(f"{fn.name()}_packed", [ca.vertcat(*inputs)],
-                                   [ca.vertcat(*fn.call(inputs))]))
-    ends = np.cumsum([0] + [fn.nnz_in(k) for k in range(fn.n_in())])
-    out_ends = np.cumsum([0] + [fn.nnz_out(k) for k in range(fn.n_out())])
+    packed = ca.Function(f"{fn.name()}_packed", [ca.vertcat(*inputs)],
+                         [ca.vertcat(*fn.call(inputs))])
+    ends = np.cumsum([0] + [fn.nnz_in(k) for k in range(fn.n_in())]).tolist()
+    out_ends = np.cumsum([0] + [fn.nnz_out(k) for k in range(fn.n_out())]).tolist()
+    return simd_batch(packed), ends, out_ends, packed
+
+
+def _packed_evaluator(batch: BatchFunction, ends: list[int], out_ends: list[int], *_):
     pieces = list(zip(out_ends[:-1], out_ends[1:], strict=True))
 
     def evaluate(*arrays):
