@@ -26,12 +26,7 @@ from .model import (
 )
 from .native import compiler, jit_fallback, native
 from .native.batch import BatchFunction
-from .native.geometry_batch import (
-    ByMuscle,
-    build_geometry_batch,
-    cached_geometry_batch,
-    geometry_key,
-)
+from .native.geometry_batch import ByMuscle, geometry_batch, geometry_key
 from .native.progress import Build
 from .native.simd import LARGE, simd_available
 from .path import implicit
@@ -97,15 +92,13 @@ def _compile(model: Model, prune: bool, jit: bool) -> CompiledModel:
     four postures per instruction where AVX2 is available (:mod:`brachium.native.simd`), else
     CasADi's scalar code; without a compiler it falls back to CasADi's virtual machine."""
     if jit and simd_available():
-        key = geometry_key(model, prune)
-        batch = cached_geometry_batch(key)
-        if batch is None:
-            try:
-                batch = _geometry_batch(model, prune, key)
-            except NotImplementedError:      # an operation without a four-lane form: scalar C
-                batch = None
-        if batch is not None:
+        try:
+            batch = geometry_batch(geometry_key(model, prune),
+                                   lambda: _geometry_expressions(model, prune),
+                                   f"the muscle geometry of {model.name}")
             return CompiledModel(model, batch, "simd", prune)
+        except NotImplementedError:          # an operation without a four-lane form: scalar C
+            pass
     if jit and compiler() is not None:
         geometry_fn = native(_cse(vm_functions(model, prune)[1]))  # lengths come out of it
         q_mx = ca.MX.sym("q", geometry_fn.nnz_in(0))
@@ -146,18 +139,17 @@ def _build_vm_functions(model: Model, prune: bool) -> tuple[ca.Function, ca.Func
     return lengths_fn, geometry_fn
 
 
-def _geometry_batch(model: Model, prune: bool, key: str):
-    """Four-lane native geometry (:func:`.native.geometry_batch.build_geometry_batch`); with
-    ``prune``, the muscles whose wraps run in passes (:func:`staged_muscles`, whose segment
-    filters they use) staged."""
+def _geometry_expressions(model: Model, prune: bool) -> tuple:
+    """What :func:`.native.geometry_batch.build_geometry_batch` compiles: the geometry function,
+    its symbol, and with ``prune`` the rows of the muscles whose wraps run in passes
+    (:func:`staged_muscles`, whose segment filters they use) after their first passes."""
     geometry_fn = vm_functions(model, prune)[1]
     q = ca.SX.sym("q", geometry_fn.nnz_in(0))
     rooted: dict[str, dict] = {}
     with Build(f"the wrap-pass expressions of {model.name}", cached=False):
         staged = {m: _first_passes_row(model, m, q, rooted)
                   for m in (staged_muscles(model) if prune else ())}
-    return build_geometry_batch(key, geometry_fn, q, staged, list(model.muscle_names),
-                                f"the muscle geometry of {model.name}")
+    return geometry_fn, q, staged, list(model.muscle_names)
 
 
 @functools.lru_cache(maxsize=16)

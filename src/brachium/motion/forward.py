@@ -354,12 +354,15 @@ def _native(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Functi
 @functools.lru_cache(maxsize=8)
 def _native_library(model: Model, excitation_floor: bool, actuators: tuple) -> Path:
     """The shared library of :func:`_native`'s function ``rhs``; a later process finds it from
-    the model and settings without building the expressions (:func:`.native.cache.remembered_library`)."""
-    from ..native.cache import digest, remembered_library, source_digest
+    the model and settings without building the expressions (:func:`.native.cache.remembered`)."""
+    from ..native.cache import digest, recorded_library, remembered, source_digest
+
+    def build():
+        library = _build_native_library(model, excitation_floor, actuators)
+        return library, {"entry": library.stem}
 
     key = digest(repr((model, excitation_floor, actuators)), source_digest())
-    return remembered_library("rhs_index", key,
-                              lambda: _build_native_library(model, excitation_floor, actuators))
+    return remembered("rhs_index", key, lambda record: recorded_library(record["entry"]), build)
 
 
 def _build_native_library(model: Model, excitation_floor: bool, actuators: tuple) -> Path:

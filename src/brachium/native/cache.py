@@ -31,6 +31,7 @@ import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeVar
 
 import casadi as ca
 
@@ -41,6 +42,7 @@ CACHE = "BRACHIUM_CACHE"
 """Environment variable: the cache folder (default ``~/.cache/brachium``)."""
 COMPILERS = ("gcc", "cc", "clang")
 LIBRARY, RECORD, LOCK = ".so", ".json", ".lock"
+T = TypeVar("T")
 
 
 class CacheWarning(BrachiumWarning):
@@ -57,6 +59,7 @@ def compiler() -> str | None:
     return next((c for c in COMPILERS if shutil.which(c)), None)
 
 
+@functools.lru_cache(maxsize=1)
 def cpu_features() -> tuple[str, ...]:
     """The instruction set compiled code is built for: the machine and, on x86-64, whether it has
     AVX2 (four-lane code needs it; nothing is compiled for a particular CPU model)."""
@@ -105,18 +108,31 @@ def source_digest() -> str:
     return digest.hexdigest()[:20]
 
 
-def remembered_library(name: str, key: str, build: Callable[[], Path]) -> Path:
-    """The library recorded under index ``name_key`` where it is still valid, else ``build()``
-    (which makes or finds it, e.g. from its generated source) recorded there: a later process
-    finds it without building what it comes from."""
+def recorded_library(stem: str) -> Path:
+    """The library of the valid entry ``stem`` (``<name>_<key>``, as an index records it); a
+    KeyError where it is gone or no longer matches its record."""
+    name, _, key = stem.rpartition("_")
+    entry = find_entry(name, key)
+    if entry is None:
+        raise KeyError(stem)
+    return entry.library
+
+
+def remembered(name: str, key: str, load: Callable[[dict], T], build: Callable[[], tuple[T, dict]]
+               ) -> T:
+    """What the index record ``name_key`` describes, by ``load(record)`` where every library it
+    names is still valid (:func:`recorded_library`); else ``build()`` -> (value, record), the
+    record written for later processes. ``key`` must cover everything the value depends on,
+    brachium's source included (:func:`source_digest`)."""
     record = read_record(name, key)
     if record is not None:
-        entry = find_entry(*record.get("entry", "_").rsplit("_", 1))
-        if entry is not None:
-            return entry.library
-    library = build()
-    write_record(name, key, {"entry": library.stem})
-    return library
+        try:
+            return load(record)
+        except (KeyError, OSError, TypeError, ValueError):
+            pass                               # a library gone or corrupt: build again
+    value, record = build()
+    write_record(name, key, record)
+    return value
 
 
 def environment() -> dict[str, str]:

@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 
 from .batch import BatchFunction, StagedBatch
-from .cache import digest, find_entry, read_record, source_digest, write_record
+from .cache import digest, recorded_library, remembered, source_digest
 from .simd import LARGE, batch_layout, load_batch, simd_batch
 
 INDEX = "geometry_index"
@@ -45,22 +45,19 @@ def geometry_key(model, prune: bool) -> str:
                   repr(prune), source_digest())
 
 
-def cached_geometry_batch(key: str):
-    """The geometry batch recorded under ``key`` with every library it names valid, or None."""
-    record = read_record(INDEX, key)
-    if record is None:
-        return None
-    try:
-        return _from_record(record)
-    except (OSError, KeyError, TypeError, ValueError):
-        return None
+def geometry_batch(key: str, expressions: Callable[[], tuple], what: str):
+    """The four-lane geometry recorded under ``key`` (:func:`.cache.remembered`), or, where the
+    cache has no valid record, built by :func:`build_geometry_batch` from ``expressions()``
+    (``geometry_fn, q, staged, names``) and recorded."""
+    return remembered(INDEX, key, _from_record,
+                      lambda: build_geometry_batch(*expressions(), what))
 
 
-def build_geometry_batch(key: str, geometry_fn: ca.Function, q: ca.SX,
+def build_geometry_batch(geometry_fn: ca.Function, q: ca.SX,
                          staged: dict[int, tuple[ca.SX, ca.SX]], names: list[str],
                          what: str):
-    """Four-lane geometry of ``geometry_fn`` (q -> lengths, moment arms), recorded under
-    ``key``. For a large model the outputs are reordered muscle by muscle, so that the
+    """Four-lane geometry of ``geometry_fn`` (q -> lengths, moment arms), and its index
+    record. For a large model the outputs are reordered muscle by muscle, so that the
     instruction list computes each muscle's length and its derivatives together: fewer values
     stay alive across the program (MoBL-ARMS: 16 k instead of 177 k). ``staged``: per muscle
     whose wraps run in passes, its row after the first passes and whether OpenSim's loop stops
@@ -87,8 +84,7 @@ def build_geometry_batch(key: str, geometry_fn: ca.Function, q: ca.SX,
         record = {"kind": "staged", "first": compiled.parts[0],
                   "rest": [[m, part] for (m, _), part in zip(rest, compiled.parts[1:],
                                                             strict=True)]}
-    write_record(INDEX, key, record)
-    return batch
+    return batch, record
 
 
 class _Recorder:
@@ -106,11 +102,7 @@ class _Recorder:
 
 
 def _load(part: dict) -> BatchFunction:
-    name, key = part["entry"].rsplit("_", 1)
-    entry = find_entry(name, key)
-    if entry is None:
-        raise KeyError(part["entry"])
-    return load_batch(entry.library, part["symbol"], part["layout"])
+    return load_batch(recorded_library(part["entry"]), part["symbol"], part["layout"])
 
 
 def _from_record(record: dict) -> Callable:

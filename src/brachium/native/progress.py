@@ -5,6 +5,7 @@ what is being built and an estimate, updated in place on a terminal, and the tim
 
 from __future__ import annotations
 
+import os
 import sys
 import threading
 import time
@@ -14,8 +15,6 @@ ANNOUNCE_AFTER = 2.0    # s: a build quicker than this says nothing
 
 
 def _quiet() -> bool:
-    import os
-
     return os.environ.get(QUIET, "") not in ("", "0")
 
 

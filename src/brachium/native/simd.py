@@ -30,7 +30,7 @@ import casadi as ca
 import numpy as np
 
 from .batch import LANES, BatchFunction
-from .cache import build_entry, compiler, cpu_features, find_entry, read_record, write_record
+from .cache import build_entry, compiler, cpu_features, recorded_library, remembered
 from .progress import Build
 
 CHUNK = 1000           # SX instructions per generated C function
@@ -317,40 +317,37 @@ def machine_code(fn: ca.Function):
     (:func:`simd_available`). Compiled once per function, cached on disk."""
     if not simd_available():
         return None
-    return _packed_evaluator(*_packed(fn))
+    return _packed_code(fn)[0]
 
 
 def remembered_machine_code(name: str, key: str, build: Callable[[], ca.Function]):
     """:func:`machine_code` of the function ``build()`` gives, recorded in the cache's index
-    ``name_key``: where the record and its library are there, loaded without calling
-    ``build`` (``key`` must cover everything the function depends on, brachium's source
-    included, :func:`.cache.source_digest`)."""
+    ``name_key`` (:func:`.cache.remembered`): a later process loads it without calling
+    ``build``."""
     if not simd_available():
         return None
-    record = read_record(name, key)
-    if record is not None:
-        entry = find_entry(*record["entry"].rsplit("_", 1))
-        if entry is not None:
-            batch = load_batch(entry.library, record["symbol"], record["layout"])
-            return _packed_evaluator(batch, record["ends"], record["out_ends"])
-    batch, ends, out_ends, packed = _packed(build())
-    write_record(name, key, {"entry": batch.path.stem, "symbol": batch.symbol,
-                             "layout": batch_layout(packed), "ends": ends, "out_ends": out_ends})
-    return _packed_evaluator(batch, ends, out_ends)
+    return remembered(name, key, _code_from_record, lambda: _packed_code(build()))
 
 
-def _packed(fn: ca.Function):
-    """``fn``'s inputs and outputs packed into one each, compiled: (batch, input ends, output
-    ends, the packed function)."""
+def _packed_code(fn: ca.Function):
+    """(the evaluator of ``fn``'s inputs and outputs packed into one each and compiled, the
+    record that loads it again)."""
     inputs = fn.sx_in()
     packed = ca.Function(f"{fn.name()}_packed", [ca.vertcat(*inputs)],
                          [ca.vertcat(*fn.call(inputs))])
-    ends = np.cumsum([0] + [fn.nnz_in(k) for k in range(fn.n_in())]).tolist()
-    out_ends = np.cumsum([0] + [fn.nnz_out(k) for k in range(fn.n_out())]).tolist()
-    return simd_batch(packed), ends, out_ends, packed
+    batch = simd_batch(packed)
+    record = {"entry": batch.path.stem, "symbol": batch.symbol, "layout": batch_layout(packed),
+              "ends": np.cumsum([0] + [fn.nnz_in(k) for k in range(fn.n_in())]).tolist(),
+              "out_ends": np.cumsum([0] + [fn.nnz_out(k) for k in range(fn.n_out())]).tolist()}
+    return _evaluator(batch, record["ends"], record["out_ends"]), record
 
 
-def _packed_evaluator(batch: BatchFunction, ends: list[int], out_ends: list[int], *_):
+def _code_from_record(record: dict):
+    batch = load_batch(recorded_library(record["entry"]), record["symbol"], record["layout"])
+    return _evaluator(batch, record["ends"], record["out_ends"])
+
+
+def _evaluator(batch: BatchFunction, ends: list[int], out_ends: list[int]):
     pieces = list(zip(out_ends[:-1], out_ends[1:], strict=True))
 
     def evaluate(*arrays):
