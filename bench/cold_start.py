@@ -18,9 +18,11 @@ Cases (the work is the same on both sides):
   each tool; OpenSim's Manager at its default accuracy).
 * ``demo``: ``brachium demo`` (no OpenSim counterpart; the README promises <= 20 s).
 
-brachium runs three ways: ``default`` (no options: the virtual machine), ``jit, empty cache``
-(``jit=True`` with a new, empty ``BRACHIUM_CACHE``; for MoBL-ARMS only with ``--mobl-empty``,
-which compiles for about 20 minutes here) and ``jit, filled cache`` (the same again).
+brachium runs three ways: ``default, empty cache`` (no options, a new and empty
+``BRACHIUM_CACHE``: the virtual machine, nothing compiled), ``jit, empty cache`` (``jit=True``:
+the compile; for MoBL-ARMS only with ``--mobl-empty``, about 20 minutes here) and ``default,
+filled cache`` (no options again: the default takes the compiled code from the cache;
+``simulate`` keeps ``jit=False``, so the forward case also runs ``jit, filled cache``).
 """
 
 from __future__ import annotations
@@ -142,6 +144,7 @@ def run_fresh(script: str, cache: Path | None = None, timeout: float = 3600) -> 
     """Wall time (s) of ``python -c script`` in a new process (with ``cache`` as its
     BRACHIUM_CACHE); exits the bench if it fails."""
     env = {**os.environ, "BRACHIUM_QUIET": "1"}
+    env.pop("BRACHIUM_JIT", None)                     # the default as users get it
     if cache is not None:
         env["BRACHIUM_CACHE"] = str(cache)
     started = time.perf_counter()
@@ -183,16 +186,18 @@ def bench_case(name: str, ref: Path, with_opensim: bool, mobl_empty: bool) -> li
     rows = []
     theirs = run_fresh(_script(OPENSIM[kind], values)) if with_opensim else None
     rows.append((name, "OpenSim 4.6", theirs))
+    default = _script(BRACHIUM[kind], {**values, "OPTIONS": {}})
+    jit = _script(BRACHIUM[kind], {**values, "OPTIONS": {"jit": True}})
     with tempfile.TemporaryDirectory() as empty:
-        rows.append((name, "brachium default", run_fresh(_script(
-            BRACHIUM[kind], {**values, "OPTIONS": {}}), Path(empty))))
-        jit = _script(BRACHIUM[kind], {**values, "OPTIONS": {"jit": True}})
+        rows.append((name, "brachium default, empty cache", run_fresh(default, Path(empty))))
         if mobl_empty or not name.startswith("mobl"):
             rows.append((name, "brachium jit, empty cache", run_fresh(jit, Path(empty))))
-            rows.append((name, "brachium jit, filled cache", run_fresh(jit, Path(empty))))
+            rows.append((name, "brachium default, filled cache", run_fresh(default, Path(empty))))
+            if kind == "forward":                # simulate's default is jit=False
+                rows.append((name, "brachium jit, filled cache", run_fresh(jit, Path(empty))))
     if name.startswith("mobl") and not mobl_empty:     # the user's cache, filled beforehand
         run_fresh(jit)
-        rows.append((name, "brachium jit, filled cache", run_fresh(jit)))
+        rows.append((name, "brachium default, filled cache", run_fresh(default)))
     return [(case, who, wall, theirs / wall if theirs and wall and who != "OpenSim 4.6" else None)
             for case, who, wall in rows]
 

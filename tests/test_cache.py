@@ -203,7 +203,7 @@ def test_info_lists_and_clear_empties_the_cache(fresh_cache, c_compiler):
     shown = runner.invoke(app, ["cache", "info"])
     assert shown.exit_code == 0, shown.output
     assert cache.environment_key() in shown.output and library.name in shown.output
-    assert "1 libraries" in shown.output
+    assert "1 entry," in shown.output
     cleared = runner.invoke(app, ["cache", "clear"])
     assert cleared.exit_code == 0 and list(fresh_cache.iterdir()) == []
     assert not library.exists()
@@ -232,7 +232,7 @@ def test_a_filled_cache_gives_geometry_without_building_an_expression(arm26, sim
 
     model = arm26
     q = brachium.compile.sample_postures(model, 50, seed=3)
-    vm = raw_geometry(compile_model(model), q)
+    vm = raw_geometry(compile_model(model, jit=False), q)
     compile_model(model, jit=True)
     folder = cache.cache_dir() / cache.environment_key()
     built = _libraries(folder)

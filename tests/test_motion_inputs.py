@@ -58,6 +58,24 @@ def test_padding_and_filter_keep_a_line():
                                atol=2e-5)                                  # measured 3e-6
 
 
+def test_the_filter_loop_and_scipys_lfilter_agree(monkeypatch):
+    """Short signals run OpenSim's recursion as a loop (no SciPy import), long ones SciPy's
+    lfilter from the same initial state: the same numbers to roundoff, and the loop equals the
+    recursion written out at a few samples."""
+    from brachium.motion import smoothing
+
+    x = np.cumsum(np.random.default_rng(0).normal(size=(3000, 3)), axis=0)
+    looped = butterworth3(x, 0.01, 6.0)
+    monkeypatch.setattr(smoothing, "LOOP_SAMPLES", 10)
+    filtered = butterworth3(x, 0.01, 6.0)
+    np.testing.assert_allclose(looped, filtered, rtol=0, atol=1e-11 * np.abs(x).max())
+    a, b = np.array([1.0, 0.5, 0.25, 0.125]), np.array([1.0, -0.5, 0.2, -0.1])
+    y = smoothing._recursion(x[:6], a, b)
+    np.testing.assert_array_equal(y[:3], x[:6][:3])
+    expected = a @ x[5:1:-1] - b[1:] @ y[4:1:-1]
+    np.testing.assert_allclose(y[5], expected, rtol=1e-15)
+
+
 def test_inverse_kinematics_continues_over_missing_markers(arm26, reference):
     from brachium.io import read_trc
 

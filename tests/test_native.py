@@ -21,13 +21,13 @@ def test_native_matches_vm_and_is_cached(tmp_path, monkeypatch):
     q = np.linspace(0, 2.5, 50)[:, None]
     native = brachium.moment_arms(model, q, jit=True)
     assert compile_model(model, jit=True).backend == JIT_BACKEND
-    np.testing.assert_allclose(native, brachium.moment_arms(model, q), rtol=1e-13)
+    np.testing.assert_allclose(native, brachium.moment_arms(model, q, jit=False), rtol=1e-13)
     libraries = list(tmp_path.glob("*/*.so"))      # <cache>/<environment>/<entry>.so
     assert len(libraries) == 1
     compile_model.cache_clear()
     stamp = libraries[0].stat().st_mtime_ns
     np.testing.assert_allclose(brachium.muscle_tendon_lengths(model, q, jit=True),
-                               brachium.muscle_tendon_lengths(model, q), rtol=1e-13)
+                               brachium.muscle_tendon_lengths(model, q, jit=False), rtol=1e-13)
     assert libraries[0].stat().st_mtime_ns == stamp          # loaded, not rebuilt
 
 
@@ -38,7 +38,7 @@ def test_arm26_batch_matches_vm(arm26, tmp_path, monkeypatch):
     q = lo + (hi - lo) * np.random.default_rng(5).random((1001, 2))
     fast = brachium.lengths_and_moment_arms(arm26, q, jit=True)
     assert compile_model(arm26, jit=True).backend == JIT_BACKEND
-    slow = brachium.lengths_and_moment_arms(arm26, q)
+    slow = brachium.lengths_and_moment_arms(arm26, q, jit=False)
     np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-13)
     # libmvec: a few ulp, amplified by the wrap solves (measured 1.9e-13 with this AVX2 build;
     # another glibc's libmvec may differ more)
@@ -64,7 +64,7 @@ def test_staged_batch_matches_vm(tmp_path, monkeypatch):
     assert 0 < np.count_nonzero(flags == 0) < len(q)           # both stages are exercised
     fast = brachium.lengths_and_moment_arms(ejc, q, jit=True)
     assert compile_model(ejc, jit=True).backend == JIT_BACKEND
-    slow = brachium.lengths_and_moment_arms(ejc, q)
+    slow = brachium.lengths_and_moment_arms(ejc, q, jit=False)
     np.testing.assert_allclose(fast[0], slow[0], rtol=0, atol=1e-13)
     np.testing.assert_allclose(fast[1], slow[1], rtol=0, atol=1e-10)   # libmvec; measured 2.8e-12
 

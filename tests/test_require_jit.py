@@ -41,7 +41,7 @@ def test_without_a_compiler_jit_warns_and_gives_the_same_numbers(no_compiler, mo
     assert [str(w.message) for w in caught if w.category is BrachiumWarning] == [
         "jit=True: no C compiler (gcc, cc or clang) on PATH; muscle geometry runs on CasADi's "
         "virtual machine (same numbers, slower)"]
-    np.testing.assert_array_equal(arms, brachium.moment_arms(model, q))
+    np.testing.assert_array_equal(arms, brachium.moment_arms(model, q, jit=False))
 
 
 def test_without_a_compiler_jit_is_an_error_where_required(no_compiler, monkeypatch):

@@ -5,6 +5,17 @@ compiled once into CasADi functions; analyses take the model and NumPy arrays (f
 radians) and return arrays or result objects with ``to_dataframe()``.
 """
 
+try:
+    import casadi as _casadi  # noqa: F401
+except ImportError as _error:
+    import sys as _sys
+
+    if "opensim" in _sys.modules:
+        raise ImportError("casadi cannot load after opensim: OpenSim 4.6 bundles its own CasADi "
+                          "under the same library name; run `brachium opensim-compat` once "
+                          "(docs/opensim.md)") from _error
+    raise
+
 from .analysis import (
     IsometricStrength,
     lengthening_velocities,

@@ -26,13 +26,19 @@ from .model import (
 )
 from .native import compiler, jit_fallback, native
 from .native.batch import BatchFunction
-from .native.geometry_batch import ByMuscle, geometry_batch, geometry_key
+from .native.cache import digest, remembered_function
+from .native.geometry_batch import (
+    ByMuscle,
+    geometry_batch,
+    geometry_key,
+    recalled_geometry_batch,
+)
+from .native.mode import jit_choice
 from .native.progress import Build
 from .native.simd import LARGE, simd_available
 from .path import implicit
 from .path.geometry_path import (
     FIRST_PASSES,
-    PathNodes,
     _wrap_frame,
     active_wraps,
     path_length,
@@ -76,11 +82,18 @@ class CompiledModel:
         return self.functions or vm_functions(self.model, self.prune)
 
 
-def compile_model(model: Model, *, prune: bool = True, jit: bool = False) -> CompiledModel:
+def compile_model(model: Model, *, prune: bool = True, jit: bool | None = None
+                  ) -> CompiledModel:
     """Build the length and moment-arm functions of every muscle (cached per model and options).
 
-    See :func:`_compile`."""
-    return _compile(model, prune, jit)
+    ``jit``: True compiles them (:func:`_compile`), False keeps CasADi's virtual machine, None
+    (default) takes compiled code where the cache already has this model's, else the virtual
+    machine (:mod:`.native.mode`)."""
+    choice = jit_choice(jit)
+    if choice is None:
+        choice = simd_available() and \
+            recalled_geometry_batch(geometry_key(model, prune)) is not None
+    return _compile(model, prune, choice)
 
 
 @functools.lru_cache(maxsize=16)
@@ -261,12 +274,16 @@ def muscle_straight_path(model: Model, m: int, q, rooted: dict | None = None
 def straight_lengths(model: Model) -> ca.Function:
     """Every muscle's straight-path length (m) through its active points alone, every wrap
     left out: q (C) -> (M,). Small (no wraps): the virtual machine evaluates it in ~30 µs a
-    posture on MoBL-ARMS."""
-    q = ca.SX.sym("q", len(model.coordinates))
-    rooted: dict[str, dict] = {}
-    total = ca.vertcat(*[points_length(model, m.path, _root_poses(model, m, q, rooted), q)
-                         for m in model.muscles]) if model.muscles else ca.DM(0, 1)
-    return _function("straight_lengths", [q], [total], ["q"], ["lengths"])
+    posture on MoBL-ARMS; kept in the cache (building it takes ~0.4 s there)."""
+    def build() -> ca.Function:
+        q = ca.SX.sym("q", len(model.coordinates))
+        rooted: dict[str, dict] = {}
+        total = ca.vertcat(*[points_length(model, m.path, _root_poses(model, m, q, rooted), q)
+                             for m in model.muscles]) if model.muscles else ca.DM(0, 1)
+        return _function("straight_lengths", [q], [total], ["q"], ["lengths"])
+
+    return remembered_function("straight_lengths", geometry_key(model, True), build,
+                               f"the straight muscle paths of {model.name}")
 
 
 @functools.lru_cache(maxsize=256)
@@ -275,33 +292,50 @@ def wrap_subset_geometry(model: Model, m: int, kept: tuple[int, ...],
     """Muscle ``m``'s geometry with only the wraps ``kept`` (indices into its active wraps):
     q (C) -> (length (m), moment arms (1 x C)), under the segment filters :func:`compile_model`
     uses for ``original`` (default ``model``; a variant of it with other wrap quadrants keeps
-    them); the candidates :mod:`brachium.path_checks` repairs with."""
-    reduced, filters = _wrap_subset(model, m, kept, original)
-    q = ca.SX.sym("q", len(model.coordinates))
-    lengths, arms = path_geometry(model, [reduced], q, [filters])
-    return ca.Function(f"{reduced.name}_wraps", [q], [lengths[0], arms], ["q"],
-                       ["length", "moment_arms"])
+    them); the candidates :mod:`brachium.path_checks` repairs with. Kept in the cache
+    (:func:`~.native.cache.remembered_function`): building one takes about a second."""
+    def build() -> ca.Function:
+        reduced, filters = _wrap_subset(model, m, kept, original)
+        q = ca.SX.sym("q", len(model.coordinates))
+        lengths, arms = path_geometry(model, [reduced], q, [filters])
+        return ca.Function(f"{reduced.name}_wraps", [q], [lengths[0], arms], ["q"],
+                           ["length", "moment_arms"])
+
+    return remembered_function("wrap_subset", _subset_key(model, m, kept, original), build,
+                               f"a path-repair candidate of {model.muscles[m].name}")
 
 
 @functools.lru_cache(maxsize=256)
 def wrap_subset_nodes(model: Model, m: int, kept: tuple[int, ...] | None = None,
-                      original: Model | None = None) -> tuple[ca.Function, PathNodes]:
+                      original: Model | None = None) -> ca.Function:
     """The path muscle ``m`` builds (all its wraps, or only ``kept``, as in
     :func:`wrap_subset_geometry`) as a function q (C) -> [node positions (3 x K), active, keys,
     segments (1 x K), then (R (3 x 3), p (3)) of each of the muscle's own active wrap objects in
-    ``original`` (default ``model``)], all in the frame of the path's common root; and the
-    symbolic nodes (for their fixed owners and first flags)."""
-    reduced, filters = _wrap_subset(model, m, kept, original)
-    q = ca.SX.sym("q", len(model.coordinates))
-    poses = _root_poses(model, model.muscles[m], q, {})     # the full path's root serves all
-    nodes = path_nodes(model, reduced.path, poses, q, filters)
-    source = original or model
-    frames = []
-    for wrap in active_wraps(source, source.muscles[m].path):
-        frame = _wrap_frame(source.wrap_object(wrap.wrap_object), poses)
-        frames += [frame.R, frame.p]
-    outputs = [nodes.positions, nodes.active, nodes.keys, nodes.segments, *frames]
-    return ca.Function(f"{reduced.name}_nodes", [q], outputs), nodes
+    ``original`` (default ``model``)], all in the frame of the path's common root; the nodes'
+    owners and first flags are :func:`~.path.geometry_path.node_layout`'s. Kept in the cache."""
+    def build() -> ca.Function:
+        reduced, filters = _wrap_subset(model, m, kept, original)
+        q = ca.SX.sym("q", len(model.coordinates))
+        poses = _root_poses(model, model.muscles[m], q, {})  # the full path's root serves all
+        nodes = path_nodes(model, reduced.path, poses, q, filters)
+        source = original or model
+        frames = []
+        for wrap in active_wraps(source, source.muscles[m].path):
+            frame = _wrap_frame(source.wrap_object(wrap.wrap_object), poses)
+            frames += [frame.R, frame.p]
+        outputs = [nodes.positions, nodes.active, nodes.keys, nodes.segments, *frames]
+        return ca.Function(f"{reduced.name}_nodes", [q], outputs)
+
+    return remembered_function("wrap_nodes", _subset_key(model, m, kept, original), build,
+                               f"the built path of {model.muscles[m].name}")
+
+
+def _subset_key(model: Model, m: int, kept: tuple[int, ...] | None, original: Model | None
+                ) -> str:
+    """What a muscle's wrap-subset function depends on: the model's geometry, the muscle, the
+    wraps kept, and the geometry whose segment filters it uses."""
+    return digest(geometry_key(model, True), str(m), repr(kept),
+                  geometry_key(original, True) if original is not None else "")
 
 
 def _wrap_subset(model: Model, m: int, kept: tuple[int, ...] | None, original: Model | None):

@@ -26,7 +26,7 @@ couplers.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -34,20 +34,31 @@ import numpy as np
 from .kinematics import body_transforms, coordinate_values
 from .limit_force import limit_force
 from .model import GROUND, Model
+from .native.cache import digest, remembered_function, source_digest
 
 
 @dataclass(frozen=True)
 class Dynamics:
-    """Compiled dynamics (CasADi functions of the free coordinates ``coordinates``)."""
+    """Compiled dynamics (CasADi functions of the free coordinates ``coordinates``), each built
+    when first asked for and kept serialized in the cache of compiled code
+    (:func:`~.native.cache.remembered_function`): building them takes ~5 s on MoBL-ARMS,
+    loading them a fraction of that. The functions:
 
+    - ``mass_matrix``: q -> M (n, n); ``bias``: (q, q̇) -> b (n,); ``gravity``: q -> g (n,);
+    - ``inverse``: (q, q̇, q̈) -> τ (n,); ``forward``: (q, q̇, τ) -> q̈ (n,);
+    - ``energy``: (q, q̇) -> (kinetic, potential) (J);
+    - ``limit_forces``: (q, q̇) -> generalized coordinate limit forces (n,)."""
+
+    model: Model = field(repr=False, compare=False)
     coordinates: tuple[str, ...]
-    mass_matrix: ca.Function      # q -> M (n, n)
-    bias: ca.Function             # (q, q̇) -> b (n,)
-    gravity: ca.Function          # q -> g (n,)
-    inverse: ca.Function          # (q, q̇, q̈) -> τ (n,)
-    forward: ca.Function          # (q, q̇, τ) -> q̈ (n,)
-    energy: ca.Function           # (q, q̇) -> (kinetic, potential) (J)
-    limit_forces: ca.Function     # (q, q̇) -> generalized coordinate limit forces (n,)
+
+    mass_matrix = property(lambda self: self._function("mass_matrix"))
+    bias = property(lambda self: self._function("bias"))
+    gravity = property(lambda self: self._function("gravity"))
+    inverse = property(lambda self: self._function("inverse"))
+    forward = property(lambda self: self._function("forward"))
+    energy = property(lambda self: self._function("energy"))
+    limit_forces = property(lambda self: self._function("limit_forces"))
 
     def full_coordinates(self, model: Model, q_free) -> np.ndarray:
         """(N, C) model coordinate vectors from (N, n) free ones (others at their defaults)."""
@@ -55,6 +66,19 @@ class Dynamics:
         q = np.tile([c.default_value for c in model.coordinates], (len(q_free), 1))
         q[:, [model.coordinate_index(n) for n in self.coordinates]] = q_free
         return q
+
+    def _function(self, name: str) -> ca.Function:
+        functions = self.__dict__.setdefault("_functions", {})
+        if name not in functions:
+            functions[name] = remembered_function(
+                f"dynamics_{name}", _dynamics_key(self.model),
+                lambda: _dynamics_function(name, self._terms),
+                f"the {name.replace('_', ' ')} of {self.model.name}")
+        return functions[name]
+
+    @functools.cached_property
+    def _terms(self) -> dict[str, ca.SX]:
+        return _dynamics_terms(self.model, list(self.coordinates))
 
 
 def free_coordinates(model: Model) -> list[str]:
@@ -74,30 +98,51 @@ def full_coordinate_vector(model: Model, names, q: ca.SX) -> ca.SX:
 
 @functools.lru_cache(maxsize=16)
 def compile_dynamics(model: Model) -> Dynamics:
-    """Build the equations of motion of ``model`` (see the module docstring); cached per model."""
-    names = free_coordinates(model)
+    """The equations of motion of ``model`` (see the module docstring); cached per model."""
+    return Dynamics(model, tuple(free_coordinates(model)))
+
+
+def _dynamics_key(model: Model) -> str:
+    """What a model's dynamics depend on: bodies, joints, couplers, limit forces, gravity and
+    brachium's source."""
+    return digest(repr((model.bodies, model.joints, model.couplers, model.limit_forces,
+                        model.gravity)), source_digest())
+
+
+def _dynamics_terms(model: Model, names: list[str]) -> dict[str, ca.SX]:
+    """The symbols and expressions the functions of :class:`Dynamics` are made of."""
     n = len(names)
     q, qdot, qddot, tau = (ca.SX.sym(s, n) for s in ("q", "qdot", "qddot", "tau"))
     kinetic, potential = _energies(model, names, q, qdot)
     mass, bias, gravity = _body_terms(model, names, q, qdot)
-    inverse = ca.mtimes(mass, qddot) + bias + gravity
-    forward = ca.solve(mass, tau - bias - gravity)
-    opts = {"cse": True}
-    return Dynamics(
-        coordinates=tuple(names),
-        mass_matrix=ca.Function("mass_matrix", [q], [mass], ["q"], ["M"], opts),
-        bias=ca.Function("bias", [q, qdot], [bias], ["q", "qdot"], ["b"], opts),
-        gravity=ca.Function("gravity", [q], [gravity], ["q"], ["g"], opts),
-        inverse=ca.Function("inverse_dynamics", [q, qdot, qddot], [inverse],
-                            ["q", "qdot", "qddot"], ["tau"], opts),
-        forward=ca.Function("forward_dynamics", [q, qdot, tau], [forward],
-                            ["q", "qdot", "tau"], ["qddot"], opts),
-        energy=ca.Function("energy", [q, qdot], [kinetic, potential], ["q", "qdot"],
-                           ["kinetic", "potential"], opts),
-        limit_forces=ca.Function("limit_forces", [q, qdot],
-                                 [_limit_forces(model, names, q, qdot)], ["q", "qdot"], ["tau"],
-                                 opts),
-    )
+    return {"q": q, "qdot": qdot, "qddot": qddot, "tau": tau, "kinetic": kinetic,
+            "potential": potential, "M": mass, "b": bias, "g": gravity,
+            "limit": _limit_forces(model, names, q, qdot)}
+
+
+def _dynamics_function(name: str, t: dict[str, ca.SX]) -> ca.Function:
+    """One function of :class:`Dynamics` from the terms ``t``."""
+    q, qdot = t["q"], t["qdot"]
+    if name == "mass_matrix":
+        inputs, outputs = {"q": q}, {"M": t["M"]}
+    elif name == "bias":
+        inputs, outputs = {"q": q, "qdot": qdot}, {"b": t["b"]}
+    elif name == "gravity":
+        inputs, outputs = {"q": q}, {"g": t["g"]}
+    elif name == "inverse":
+        inputs = {"q": q, "qdot": qdot, "qddot": t["qddot"]}
+        outputs = {"tau": ca.mtimes(t["M"], t["qddot"]) + t["b"] + t["g"]}
+    elif name == "forward":
+        inputs = {"q": q, "qdot": qdot, "tau": t["tau"]}
+        outputs = {"qddot": ca.solve(t["M"], t["tau"] - t["b"] - t["g"])}
+    elif name == "energy":
+        inputs, outputs = {"q": q, "qdot": qdot}, {"kinetic": t["kinetic"],
+                                                   "potential": t["potential"]}
+    else:
+        inputs, outputs = {"q": q, "qdot": qdot}, {"tau": t["limit"]}
+    label = {"inverse": "inverse_dynamics", "forward": "forward_dynamics"}.get(name, name)
+    return ca.Function(label, list(inputs.values()), list(outputs.values()), list(inputs),
+                       list(outputs), {"cse": True})
 
 
 def _limit_forces(model: Model, names, q: ca.SX, qdot: ca.SX) -> ca.SX:

@@ -67,22 +67,24 @@ def raw_geometry(compiled: CompiledModel, q: np.ndarray, with_moment_arms: bool 
     return lengths, arms
 
 
-def muscle_tendon_lengths(model: Model, q, *, jit: bool = False) -> np.ndarray:
+def muscle_tendon_lengths(model: Model, q, *, jit: bool | None = None) -> np.ndarray:
     """Muscle-tendon lengths (m), shape (N, M), at postures q (N, C) in rad (or m).
 
-    jit=True: compile to machine code first (worth it for many thousands of postures)."""
+    ``jit``: True compiles to machine code first (worth it for many thousands of postures),
+    False keeps CasADi's virtual machine, None (default) takes the compiled code where the
+    cache has it (:mod:`brachium.native.mode`); the numbers are the same."""
     return evaluate_geometry(compile_model(model, jit=jit), as_postures(model, q),
                              with_moment_arms=False)
 
 
-def moment_arms(model: Model, q, *, jit: bool = False) -> np.ndarray:
+def moment_arms(model: Model, q, *, jit: bool | None = None) -> np.ndarray:
     """Moment arms r = -dl/dq (m for rotational coordinates), shape (N, M, C).
 
     Positive: tension drives the coordinate positive (OpenSim's sign)."""
     return evaluate_geometry(compile_model(model, jit=jit), as_postures(model, q))[1]
 
 
-def lengths_and_moment_arms(model: Model, q, *, jit: bool = False,
+def lengths_and_moment_arms(model: Model, q, *, jit: bool | None = None,
                             check_surfaces: bool = False) -> PathGeometry:
     """Both at once (one evaluation): lengths (N, M) in m and moment arms (N, M, C), as a
     pair with ``checks`` (:class:`PathGeometry`); each repaired or flagged muscle is named in a

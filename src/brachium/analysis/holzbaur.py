@@ -256,7 +256,7 @@ def available_protocols(model: Model, protocols=HOLZBAUR_PROTOCOLS
 
 
 def strength_curves(model: Model, protocols: Mapping[str, Protocol] | None = None, *,
-                    jit: bool = False) -> dict[str, ProtocolResult]:
+                    jit: bool | None = None) -> dict[str, ProtocolResult]:
     """Run the paper's protocols that ``model`` can run (or the given ones); name -> result."""
     chosen = available_protocols(model)[0] if protocols is None else protocols
     return {name: run_protocol(model, p, jit=jit) for name, p in chosen.items()}

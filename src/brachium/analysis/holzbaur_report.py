@@ -110,7 +110,7 @@ def write_holzbaur_report(model: Model | str, out: str | Path, *,
                           opensim: OpenSimValues | None = None, exclude: Sequence[str] = (),
                           scapula_fixed: bool = False,
                           progress: Callable[[str], None] | None = None,
-                          jit: bool = False) -> HolzbaurReport:
+                          jit: bool | None = None) -> HolzbaurReport:
     """Run the paper's analyses that ``model`` supports (without the muscles in ``exclude``)
     and write the report into ``out``. scapula_fixed: also the moment arms with the shoulder
     girdle held (the paper's method for Fig. 2, which then shows them; costs a second compile

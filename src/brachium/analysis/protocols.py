@@ -141,7 +141,7 @@ class ProtocolResult(Result):
 
 
 def run_protocol(model: Model, protocol: Protocol, angles_deg=None, *,
-                 jit: bool = False) -> ProtocolResult:
+                 jit: bool | None = None) -> ProtocolResult:
     """Every muscle at the protocol's activation, fibres equilibrated at zero velocity; the
     moment sums the muscles whose moment arm points in the protocol's direction (antagonists
     taken as inactive), or every muscle for a ``net`` protocol."""

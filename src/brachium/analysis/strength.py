@@ -102,13 +102,13 @@ def _default_groups(model: Model, arms: np.ndarray, coordinate: str) -> dict[str
 
 def max_isometric_moment(model: Model, q, coordinate: str, *, activations=None,
                          groups: Mapping[str, list[str]] | None = None,
-                         jit: bool = False) -> IsometricStrength:
+                         jit: bool | None = None) -> IsometricStrength:
     """Isometric moment of every muscle about ``coordinate`` at postures q (N, C), rad.
 
     activations: None (all 1), a mapping muscle -> a, or an array broadcastable to (N, M).
     groups: name -> muscle names; default groups muscles by the sign of their mean moment arm
     ("flexors"/"extensors" for a coordinate whose name contains "flex", else
-    "positive"/"negative"). jit=True: native geometry code (see ``compile_model``)."""
+    "positive"/"negative"). ``jit``: native geometry code (see ``compile_model``)."""
     q = as_postures(model, q)
     column = model.coordinate_index(coordinate)
     geometry = checked_geometry(compile_model(model, jit=jit), q)

@@ -20,6 +20,10 @@ def _megabytes(size: int) -> str:
     return f"{size / 1e6:.1f} MB"
 
 
+def _entries(n: int) -> str:
+    return f"{n} entr{'y' if n == 1 else 'ies'}"
+
+
 @command(cache_app)
 def info():
     """Where the cache is, this machine's environment, and what it holds.
@@ -33,7 +37,7 @@ def info():
                f"{environment['compiler']}, cpu {environment['cpu']}")
     found = cache.entries(root)
     own = [(path, record) for env, path, record in found if env == key]
-    typer.echo(f"  {len(own)} libraries, {_megabytes(sum(p.stat().st_size for p, _ in own))}")
+    typer.echo(f"  {_entries(len(own))}, {_megabytes(sum(p.stat().st_size for p, _ in own))}")
     for path, record in own:
         built = f"built in {record['seconds']:.1f} s" if "seconds" in record else "no record"
         typer.echo(f"  {path.name}  {_megabytes(path.stat().st_size)}  {built}  "
@@ -41,7 +45,7 @@ def info():
     others = [path for env, path, _ in found if env != key]
     if others:
         typer.echo(f"other environments: {len({p.parent.name for p in others})} "
-                   f"({len(others)} libraries, {_megabytes(sum(p.stat().st_size for p in others))}"
+                   f"({_entries(len(others))}, {_megabytes(sum(p.stat().st_size for p in others))}"
                    "), not used here")
 
 
@@ -57,8 +61,8 @@ def clear():
 
 @command(cache_app)
 def warm(model: str = typer.Argument(..., help=MODEL_HELP)):
-    """Build a model's compiled muscle geometry now (lengths and moment arms, jit=True), so
-    that later processes start at once.
+    """Build a model's compiled muscle geometry now (lengths and moment arms) and static
+    optimization's muscle strengths, so that later processes run compiled code by default.
 
     Example: brachium cache warm ../shared/reference/models/arm26.osim
     """
@@ -69,3 +73,18 @@ def warm(model: str = typer.Argument(..., help=MODEL_HELP)):
     compiled = compile_model(m, jit=True)
     typer.echo(f"{m.name}: muscle geometry ready ({compiled.backend}) in "
                f"{time.perf_counter() - started:.1f} s; cache {cache.cache_dir()}")
+    if _warm_strength(m):
+        typer.echo(f"{m.name}: static optimization's muscle strengths ready in "
+                   f"{time.perf_counter() - started:.1f} s")
+
+
+def _warm_strength(model) -> bool:
+    """Compile static optimization's rigid-tendon strengths of the model's muscles where they
+    are defined and this machine runs four-lane code; whether it did."""
+    from ..errors import ModelError
+    from ..load_sharing.strength import _native_strength
+
+    try:
+        return _native_strength(tuple(model.muscles)) is not None
+    except ModelError:                     # a muscle family without rigid-tendon strength
+        return False

@@ -372,3 +372,4 @@ from . import cache as _cache  # noqa: E402,F401  (registers cache info|clear|wa
 from . import emg as _emg  # noqa: E402,F401  (registers emg process)
 from . import load_sharing as _load_sharing  # noqa: E402,F401  (registers so)
 from . import motion as _motion  # noqa: E402,F401  (registers ik, id, forward)
+from . import opensim_compat as _opensim_compat  # noqa: E402,F401  (registers opensim-compat)

@@ -57,7 +57,7 @@ def joint_reaction_forces(model: Model, motion, forces: pd.DataFrame,
 
 def joint_reactions(model: Model, states: MotionStates, muscle_forces: np.ndarray,
                     joints: list[str] | None = None, *, expressed_in: str = "ground",
-                    jit: bool = False, terms: dict | None = None) -> pd.DataFrame:
+                    jit: bool | None = None, terms: dict | None = None) -> pd.DataFrame:
     """Reaction loads per frame of ``states`` for ``muscle_forces`` (N, M) in N. Columns
     ``<joint>_on_<child>_in_<frame>_{fx,fy,fz,mx,my,mz,px,py,pz}`` (N, N·m, m; p: the point,
     in ground). ``terms``: a cache joint → :func:`reaction_terms` (for these states and
@@ -88,7 +88,7 @@ def joint_reactions(model: Model, states: MotionStates, muscle_forces: np.ndarra
 
 
 def reaction_terms(model: Model, joint_name: str, states: MotionStates,
-                   expressed_in: str = "ground", jit: bool = False):
+                   expressed_in: str = "ground", jit: bool | None = None):
     """The reaction load is affine in the muscle forces f: load = base + per_force @ f. Returns
     base (N, 6: moment then force, N·m and N), per_force (N, 6, M) and the point (N, 3, in
     ground), with the load in the axes of ``expressed_in``."""

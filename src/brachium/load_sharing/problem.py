@@ -74,10 +74,10 @@ class LoadSharingProblem:
 def build_problem(model: Model, states: MotionStates, *, cost: str = "stress",
                   strength: str | None = None, passive: bool = False,
                   activation_floor: float | None = None,
-                  reserves: float | dict[str, float] | None = None, jit: bool = False
+                  reserves: float | dict[str, float] | None = None, jit: bool | None = None
                   ) -> LoadSharingProblem:
     """The problem at every frame of ``states`` (``motion.inverse_dynamics.motion_states``);
-    ``jit``: muscle geometry as machine code (``compile_model``)."""
+    ``jit``: muscle geometry as machine code (``compile_model``; None: where cached)."""
     if cost not in COSTS:
         raise InputError(f"cost '{cost}': expected one of {COSTS}")
     strength = strength or ("rigid_tendon" if cost == "activation" else "max_isometric")

@@ -168,7 +168,7 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
                         reserves: float | dict[str, float] | None = None,
                         stability: Glenoid | None = None, stability_mode: str = "hard",
                         lowpass_hz: float | None = 6.0, epsilon_tolerance: float = 1e-4,
-                        emg_max_gap: float = EMG_MAX_GAP, jit: bool = False,
+                        emg_max_gap: float = EMG_MAX_GAP, jit: bool | None = None,
                         check_range: bool = True,
                         progress: Callable[[int, int], None] | None = None
                         ) -> StaticOptimizationResult:
@@ -182,7 +182,8 @@ def static_optimization(model: Model, motion: pd.DataFrame | str | Path, *,
     :class:`~.stability.Glenoid`, its cone imposed as a hard constraint
     (``stability_mode="hard"``), a penalised soft one (``"soft"``), or only reported
     (``"report"``); the stability ratio per frame is in ``stability_ratio``. ``jit``: muscle
-    geometry as machine code (worth it for long motions and large models; cached on disk).
+    geometry and strength as machine code (True: compiled where needed, worth it for long
+    motions and large models; cached on disk; None, the default: where the cache has it).
     Inputs are checked first (:mod:`brachium.validation`): the motion's columns, units and
     ranges (``check_range=False`` takes frames beyond the ranges as they are), EMG within 0..1
     over the whole motion, the options."""

@@ -29,7 +29,10 @@ from ..muscle.pennation import fiber_length_from_projection, pennation_angle
 from ..native import native_or_warn
 from ..native.batch import map_frames
 from ..native.cache import digest, source_digest
-from ..native.simd import remembered_machine_code
+from ..native.mode import jit_choice
+from ..native.simd import recalled_machine_code, remembered_machine_code
+
+STRENGTH_INDEX = "strength_index"
 
 
 def compliant_tendon_strength(muscles: list[Muscle], mt_length) -> tuple[np.ndarray, np.ndarray]:
@@ -47,13 +50,19 @@ def compliant_tendon_strength(muscles: list[Muscle], mt_length) -> tuple[np.ndar
     return full.tendon_force - rest.tendon_force, rest.tendon_force
 
 
-def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed, *, jit: bool = False
-                          ) -> tuple[np.ndarray, np.ndarray]:
+def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed, *,
+                          jit: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(active strength, passive force) in N, both (N, M), from muscle–tendon lengths (m) and
     lengthening speeds (m/s), each (N, M): one mapped call of :func:`_strength_function`, or
-    with ``jit`` its four-lane machine code where AVX2 is available (compiled once, cached)."""
+    with ``jit`` its four-lane machine code where AVX2 is available (compiled once, cached);
+    by default that code where the cache has it (:mod:`brachium.native.mode`)."""
     shape = np.shape(mt_length)
-    native = native_or_warn(_native_strength(tuple(muscles)), "muscle strength") if jit else None
+    choice = jit_choice(jit)
+    if choice is None:
+        native = recalled_machine_code(STRENGTH_INDEX, _strength_key(tuple(muscles)))
+    else:
+        native = (native_or_warn(_native_strength(tuple(muscles)), "muscle strength")
+                  if choice else None)
     if native is not None:
         active, passive = native(np.reshape(mt_length, (-1, shape[-1])),
                                  np.reshape(mt_speed, (-1, shape[-1])))
@@ -66,8 +75,13 @@ def rigid_tendon_strength(muscles: list[Muscle], mt_length, mt_speed, *, jit: bo
 def _native_strength(muscles: tuple[Muscle, ...]):
     """Machine code of :func:`_strength_function`, found again from the muscles alone by a later
     process (building the expressions of Millard curves takes seconds on MoBL-ARMS)."""
-    key = digest(repr(muscles), source_digest())
-    return remembered_machine_code("strength_index", key, lambda: _strength_function(muscles))
+    return remembered_machine_code(STRENGTH_INDEX, _strength_key(muscles),
+                                   lambda: _strength_function(muscles))
+
+
+@functools.lru_cache(maxsize=16)
+def _strength_key(muscles: tuple[Muscle, ...]) -> str:
+    return digest(repr(muscles), source_digest())
 
 
 @functools.lru_cache(maxsize=16)

@@ -19,8 +19,6 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import pandas as pd
-from scipy.integrate import solve_ivp
-from scipy.interpolate import interp1d
 
 from ..compile import compile_model
 from ..dynamics import compile_dynamics, free_coordinates
@@ -232,6 +230,8 @@ def _compiled_loop_available() -> bool:
 def _control_pieces(excite, knots, times) -> tuple[np.ndarray, np.ndarray]:
     """The output times and knots within them (s), and the excitations as u = c0 + c1 t on
     each interval between them, linear between their samples: (grid, (c0; c1) per interval)."""
+    from scipy.interpolate import interp1d
+
     grid = np.union1d(times, knots[(knots > times[0]) & (knots < times[-1])])
     values = (excite(grid) if isinstance(excite, interp1d)     # a table: all times at once
               else np.array([excite(t) for t in grid]))
@@ -305,6 +305,8 @@ def _integrator(run, method: str, grid: tuple | None) -> ca.Function:
 
 def _scipy(run, method, excite, x0, times):
     """States at ``times`` by SciPy's ``solve_ivp`` (partial where it stops early)."""
+    from scipy.integrate import solve_ivp
+
     model, floor, actuators, jit, rtol, atol = run
     system = muscle_driven_ode(model, floor, actuators)
     rhs = _native_rhs(model, floor, actuators) if jit else system.rhs
@@ -414,6 +416,8 @@ def _excitation_function(model: Model, excitations: Excitations, reserves=(),
     table = (read_storage(input_file(excitations, "excitations"))
              if isinstance(excitations, str | Path) else excitations)
     table = check_excitation_table(table, muscles, reserves, span)
+    from scipy.interpolate import interp1d
+
     values, knots = table[muscles + reserves].to_numpy(float), table.index.to_numpy(float)
     return interp1d(knots, values, axis=0, bounds_error=False,
                     fill_value=(values[0], values[-1]), assume_sorted=True), knots

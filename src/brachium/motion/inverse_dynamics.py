@@ -116,10 +116,10 @@ def generalized_force_label(model: Model, coordinate: str) -> str:
 
 
 def _derivatives(times, q, lowpass_hz, smoothing, source):
-    from scipy.interpolate import make_smoothing_spline  # on first use: importing scipy costs ~0.5 s
     if smoothing == "opensim":
         return differentiate(times, q, lowpass_hz=lowpass_hz, what=source)
     if smoothing == "spline":
+        from scipy.interpolate import make_smoothing_spline  # on first use: ~0.5 s to import
         times = check_times(times, source, minimum=MIN_FRAMES)
         splines = [make_smoothing_spline(times, column) for column in q.T]
         return tuple(np.column_stack([s(times, k) for s in splines]) for k in range(3))

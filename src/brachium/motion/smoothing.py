@@ -47,8 +47,10 @@ def butterworth3(values: np.ndarray, dt: float, cutoff: float) -> np.ndarray:
 
     def one_pass(x):
         """y = x for the first 3 samples, then the recursion (numerator a, denominator b)."""
-        from scipy.signal import lfilter  # on first use: importing scipy costs ~0.5 s
         x = np.asarray(x, float).reshape(len(x), -1)
+        if len(x) <= LOOP_SAMPLES:
+            return _recursion(x, a, b)
+        from scipy.signal import lfilter  # on first use: importing scipy costs ~0.5 s
         past = x[2::-1]                          # the first 3 samples, latest first
         # lfilter's state after inputs = outputs = past (scipy.signal.lfiltic, all columns)
         state = np.stack([sum((a[i] - b[i]) * past[i - m - 1] for i in range(m + 1, 4))
@@ -58,6 +60,21 @@ def butterworth3(values: np.ndarray, dt: float, cutoff: float) -> np.ndarray:
 
     shape = np.shape(values)
     return one_pass(one_pass(values)[::-1])[::-1].reshape(shape)
+
+
+LOOP_SAMPLES = 4096
+"""Samples up to which a filter pass runs as a loop here: importing SciPy's filters (~0.6 s)
+costs more than the loop on a motion's few thousand samples."""
+
+
+def _recursion(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """OpenSim's loop: y = x for the first 3 samples (rows), then
+    y[n] = sum a[i] x[n - i] - sum b[i] y[n - i]."""
+    y = x.copy()
+    for n in range(3, len(x)):
+        y[n] = (a[0] * x[n] + a[1] * x[n - 1] + a[2] * x[n - 2] + a[3] * x[n - 3]
+                - b[1] * y[n - 1] - b[2] * y[n - 2] - b[3] * y[n - 3])
+    return y
 
 
 def differentiate(times: np.ndarray, values: np.ndarray, *, lowpass_hz: float | None = 6.0,

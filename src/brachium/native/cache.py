@@ -41,7 +41,7 @@ from ..io.atomic import umask
 CACHE = "BRACHIUM_CACHE"
 """Environment variable: the cache folder (default ``~/.cache/brachium``)."""
 COMPILERS = ("gcc", "cc", "clang")
-LIBRARY, RECORD, LOCK = ".so", ".json", ".lock"
+LIBRARY, FUNCTION, RECORD, LOCK = ".so", ".casadi", ".json", ".lock"
 T = TypeVar("T")
 
 
@@ -115,21 +115,29 @@ def recorded_library(stem: str) -> Path:
     entry = find_entry(name, key)
     if entry is None:
         raise KeyError(stem)
-    return entry.library
+    return entry.path
+
+
+def recalled(name: str, key: str, load: Callable[[dict], T]) -> T | None:
+    """What the index record ``name_key`` describes, by ``load(record)``, where the record is
+    there and every library it names is still valid (:func:`recorded_library`); else None."""
+    record = read_record(name, key)
+    if record is None:
+        return None
+    try:
+        return load(record)
+    except (KeyError, OSError, TypeError, ValueError):
+        return None                            # a library gone or corrupt
 
 
 def remembered(name: str, key: str, load: Callable[[dict], T], build: Callable[[], tuple[T, dict]]
                ) -> T:
-    """What the index record ``name_key`` describes, by ``load(record)`` where every library it
-    names is still valid (:func:`recorded_library`); else ``build()`` -> (value, record), the
-    record written for later processes. ``key`` must cover everything the value depends on,
-    brachium's source included (:func:`source_digest`)."""
-    record = read_record(name, key)
-    if record is not None:
-        try:
-            return load(record)
-        except (KeyError, OSError, TypeError, ValueError):
-            pass                               # a library gone or corrupt: build again
+    """:func:`recalled`, or where the cache has nothing valid ``build()`` -> (value, record),
+    the record written for later processes. ``key`` must cover everything the value depends
+    on, brachium's source included (:func:`source_digest`)."""
+    value = recalled(name, key, load)
+    if value is not None:
+        return value
     value, record = build()
     write_record(name, key, record)
     return value
@@ -159,17 +167,17 @@ def digest(*parts: str | bytes) -> str:
 
 @dataclass(frozen=True)
 class Entry:
-    """One compiled library in the cache and its record."""
+    """One entry of the cache (a compiled library or a serialized function) and its record."""
 
-    library: Path
+    path: Path
 
     @property
     def record(self) -> Path:
-        return self.library.with_suffix(RECORD)
+        return self.path.with_suffix(RECORD)
 
     def valid(self) -> bool:
-        """The library exists and matches its record (size and SHA-256)."""
-        return _matches_record(self.library, self.record)
+        """The file exists and matches its record (size and SHA-256)."""
+        return _matches_record(self.path, self.record)
 
     def read_record(self) -> dict:
         try:
@@ -178,30 +186,32 @@ class Entry:
             return {}
 
 
-def find_entry(name: str, key: str) -> Entry | None:
-    """The valid entry ``name_key`` of this environment, in the cache or this process's fallback
-    folder; None if there is none."""
+def find_entry(name: str, key: str, suffix: str = LIBRARY) -> Entry | None:
+    """The valid entry ``name_key`` of this environment (a library, or with ``suffix``
+    :data:`FUNCTION` a serialized function), in the cache or this process's fallback folder;
+    None if there is none."""
     for folder in _folders():
-        entry = Entry(folder / f"{name}_{key}{LIBRARY}")
+        entry = Entry(folder / f"{name}_{key}{suffix}")
         if entry.valid():
             return entry
     return None
 
 
-def build_entry(name: str, key: str, build: Callable[[Path], Path], what: str) -> Path:
-    """The library of entry ``name_key``: found, or built by ``build(tmp)`` (which writes into
-    the temporary folder ``tmp`` and returns the library it made) under the entry's lock, then
+def build_entry(name: str, key: str, build: Callable[[Path], Path], what: str,
+                suffix: str = LIBRARY) -> Path:
+    """The file of entry ``name_key``: found, or built by ``build(tmp)`` (which writes into
+    the temporary folder ``tmp`` and returns the file it made) under the entry's lock, then
     published whole. ``what`` says what is built, for messages."""
-    found = find_entry(name, key)
+    found = find_entry(name, key, suffix)
     if found is not None:
-        return found.library
+        return found.path
     folder = _writable_folder()
-    entry = Entry(folder / f"{name}_{key}{LIBRARY}")
+    entry = Entry(folder / f"{name}_{key}{suffix}")
     with _locked(folder / f"{name}_{key}{LOCK}", what):
         if entry.valid():                          # built by another process meanwhile
-            return entry.library
-        if entry.library.exists():
-            warnings.warn(f"cache entry {entry.library} does not match its record (truncated or "
+            return entry.path
+        if entry.path.exists():
+            warnings.warn(f"cache entry {entry.path} does not match its record (truncated or "
                           f"corrupt); rebuilding it", CacheWarning, stacklevel=3)
         started = time.perf_counter()
         with tempfile.TemporaryDirectory(dir=folder, prefix=".building-") as tmp:
@@ -212,9 +222,23 @@ def build_entry(name: str, key: str, build: Callable[[Path], Path], what: str) -
                 "seconds": round(time.perf_counter() - started, 3), "built": time.time(),
                 **environment()}, indent=1))
             os.chmod(built, 0o777 & ~umask())
-            os.replace(built, entry.library)
+            os.replace(built, entry.path)
             os.replace(record, entry.record)
-    return entry.library
+    return entry.path
+
+
+def remembered_function(name: str, key: str, build: Callable[[], ca.Function], what: str
+                        ) -> ca.Function:
+    """A CasADi function kept serialized in the cache as entry ``name_key``: loaded (a few ms)
+    where it is there, else ``build()`` and saved. For functions that are slow to build but
+    not worth compiling (a model's path-repair candidates); ``key`` must cover everything the
+    function depends on, brachium's source included (:func:`source_digest`)."""
+    def save(tmp: Path) -> Path:
+        target = tmp / f"function{FUNCTION}"
+        build().save(str(target))
+        return target
+
+    return ca.Function.load(str(build_entry(name, key, save, what, FUNCTION)))
 
 
 def write_record(name: str, key: str, data: dict) -> None:
@@ -241,12 +265,12 @@ def read_record(name: str, key: str) -> dict | None:
 
 
 def entries(root: Path | None = None) -> list[tuple[str, Path, dict]]:
-    """Every library under the cache: (environment key, path, record)."""
+    """Every entry (library or serialized function) under the cache: (environment key, path,
+    record)."""
     root = root or cache_dir()
     found = []
-    for library in sorted(root.glob(f"*/*{LIBRARY}")):
-        entry = Entry(library)
-        found.append((library.parent.name, library, entry.read_record()))
+    for path in sorted([*root.glob(f"*/*{LIBRARY}"), *root.glob(f"*/*{FUNCTION}")]):
+        found.append((path.parent.name, path, Entry(path).read_record()))
     return found
 
 
@@ -323,20 +347,20 @@ def _locked(path: Path, what: str) -> Iterator[None]:
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
-def _matches_record(library: Path, record: Path) -> bool:
+def _matches_record(path: Path, record: Path) -> bool:
     try:
         data = json.loads(record.read_text())
-        if library.stat().st_size != data.get("size"):
+        if path.stat().st_size != data.get("size"):
             return False
     except (OSError, ValueError):
         return False
-    return _verified(library, data.get("sha256"), library.stat().st_mtime_ns)
+    return _verified(path, data.get("sha256"), path.stat().st_mtime_ns)
 
 
 @functools.lru_cache(maxsize=1024)
-def _verified(library: Path, sha256: str | None, mtime_ns: int) -> bool:
-    """The library's SHA-256 is the recorded one (checked once per process and file version)."""
-    return sha256 is not None and _sha256(library) == sha256
+def _verified(path: Path, sha256: str | None, mtime_ns: int) -> bool:
+    """The file's SHA-256 is the recorded one (checked once per process and file version)."""
+    return sha256 is not None and _sha256(path) == sha256
 
 
 def _sha256(path: Path) -> str:

@@ -12,6 +12,7 @@ length, loads the libraries from that record without building an expression.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -19,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 from .batch import BatchFunction, StagedBatch
-from .cache import digest, recorded_library, remembered, source_digest
+from .cache import digest, recalled, recorded_library, remembered, source_digest
 from .simd import LARGE, batch_layout, load_batch, simd_batch
 
 INDEX = "geometry_index"
@@ -37,12 +38,18 @@ class ByMuscle:
         return [out[:, :, :1], out[:, :, 1:]]
 
 
+@functools.lru_cache(maxsize=64)
 def geometry_key(model, prune: bool) -> str:
     """A hash of everything a model's muscle geometry depends on (and the pruning option, and
     brachium's source, :func:`.cache.source_digest`)."""
     paths = tuple((m.name, m.path) for m in model.muscles)
     return digest(repr((model.bodies, model.joints, model.couplers, model.wrap_objects, paths)),
                   repr(prune), source_digest())
+
+
+def recalled_geometry_batch(key: str):
+    """The four-lane geometry recorded under ``key``, or None where the cache has none."""
+    return recalled(INDEX, key, _from_record)
 
 
 def geometry_batch(key: str, expressions: Callable[[], tuple], what: str):

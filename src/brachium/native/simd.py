@@ -30,7 +30,7 @@ import casadi as ca
 import numpy as np
 
 from .batch import LANES, BatchFunction
-from .cache import build_entry, compiler, cpu_features, recorded_library, remembered
+from .cache import build_entry, compiler, cpu_features, recalled, recorded_library, remembered
 from .progress import Build
 
 CHUNK = 1000           # SX instructions per generated C function
@@ -318,6 +318,14 @@ def machine_code(fn: ca.Function):
     if not simd_available():
         return None
     return _packed_code(fn)[0]
+
+
+def recalled_machine_code(name: str, key: str):
+    """The machine code recorded in the index ``name_key`` by :func:`remembered_machine_code`,
+    or None where the cache has none (or this machine cannot run it)."""
+    if not simd_available():
+        return None
+    return recalled(name, key, _code_from_record)
 
 
 def remembered_machine_code(name: str, key: str, build: Callable[[], ca.Function]):

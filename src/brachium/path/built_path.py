@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model import Model, PathWrap
-from .geometry_path import active_wraps
+from .geometry_path import active_wraps, node_layout
 
 
 @dataclass(frozen=True)
@@ -47,9 +47,11 @@ def built_path(model: Model, m: int, q: np.ndarray, kept: tuple[int, ...] | None
     frames are ``model``'s."""
     from ..compile import wrap_subset_nodes
 
-    function, nodes = wrap_subset_nodes(variant or model, m, kept, model if variant else None)
+    function = wrap_subset_nodes(variant or model, m, kept, model if variant else None)
+    n_wraps = len(active_wraps(model, model.muscles[m].path)) if kept is None else len(kept)
+    owners, firsts = node_layout(len(model.muscles[m].path.points), n_wraps)
     values = [np.array(v) for v in function.map(len(q))(q.T)]
-    n, k = len(q), len(nodes.owners)
+    n, k = len(q), len(owners)
     active = values[1].reshape(n, k) > 0.5
     order = np.argsort(np.where(active, values[2].reshape(n, k), np.inf), axis=1, kind="stable")
     wraps = tuple(active_wraps(model, model.muscles[m].path))
@@ -57,4 +59,4 @@ def built_path(model: Model, m: int, q: np.ndarray, kept: tuple[int, ...] | None
                     values[5 + 2 * j].reshape(3, n).T) for j in range(len(wraps)))
     return BuiltPath(values[0].reshape(3, n, k).transpose(1, 2, 0), active,
                      values[3].reshape(n, k), order, np.argsort(order, axis=1),
-                     np.array(nodes.owners), np.array(nodes.firsts), wraps, frames)
+                     np.array(owners), np.array(firsts), wraps, frames)

@@ -200,9 +200,15 @@ def path_nodes(model: Model, path: GeometryPath, poses: dict[str, Transform], q:
             stopped = ca.fmax(stopped, ca.fabs(reported - last) < CONVERGED)
             last = reported
     positions, active, keys, segments = chosen
-    owners = (-1,) * len(points) + tuple(w for w in range(len(wraps)) for _ in range(2))
-    firsts = (False,) * len(points) + (True, False) * len(wraps)
-    return PathNodes(positions, active, keys, segments, owners, firsts)
+    return PathNodes(positions, active, keys, segments, *node_layout(len(points), len(wraps)))
+
+
+def node_layout(n_points: int, n_wraps: int) -> tuple[tuple[int, ...], tuple[bool, ...]]:
+    """(owners, firsts) of :class:`PathNodes` for a path of ``n_points`` points and ``n_wraps``
+    active wraps: the points, then each wrap's two tangent points."""
+    owners = (-1,) * n_points + tuple(w for w in range(n_wraps) for _ in range(2))
+    firsts = (False,) * n_points + (True, False) * n_wraps
+    return owners, firsts
 
 
 def _node_columns(points: list[_Node], placed: dict, n_wraps: int) -> list[ca.SX]:
