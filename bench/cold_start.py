@@ -21,8 +21,7 @@ Cases (the work is the same on both sides):
 brachium runs three ways: ``default, empty cache`` (no options, a new and empty
 ``BRACHIUM_CACHE``: the virtual machine, nothing compiled), ``jit, empty cache`` (``jit=True``:
 the compile; for MoBL-ARMS only with ``--mobl-empty``, about 20 minutes here) and ``default,
-filled cache`` (no options again: the default takes the compiled code from the cache;
-``simulate`` keeps ``jit=False``, so the forward case also runs ``jit, filled cache``).
+filled cache`` (no options again: the default takes the compiled code from the cache).
 """
 
 from __future__ import annotations
@@ -193,8 +192,6 @@ def bench_case(name: str, ref: Path, with_opensim: bool, mobl_empty: bool) -> li
         if mobl_empty or not name.startswith("mobl"):
             rows.append((name, "brachium jit, empty cache", run_fresh(jit, Path(empty))))
             rows.append((name, "brachium default, filled cache", run_fresh(default, Path(empty))))
-            if kind == "forward":                # simulate's default is jit=False
-                rows.append((name, "brachium jit, filled cache", run_fresh(jit, Path(empty))))
     if name.startswith("mobl") and not mobl_empty:     # the user's cache, filled beforehand
         run_fresh(jit)
         rows.append((name, "brachium default, filled cache", run_fresh(default)))

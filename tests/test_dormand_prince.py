@@ -39,7 +39,7 @@ def test_compiled_rk45_takes_scipys_steps_on_the_pendulum():
     assert right_hand_sides(compiled) == reference.nfev
     np.testing.assert_allclose(compiled.states.to_numpy(), reference.y.T, rtol=0, atol=1e-12)
     plain = brachium.simulate(model, none, t_end=1.0, initial=SWING, step=0.03, method="RK45",
-                              rtol=1e-6, atol=1e-9)
+                              rtol=1e-6, atol=1e-9, jit=False)
     np.testing.assert_allclose(compiled.states.to_numpy(), plain.states.to_numpy(), atol=1e-12)
 
 
@@ -66,7 +66,7 @@ def test_compiled_rk45_ends_steps_where_the_controls_bend():
         pendulum(), controls, t_end=1.0, step=step, initial=SWING,
         reserves={"shoulder_motor": ("theta1", 2.0), "elbow_motor": ("theta2", 0.5)}, **options)
     compiled = run(jit=True, method="RK45", rtol=1e-10, atol=1e-12)
-    reference = run(rtol=1e-11, atol=1e-13)
+    reference = run(rtol=1e-11, atol=1e-13, jit=False)
     assert compiled.success and reference.success
     np.testing.assert_allclose(compiled.states.to_numpy(), reference.states.to_numpy(),
                                atol=1e-8)

@@ -139,7 +139,8 @@ def test_energy_is_kinetic_plus_potential():
 def test_compiled_right_hand_side_gives_the_same_motion():
     model = pendulum()
     start = dict(q=[0.8, 0.3], qdot=[0.0, 0.0])
-    plain = simulate(model, lambda t: np.zeros(0), t_end=0.5, initial=start, step=0.05)
+    plain = simulate(model, lambda t: np.zeros(0), t_end=0.5, initial=start, step=0.05,
+                     jit=False)
     compiled = simulate(model, lambda t: np.zeros(0), t_end=0.5, initial=start, step=0.05,
                         jit=True)
     assert compiled.backend == "compiled-loop" and plain.backend == "vm"

@@ -125,3 +125,25 @@ def test_path_functions_are_kept_in_the_cache(arm26, fresh_cache):
     np.testing.assert_array_equal(np.array(straight_lengths(arm26)(q.T)),
                                   np.array(first(q.T)))
     assert saved.stat().st_mtime_ns == stamp
+
+
+def test_the_default_simulation_takes_the_cached_right_hand_side(fresh_cache, c_compiler):
+    """``simulate``: the virtual machine until the compiled right-hand side of this model and
+    these settings is in the cache, then the compiled loop, with the same states."""
+    from brachium.motion.forward import _native_library
+
+    from .test_dynamics import pendulum
+
+    _native_library.cache_clear()
+    run = lambda **options: brachium.simulate(  # noqa: E731
+        pendulum(), lambda t: np.zeros(0), t_end=0.3, step=0.05,
+        initial=dict(q=[0.8, 0.3], qdot=[0.0, 0.0]), **options)
+    assert run().backend == "vm"
+    assert _compiled(fresh_cache) == []
+    compiled = run(jit=True)
+    assert compiled.backend == "compiled-loop"
+    default = run()
+    assert default.backend == "compiled-loop"
+    np.testing.assert_array_equal(default.states.to_numpy(), compiled.states.to_numpy())
+    assert run(jit=False).backend == "vm"
+    _native_library.cache_clear()

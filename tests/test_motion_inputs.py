@@ -123,7 +123,7 @@ def test_compiled_simulation_gives_the_same_states_and_tendon_forces(arm26):
     """jit=True: the right-hand side, the output table's tendon forces and the lengths of the
     initial equilibrium as machine code."""
     excite = lambda t: np.full(6, 0.3 + 0.4 * t)  # noqa: E731
-    plain = brachium.simulate(arm26, excite, t_end=0.2)
+    plain = brachium.simulate(arm26, excite, t_end=0.2, jit=False)
     fast = brachium.simulate(arm26, excite, t_end=0.2, jit=True)
     assert plain.success and fast.success
     assert fast.backend != "vm" and plain.backend == "vm"    # the loop, or its restarts

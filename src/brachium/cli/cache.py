@@ -60,9 +60,12 @@ def clear():
 
 
 @command(cache_app)
-def warm(model: str = typer.Argument(..., help=MODEL_HELP)):
-    """Build a model's compiled muscle geometry now (lengths and moment arms) and static
-    optimization's muscle strengths, so that later processes run compiled code by default.
+def warm(model: str = typer.Argument(..., help=MODEL_HELP),
+         forward: bool = typer.Option(False, "--forward", help="Also the forward simulation's "
+                                      "right-hand side (default settings; ~1.5 min for arm26).")):
+    """Build a model's compiled muscle geometry now (lengths and moment arms), static
+    optimization's muscle strengths and, with --forward, the forward simulation's right-hand
+    side, so that later processes run compiled code by default.
 
     Example: brachium cache warm ../shared/reference/models/arm26.osim
     """
@@ -75,6 +78,12 @@ def warm(model: str = typer.Argument(..., help=MODEL_HELP)):
                f"{time.perf_counter() - started:.1f} s; cache {cache.cache_dir()}")
     if _warm_strength(m):
         typer.echo(f"{m.name}: static optimization's muscle strengths ready in "
+                   f"{time.perf_counter() - started:.1f} s")
+    if forward:
+        from ..motion.forward import _native_library
+
+        _native_library(m, True, ())
+        typer.echo(f"{m.name}: the forward right-hand side ready in "
                    f"{time.perf_counter() - started:.1f} s")
 
 

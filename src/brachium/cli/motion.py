@@ -102,8 +102,9 @@ def forward(
     step: float = typer.Option(0.01, help="Output interval (s)."),
     method: str = typer.Option("adams", help="adams or bdf (CVODES), or a SciPy solve_ivp "
                                "method (BDF, LSODA, RK45, ...; RK45 with --jit runs compiled)."),
-    jit: bool = typer.Option(False, help="Compile the right-hand side to machine code (once; "
-                             "cached)."),
+    jit: bool = typer.Option(None, "--jit/--no-jit", help="Compile the right-hand side to "
+                             "machine code (once; cached) / keep the virtual machine; default: "
+                             "compiled where the cache has it."),
     output: Path = typer.Option(Path("forward"), *OUTPUT, help="Folder for states.sto and "
                                 "muscles.sto."),
 ):

@@ -97,7 +97,7 @@ class SimulationResult(Result):
 def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: float = 0.0,
              initial: dict | None = None, step: float = 0.01, rtol: float = 1e-6,
              atol: float = 1e-8, method: str = "adams", excitation_floor: bool = True,
-             jit: bool = False, reserves: dict[str, tuple[str, float]] | None = None
+             jit: bool | None = None, reserves: dict[str, tuple[str, float]] | None = None
              ) -> SimulationResult:
     """Integrate from ``t_start`` to ``t_end`` (s); results every ``step`` s. ``initial`` may set
     ``q`` and ``qdot`` (free coordinates, rad), ``activation`` (per muscle) and ``fiber_length``
@@ -115,7 +115,10 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     sampled at the output times (SciPy methods call it at every step).
     ``excitation_floor=False`` integrates activation as OpenSim 4.6 does (excitation not
     clamped at the minimum activation; see ``activation_rate_thelen``). ``jit=True`` compiles
-    the right-hand side to machine code (about a minute for arm26, once; cached on disk).
+    the right-hand side to machine code (about a minute for arm26, once; cached on disk);
+    ``jit=False`` keeps CasADi's virtual machine; the default takes the compiled right-hand side
+    where the cache holds it for this model and these settings (:mod:`brachium.native.mode`;
+    ``brachium cache warm MODEL --forward``).
     ``reserves``: coordinate actuators, ``{name: (coordinate, optimal force)}``, each adding
     control × optimal force (N·m or N, control unbounded) to a free coordinate; their controls
     come after the muscles' (a callable returns them last, a table names them)."""
@@ -131,7 +134,7 @@ def simulate(model: Model, excitations: Excitations, *, t_end: float, t_start: f
     first = excite(t_start)                     # checks the excitations before building
     _check_initial(model, initial or {})
     check_supported(model)
-    jit = jit and _native_available()
+    jit = _use_compiled(jit, model, excitation_floor, actuators)
     compiled = _native(model, excitation_floor, actuators) if jit else None
     x0 = _initial_state(model, first[:len(model.muscles)], initial or {}, compiled)
     run = (model, excitation_floor, actuators, jit, rtol, atol)
@@ -169,6 +172,19 @@ def _output_times(t_start: float, t_end: float, step: float) -> np.ndarray:
 
 MAX_OUTPUT_TIMES = 1_000_000
 """Output times a simulation may have (a typo in ``step`` must not hang)."""
+
+
+def _use_compiled(jit: bool | None, model: Model, excitation_floor: bool, actuators: tuple
+                  ) -> bool:
+    """Whether the run takes the compiled right-hand side: as ``jit`` says (where a compiler
+    is there), by default where the cache already holds it."""
+    from ..native import compiler
+    from ..native.mode import jit_choice
+
+    choice = jit_choice(jit)
+    if choice is None:
+        return compiler() is not None and _cached_library(model, excitation_floor, actuators)
+    return choice and _native_available()
 
 
 def _native_available() -> bool:
@@ -357,14 +373,31 @@ def _native(model: Model, excitation_floor: bool, actuators: tuple) -> ca.Functi
 def _native_library(model: Model, excitation_floor: bool, actuators: tuple) -> Path:
     """The shared library of :func:`_native`'s function ``rhs``; a later process finds it from
     the model and settings without building the expressions (:func:`.native.cache.remembered`)."""
-    from ..native.cache import digest, recorded_library, remembered, source_digest
+    from ..native.cache import recorded_library, remembered
 
     def build():
         library = _build_native_library(model, excitation_floor, actuators)
         return library, {"entry": library.stem}
 
-    key = digest(repr((model, excitation_floor, actuators)), source_digest())
-    return remembered("rhs_index", key, lambda record: recorded_library(record["entry"]), build)
+    return remembered(RHS_INDEX, _rhs_key(model, excitation_floor, actuators),
+                      lambda record: recorded_library(record["entry"]), build)
+
+
+def _cached_library(model: Model, excitation_floor: bool, actuators: tuple) -> bool:
+    """Whether the cache holds :func:`_native_library` for this model and these settings."""
+    from ..native.cache import recalled, recorded_library
+
+    return recalled(RHS_INDEX, _rhs_key(model, excitation_floor, actuators),
+                    lambda record: recorded_library(record["entry"])) is not None
+
+
+RHS_INDEX = "rhs_index"
+
+
+def _rhs_key(model: Model, excitation_floor: bool, actuators: tuple) -> str:
+    from ..native.cache import digest, source_digest
+
+    return digest(repr((model, excitation_floor, actuators)), source_digest())
 
 
 def _build_native_library(model: Model, excitation_floor: bool, actuators: tuple) -> Path:
