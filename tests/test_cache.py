@@ -357,3 +357,33 @@ def test_a_filled_cache_gives_the_strength_code_without_building_it(arm26, simd)
     assert result["built"] == 0
     for theirs, mine in zip(result["out"], ours, strict=True):
         np.testing.assert_allclose(theirs, mine, rtol=0, atol=1e-9)
+
+
+def test_prune_removes_what_was_not_used_and_keeps_what_was(fresh_cache, c_compiler):
+    """Entries not used for the given days go (library, record, lock), with index records and
+    build folders a killed process left; an entry used since is kept, its use marked on its
+    record; what was pruned is built again when needed."""
+    from typer.testing import CliRunner
+
+    from brachium.cli.main import app
+
+    old, used = c_library("twice", SOURCE), c_library("thrice", SOURCE.replace("2 *", "3 *"))
+    cache.write_record("some_index", "k", {"entry": old.stem})
+    folder = old.parent
+    (folder / ".building-left").mkdir()
+    month_ago = time.time() - 40 * 24 * 3600
+    for path in [*folder.glob("*.json"), folder / ".building-left"]:
+        os.utime(path, (month_ago, month_ago))
+    name, _, key = used.stem.rpartition("_")
+    assert cache.find_entry(name, key) is not None        # a use marks the record
+    assert used.with_suffix(".json").stat().st_mtime > month_ago + 24 * 3600
+    listed = CliRunner().invoke(app, ["cache", "info"])
+    assert "2 entries not used for 30 days" in listed.output, listed.output
+    shown = CliRunner().invoke(app, ["cache", "prune", "--days", "30"])
+    assert shown.exit_code == 0, shown.output
+    assert "2 entries not used for 30 days" in shown.output
+    assert not old.exists() and not old.with_suffix(".json").exists()
+    assert not old.with_suffix(".lock").exists() and not (folder / ".building-left").exists()
+    assert cache.read_record("some_index", "k") is None
+    assert used.exists() and _twice(used) == 4.5
+    assert _twice(c_library("twice", SOURCE)) == 3.0          # built again

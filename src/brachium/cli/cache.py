@@ -20,6 +20,9 @@ def _megabytes(size: int) -> str:
     return f"{size / 1e6:.1f} MB"
 
 
+PRUNE_DAYS = 30
+
+
 def _entries(n: int) -> str:
     return f"{n} entr{'y' if n == 1 else 'ies'}"
 
@@ -42,11 +45,30 @@ def info():
         built = f"built in {record['seconds']:.1f} s" if "seconds" in record else "no record"
         typer.echo(f"  {path.name}  {_megabytes(path.stat().st_size)}  {built}  "
                    f"{record.get('what', '')}")
+    stale = cache.unused(PRUNE_DAYS, root)
+    if stale:
+        size = sum(p.stat().st_size for r in stale for p in
+                   (r, r.with_suffix(cache.LIBRARY), r.with_suffix(cache.FUNCTION)) if p.exists())
+        typer.echo(f"  {_entries(len(stale))} not used for {PRUNE_DAYS} days, {_megabytes(size)}"
+                   " (brachium cache prune)")
     others = [path for env, path, _ in found if env != key]
     if others:
         typer.echo(f"other environments: {len({p.parent.name for p in others})} "
                    f"({_entries(len(others))}, {_megabytes(sum(p.stat().st_size for p in others))}"
                    "), not used here")
+
+
+@command(cache_app)
+def prune(days: float = typer.Option(PRUNE_DAYS, "--days", min=0.0,
+                                     help="Remove what was not used for this many days.")):
+    """Remove the entries not used for --days days (every environment): those of older
+    brachium versions, of models no longer used, of other machines.
+
+    Example: brachium cache prune --days 30
+    """
+    removed, freed = cache.prune(days)
+    typer.echo(f"pruned {cache.cache_dir()}: {removed} entries not used for {days:g} days, "
+               f"{_megabytes(freed)} freed")
 
 
 @command(cache_app)

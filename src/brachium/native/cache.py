@@ -193,6 +193,7 @@ def find_entry(name: str, key: str, suffix: str = LIBRARY) -> Entry | None:
     for folder in _folders():
         entry = Entry(folder / f"{name}_{key}{suffix}")
         if entry.valid():
+            _used(entry.record)
             return entry
     return None
 
@@ -256,7 +257,9 @@ def read_record(name: str, key: str) -> dict | None:
     for folder in _folders():
         path = folder / f"{name}_{key}{RECORD}"
         try:
-            return json.loads(path.read_text())
+            record = json.loads(path.read_text())
+            _used(path)
+            return record
         except FileNotFoundError:
             continue
         except (OSError, ValueError):
@@ -288,6 +291,53 @@ def clear(root: Path | None = None) -> int:
         else:
             path.unlink(missing_ok=True)
     return freed
+
+
+USE_MARK = 24 * 3600
+"""Seconds after which a use of an entry is marked again (its record's modification time)."""
+
+
+def _used(record: Path) -> None:
+    """Mark the entry of ``record`` as used now (at most once a day; not in a read-only cache),
+    for :func:`prune`."""
+    try:
+        if time.time() - record.stat().st_mtime > USE_MARK:
+            os.utime(record)
+    except OSError:
+        pass
+
+
+def unused(days: float, root: Path | None = None) -> list[Path]:
+    """The records of the entries not used for ``days`` days (what :func:`prune` removes)."""
+    cutoff = time.time() - days * 24 * 3600
+    found = []
+    for record in sorted((root or cache_dir()).glob(f"*/*{RECORD}")):
+        try:
+            if record.stat().st_mtime < cutoff:
+                found.append(record)
+        except OSError:
+            continue
+    return found
+
+
+def prune(days: float, root: Path | None = None) -> tuple[int, int]:
+    """Remove the entries (libraries, serialized functions, index records, with their records
+    and locks) not used for ``days`` days, and build folders left by a killed process; returns
+    (entries removed, bytes freed). A process that still needs a removed entry builds it
+    again."""
+    root = root or cache_dir()
+    removed = freed = 0
+    for record in unused(days, root):
+        files = [record.with_suffix(s) for s in (LIBRARY, FUNCTION, LOCK)] + [record]
+        freed += sum(_size(f) for f in files if f.exists())
+        for f in files:
+            f.unlink(missing_ok=True)
+        removed += 1
+    for folder in root.glob("*/.building-*"):
+        if folder.stat().st_mtime < time.time() - USE_MARK:
+            freed += _size(folder)
+            shutil.rmtree(folder, ignore_errors=True)
+    return removed, freed
 
 
 def _size(path: Path) -> int:
