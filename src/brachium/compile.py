@@ -293,13 +293,14 @@ def wrap_subset_geometry(model: Model, m: int, kept: tuple[int, ...],
     q (C) -> (length (m), moment arms (1 x C)), under the segment filters :func:`compile_model`
     uses for ``original`` (default ``model``; a variant of it with other wrap quadrants keeps
     them); the candidates :mod:`brachium.path_checks` repairs with. Kept in the cache
-    (:func:`~.native.cache.remembered_function`): building one takes about a second."""
+    (:func:`~.native.cache.remembered_function`), with common subexpressions eliminated once
+    there (MoBL-ARMS's largest: 266 k -> 179 k instructions; it loads in 0.18 s, not 0.29 s)."""
     def build() -> ca.Function:
         reduced, filters = _wrap_subset(model, m, kept, original)
         q = ca.SX.sym("q", len(model.coordinates))
         lengths, arms = path_geometry(model, [reduced], q, [filters])
         return ca.Function(f"{reduced.name}_wraps", [q], [lengths[0], arms], ["q"],
-                           ["length", "moment_arms"])
+                           ["length", "moment_arms"], {"cse": True})
 
     return remembered_function("wrap_subset", _subset_key(model, m, kept, original), build,
                                f"a path-repair candidate of {model.muscles[m].name}")
@@ -324,7 +325,7 @@ def wrap_subset_nodes(model: Model, m: int, kept: tuple[int, ...] | None = None,
             frame = _wrap_frame(source.wrap_object(wrap.wrap_object), poses)
             frames += [frame.R, frame.p]
         outputs = [nodes.positions, nodes.active, nodes.keys, nodes.segments, *frames]
-        return ca.Function(f"{reduced.name}_nodes", [q], outputs)
+        return ca.Function(f"{reduced.name}_nodes", [q], outputs, {"cse": True})
 
     return remembered_function("wrap_nodes", _subset_key(model, m, kept, original), build,
                                f"the built path of {model.muscles[m].name}")
