@@ -48,15 +48,27 @@ def interrupt_guard() -> Iterator[threading.Event]:
     done = threading.Event()
     watcher = threading.Thread(target=_watch, args=(reader, done), daemon=True)
     watcher.start()
+    hook, sys.unraisablehook = sys.unraisablehook, _quiet_interrupt(sys.unraisablehook)
     try:
         yield INTERRUPTED
     finally:
         done.set()
+        sys.unraisablehook = hook
         signal.set_wakeup_fd(previous)
         with contextlib.suppress(OSError):
             writer.send(b"\0")           # wakes the watcher, which then sees ``done``
         watcher.join(1.0)
         reader.close(), writer.close()
+
+
+def _quiet_interrupt(hook):
+    """``sys.unraisablehook`` that says nothing of a Ctrl-C raised where Python cannot pass it
+    on (a weakref callback, a destructor): the interrupt is already recorded, and the watcher
+    ends the command; anything else goes to ``hook``."""
+    def quiet(unraisable):
+        if not isinstance(unraisable.exc_value, KeyboardInterrupt):
+            hook(unraisable)
+    return quiet
 
 
 def _watch(reader: socket.socket, done: threading.Event) -> None:
