@@ -77,7 +77,9 @@ BRACHIUM = {
 
 OPENSIM = {
     "geometry": """
-        import numpy as np, opensim as osim
+        import sys, numpy as np, opensim as osim
+        sys.path.insert(0, BENCH)
+        from opensim_mobl_worker import run
         osim.Logger.setLevelString("error")
         model = osim.Model(MODEL)
         state = model.initSystem()
@@ -89,15 +91,7 @@ OPENSIM = {
         hi = np.array([c.getRangeMax() for c in chosen])
         picks = lo + (hi - lo) * np.random.default_rng(1).random((N, len(names)))
         muscles = [model.getMuscles().get(i) for i in range(model.getMuscles().getSize())]
-        for posture in picks:
-            for c, value in zip(chosen, posture):
-                c.setValue(state, float(value), False)
-            model.assemble(state)
-            model.realizePosition(state)
-            for m in muscles:
-                m.getLength(state)
-                for c in chosen:
-                    m.computeMomentArm(state, c)
+        run(model, state, chosen, muscles, picks, chosen)
     """,
     "so": """
         import shutil, tempfile, opensim as osim
@@ -135,6 +129,7 @@ OPENSIM = {
 
 
 def _script(template: str, values: dict) -> str:
+    values = {"BENCH": str(Path(__file__).resolve().parent), **values}
     header = "".join(f"{name} = {value!r}\n" for name, value in values.items())
     return header + textwrap.dedent(template)
 

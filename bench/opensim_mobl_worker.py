@@ -1,5 +1,6 @@
 """OpenSim 4.6 half of bench/mobl_geometry.py, run in its own process (opensim's libcasadi and
-the casadi wheel cannot share one).
+the casadi wheel cannot share one without ``brachium opensim-compat``); bench/cold_start.py
+times the same loop (``run``).
 
 Times, per posture of the named independent coordinates: set them, assemble the coupled ones,
 realize positions, all muscle lengths, and ``computeMomentArm`` of every muscle about the

@@ -120,14 +120,23 @@ def recorded_library(stem: str) -> Path:
 
 def recalled(name: str, key: str, load: Callable[[dict], T]) -> T | None:
     """What the index record ``name_key`` describes, by ``load(record)``, where the record is
-    there and every library it names is still valid (:func:`recorded_library`); else None."""
+    there and every library it names is still valid (:func:`recorded_library`); else None.
+    Loaded once per process and cache folder."""
+    held = (str(cache_dir()), name, key)
+    if held in _RECALLED:
+        return _RECALLED[held]
     record = read_record(name, key)
     if record is None:
         return None
     try:
-        return load(record)
+        value = load(record)
     except (KeyError, OSError, TypeError, ValueError):
         return None                            # a library gone or corrupt
+    _RECALLED[held] = value
+    return value
+
+
+_RECALLED: dict[tuple[str, str, str], object] = {}
 
 
 def remembered(name: str, key: str, load: Callable[[dict], T], build: Callable[[], tuple[T, dict]]
@@ -140,6 +149,7 @@ def remembered(name: str, key: str, load: Callable[[dict], T], build: Callable[[
         return value
     value, record = build()
     write_record(name, key, record)
+    _RECALLED[(str(cache_dir()), name, key)] = value
     return value
 
 
