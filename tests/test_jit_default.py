@@ -112,6 +112,32 @@ def test_a_remembered_function_is_built_once_and_loaded_after(fresh_cache):
     assert [p.name for _, p, _ in cache.entries(fresh_cache)] == ["demo_k1.casadi"]
 
 
+def test_a_function_is_saved_as_built_and_simplified_once_compiled_code_asks(fresh_cache):
+    """A run on the virtual machine saves the function as built (eliminating common
+    subexpressions costs more than one run saves); a run on compiled code replaces the entry
+    with the simplified function, which every later run takes."""
+    calls = []
+
+    def build():
+        calls.append(1)
+        x = ca.SX.sym("x")
+        return ca.Function("f", [x], [ca.sin(x) * x + (ca.sin(x) * x) ** 2])
+
+    plain = cache.remembered_function("twice", "k", build, "a demo", simplify=True)
+    assert [p.name for _, p, _ in cache.entries(fresh_cache)] == ["twice_k.casadi"]
+    with cache.simplifying():
+        simplified = cache.remembered_function("twice", "k", build, "a demo", simplify=True)
+    assert len(calls) == 1                                   # the plain entry was loaded
+    assert [p.name for _, p, _ in cache.entries(fresh_cache)] == ["twice_simplified_k.casadi"]
+    assert simplified.n_instructions() < plain.n_instructions()
+    assert float(simplified(0.7)) == float(plain(0.7))
+    later = cache.remembered_function("twice", "k", build, "a demo", simplify=True)
+    assert len(calls) == 1 and later.n_instructions() == simplified.n_instructions()
+    with cache.simplifying(False):
+        cache.remembered_function("other", "k", build, "a demo", simplify=True)
+    assert len(calls) == 2 and (fresh_cache / cache.environment_key() / "other_k.casadi").exists()
+
+
 def test_path_functions_are_kept_in_the_cache(arm26, fresh_cache):
     """The straight-path lengths the checks compare with are saved once per model geometry."""
     from brachium.compile import straight_lengths

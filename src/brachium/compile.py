@@ -293,17 +293,19 @@ def wrap_subset_geometry(model: Model, m: int, kept: tuple[int, ...],
     q (C) -> (length (m), moment arms (1 x C)), under the segment filters :func:`compile_model`
     uses for ``original`` (default ``model``; a variant of it with other wrap quadrants keeps
     them); the candidates :mod:`brachium.path_checks` repairs with. Kept in the cache
-    (:func:`~.native.cache.remembered_function`), with common subexpressions eliminated once
-    there (MoBL-ARMS's largest: 266 k -> 179 k instructions; it loads in 0.18 s, not 0.29 s)."""
+    (:func:`~.native.cache.remembered_function`), simplified there once a run on compiled code
+    uses it (MoBL-ARMS's largest: 266 k -> 179 k instructions; it loads in 0.18 s, not 0.29 s).
+    """
     def build() -> ca.Function:
         reduced, filters = _wrap_subset(model, m, kept, original)
         q = ca.SX.sym("q", len(model.coordinates))
         lengths, arms = path_geometry(model, [reduced], q, [filters])
         return ca.Function(f"{reduced.name}_wraps", [q], [lengths[0], arms], ["q"],
-                           ["length", "moment_arms"], {"cse": True})
+                           ["length", "moment_arms"])
 
     return remembered_function("wrap_subset", _subset_key(model, m, kept, original), build,
-                               f"a path-repair candidate of {model.muscles[m].name}")
+                               f"a path-repair candidate of {model.muscles[m].name}",
+                               simplify=True)
 
 
 @functools.lru_cache(maxsize=256)
@@ -325,10 +327,10 @@ def wrap_subset_nodes(model: Model, m: int, kept: tuple[int, ...] | None = None,
             frame = _wrap_frame(source.wrap_object(wrap.wrap_object), poses)
             frames += [frame.R, frame.p]
         outputs = [nodes.positions, nodes.active, nodes.keys, nodes.segments, *frames]
-        return ca.Function(f"{reduced.name}_nodes", [q], outputs, {"cse": True})
+        return ca.Function(f"{reduced.name}_nodes", [q], outputs)
 
     return remembered_function("wrap_nodes", _subset_key(model, m, kept, original), build,
-                               f"the built path of {model.muscles[m].name}")
+                               f"the built path of {model.muscles[m].name}", simplify=True)
 
 
 def _subset_key(model: Model, m: int, kept: tuple[int, ...] | None, original: Model | None

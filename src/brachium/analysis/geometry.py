@@ -6,6 +6,7 @@ import numpy as np
 
 from ..compile import CompiledModel, compile_model
 from ..model import Model
+from ..native.cache import simplifying
 from ..path_checks import PathChecks, check_paths
 from ..validation.postures import as_postures
 
@@ -36,10 +37,13 @@ def checked_geometry(compiled: CompiledModel, q: np.ndarray, *, with_moment_arms
                      surfaces: bool = False) -> PathGeometry:
     """Lengths (N, M) and, if asked, moment arms (N, M, C) at the postures q (N, C), impossible
     paths repaired, with their flags (:mod:`brachium.path_checks`; ``surfaces``: also the
-    built paths' crossings of their own wrap surfaces and stalled torus searches)."""
+    built paths' crossings of their own wrap surfaces and stalled torus searches). On compiled
+    code the checks' functions are kept simplified (:func:`~brachium.native.cache.simplifying`).
+    """
     raw = raw_geometry(compiled, q, with_moment_arms)
     lengths, arms = raw if with_moment_arms else (raw, None)
-    return PathGeometry(*check_paths(compiled.model, q, lengths, arms, surfaces=surfaces))
+    with simplifying(compiled.backend != "vm"):
+        return PathGeometry(*check_paths(compiled.model, q, lengths, arms, surfaces=surfaces))
 
 
 def evaluate_geometry(compiled: CompiledModel, q: np.ndarray, *, with_moment_arms: bool = True):

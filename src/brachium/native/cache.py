@@ -17,6 +17,7 @@ written to falls back, with one warning, to a temporary folder for this process.
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import fcntl
 import functools
 import hashlib
@@ -238,18 +239,61 @@ def build_entry(name: str, key: str, build: Callable[[Path], Path], what: str,
     return entry.path
 
 
-def remembered_function(name: str, key: str, build: Callable[[], ca.Function], what: str
-                        ) -> ca.Function:
+SIMPLIFIED = "_simplified"
+"""Name suffix of a remembered function saved with its common subexpressions eliminated."""
+
+_simplifying = contextvars.ContextVar("brachium_simplifying", default=False)
+
+
+@contextlib.contextmanager
+def simplifying(on: bool = True) -> Iterator[None]:
+    """Within (where ``on``): :func:`remembered_function` saves what it builds or finds
+    unsimplified with its common subexpressions eliminated, in place of the plain entry. For
+    runs on compiled code, whose users have paid for speed: the elimination costs more than it
+    saves in one run (MoBL-ARMS's path-repair candidates: 6.5 s to save 0.3 s a load)."""
+    token = _simplifying.set(on)
+    try:
+        yield
+    finally:
+        _simplifying.reset(token)
+
+
+def remembered_function(name: str, key: str, build: Callable[[], ca.Function], what: str,
+                        simplify: bool = False) -> ca.Function:
     """A CasADi function kept serialized in the cache as entry ``name_key``: loaded (a few ms)
     where it is there, else ``build()`` and saved. For functions that are slow to build but
     not worth compiling (a model's path-repair candidates); ``key`` must cover everything the
-    function depends on, brachium's source included (:func:`source_digest`)."""
+    function depends on, brachium's source included (:func:`source_digest`). ``simplify``: an SX
+    function saved as built, and simplified (:func:`simplifying`) once a run on compiled code
+    asks for it; a simplified entry is taken wherever there is one."""
+    if simplify and (found := find_entry(name + SIMPLIFIED, key, FUNCTION)) is not None:
+        return ca.Function.load(str(found.path))
+    if not (simplify and _simplifying.get()):
+        return ca.Function.load(str(build_entry(name, key, _saver(build), what, FUNCTION)))
+    plain = find_entry(name, key, FUNCTION)
+    source = (lambda: ca.Function.load(str(plain.path))) if plain is not None else build
+    path = build_entry(name + SIMPLIFIED, key, _saver(lambda: _simplified(source())),
+                       f"{what} (simplified)", FUNCTION)
+    if plain is not None:
+        for stale in (plain.path, plain.record):
+            stale.unlink(missing_ok=True)
+    return ca.Function.load(str(path))
+
+
+def _saver(build: Callable[[], ca.Function]) -> Callable[[Path], Path]:
     def save(tmp: Path) -> Path:
         target = tmp / f"function{FUNCTION}"
         build().save(str(target))
         return target
 
-    return ca.Function.load(str(build_entry(name, key, save, what, FUNCTION)))
+    return save
+
+
+def _simplified(fn: ca.Function) -> ca.Function:
+    """The SX function ``fn`` with its common subexpressions eliminated (the same numbers)."""
+    inputs = fn.sx_in()
+    return ca.Function(fn.name(), inputs, fn.call(inputs), fn.name_in(), fn.name_out(),
+                       {"cse": True})
 
 
 def write_record(name: str, key: str, data: dict) -> None:
