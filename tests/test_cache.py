@@ -292,6 +292,33 @@ def test_the_geometry_key_follows_the_paths_not_the_force_parameters(arm26):
     assert len(keys) == 4
 
 
+def test_mobl_arms_with_other_tendon_slack_lengths_finds_the_same_compiled_geometry(reference):
+    """MoBL-ARMS with every tendon slack length (and maximum isometric force) changed has the
+    same keys for everything its geometry keeps in the cache: the compiled geometry's index,
+    the straight paths and the repair candidates. So it compiles nothing new (what a key hit
+    means is tested on arm26 above: the same libraries, no expression built)."""
+    import dataclasses
+
+    import brachium
+    from brachium.compile import _subset_key
+    from brachium.native.geometry_batch import geometry_key
+
+    mobl = brachium.load_model(reference / "models" / "MOBL_ARMS_41.osim")
+    other = dataclasses.replace(mobl, muscles=tuple(
+        dataclasses.replace(m, tendon_slack_length=m.tendon_slack_length * 1.05,
+                            max_isometric_force=m.max_isometric_force * 0.9)
+        for m in mobl.muscles))
+    assert other != mobl
+    for prune in (True, False):
+        assert geometry_key(other, prune) == geometry_key(mobl, prune)
+    for m in range(len(mobl.muscles)):
+        assert _subset_key(other, m, (0,), None) == _subset_key(mobl, m, (0,), None)
+    moved = dataclasses.replace(mobl, wrap_objects=(
+        dataclasses.replace(mobl.wrap_objects[0], translation=(0.0, 0.0, 0.01)),
+        *mobl.wrap_objects[1:]))
+    assert geometry_key(moved, True) != geometry_key(mobl, True)
+
+
 def test_a_filled_cache_gives_the_forward_right_hand_side_without_building_it(arm26, simd):
     """``simulate(jit=True)`` in a new process loads the compiled right-hand side recorded for
     this model (no ODE expression, no geometry expression built) and gives the same states."""
