@@ -6,7 +6,8 @@ Likewise tests that need the ``opensim`` package and BRACHIUM_REQUIRE_OPENSIM=1,
 native code (a C compiler, four-lane AVX2 code, CasADi's CVODES plugin) and
 BRACHIUM_REQUIRE_JIT=1, which also makes the library raise where ``jit=True`` would fall back
 to the virtual machine (``native.shared_library.jit_fallback``); the session then starts by saying which of
-the three is missing.
+the three is missing. The documentation site's tests (the docs extra, Chromium) fail instead of
+skipping under BRACHIUM_REQUIRE_DOCS=1.
 """
 
 from __future__ import annotations

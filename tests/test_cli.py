@@ -136,3 +136,14 @@ def test_report_unknown_name_lists_reports():
     result = runner.invoke(app, ["report", "delp1990", "ejc"])
     assert result.exit_code == 2
     assert "unknown report 'delp1990'; available: holzbaur" in result.output
+
+
+def test_version_is_the_installed_one():
+    import importlib.metadata
+
+    import brachium
+
+    result = runner.invoke(app, ["--version"])
+    assert result.exit_code == 0
+    assert result.output.strip() == f"brachium {brachium.__version__}"
+    assert brachium.__version__ == importlib.metadata.version("brachium")

@@ -98,6 +98,7 @@ class PathChecks:
 
     @property
     def success(self) -> bool:
+        """Whether no path needed a repair or a flag."""
         return self.flags.empty
 
     def lines(self) -> list[str]:
@@ -109,9 +110,11 @@ class PathChecks:
 
     @property
     def message(self) -> str:
+        """The lines of :meth:`lines` joined, or that every path was plausible."""
         return "; ".join(self.lines()) or f"all paths plausible at {self.n_frames:,} postures"
 
     def to_dataframe(self) -> pd.DataFrame:
+        """One row per (posture, muscle) flagged: frame, muscle, reason, repair."""
         return self.flags
 
     def frame_messages(self) -> dict[int, str]:

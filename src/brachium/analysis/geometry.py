@@ -26,10 +26,12 @@ class PathGeometry(tuple):
 
     @property
     def lengths(self) -> np.ndarray:
+        """Muscle-tendon lengths (N, M), m."""
         return self[0]
 
     @property
     def moment_arms(self) -> np.ndarray | None:
+        """Moment arms -dl/dq (N, M, C), m for rotational coordinates; None if not asked for."""
         return self[1]
 
 

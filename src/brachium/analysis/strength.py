@@ -41,10 +41,12 @@ class IsometricStrength(Result):
 
     @property
     def success(self) -> bool:
+        """Whether every fibre was equilibrated at every posture."""
         return bool(self.state.converged.all())
 
     @property
     def message(self) -> str:
+        """The frames and muscles that did not equilibrate, and any repaired paths."""
         failures = self.state.failures(self.muscle_names)
         text = "all fibres equilibrated" if not failures else "; ".join(failures[:10])
         return with_path_message(text, self.path_checks)

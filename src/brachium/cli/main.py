@@ -42,6 +42,20 @@ EPILOG = "Exit codes: " + "; ".join(f"{code} {what}" for code, what in EXIT_CODE
 app = typer.Typer(cls=BrachiumGroup, add_completion=False, no_args_is_help=True,
                   help="Musculoskeletal modelling of the upper limb.", epilog=EPILOG)
 
+def _print_version(value: bool) -> None:
+    if value:
+        from .. import __version__
+
+        typer.echo(f"brachium {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(version: bool = typer.Option(False, "--version", callback=_print_version,
+                                       is_eager=True, help="Print the version and exit.")):
+    pass
+
+
 MODEL_HELP = "An OpenSim 4 .osim file, or the name of a built-in model."
 SET_HELP = "Fix another coordinate, e.g. --set r_shoulder_elev=45 (degrees). Repeatable."
 OUTPUT = ("--output", "-o")

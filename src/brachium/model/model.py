@@ -102,10 +102,12 @@ class Model:
 
     @property
     def coordinates(self) -> tuple[Coordinate, ...]:
+        """Every joint's coordinates, in model order (the columns of q)."""
         return tuple(c for j in self.joints for c in j.coordinates)
 
     @property
     def coordinate_names(self) -> list[str]:
+        """The coordinates' names, in model order."""
         return [c.name for c in self.coordinates]
 
     @property
@@ -117,18 +119,22 @@ class Model:
 
     @property
     def muscle_names(self) -> list[str]:
+        """The muscles' names, in model order (the columns of lengths and forces)."""
         return [m.name for m in self.muscles]
 
     def coordinate(self, name: str) -> Coordinate:
+        """The coordinate ``name``; a ModelError naming the model where there is none."""
         return _lookup(self.coordinates, name, "coordinate", self.name)
 
     def muscle(self, name: str) -> Muscle:
+        """The muscle ``name``; a ModelError where there is none or it is disabled."""
         if name in self.disabled_forces:
             raise ModelError(f"model '{self.name}': muscle '{name}' is disabled in the model "
                              "(appliesForce=false)")
         return _lookup(self.muscles, name, "muscle", self.name)
 
     def wrap_object(self, name: str) -> WrapObject:
+        """The wrap object ``name``; a ModelError where there is none."""
         return _lookup(self.wrap_objects, name, "wrap object", self.name)
 
     def without_wraps(self, kind: type[WrapObject]) -> Model:
@@ -153,6 +159,8 @@ class Model:
         return dataclasses.replace(self, joints=joints)
 
     def coordinate_index(self, name: str) -> int:
+        """The column of coordinate ``name`` in q; a ModelError listing the names where there
+        is none."""
         names = self.coordinate_names
         if name not in names:
             raise ModelError(f"model '{self.name}' has no coordinate '{name}'; it has {names}")

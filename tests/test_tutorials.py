@@ -1,0 +1,214 @@
+"""The tutorials (docs/tutorials/*.md) run as written, and give the numbers their oracles give.
+
+Each page's ``python`` blocks run in order in one namespace, its ``bash`` blocks in a shell, all in
+a fresh working folder (``../shared/reference`` pointing at the reference data). Every figure the
+page shows (``figures/NAME.png``) must have been written there by the page's own code, and be a
+picture (not blank). With BRACHIUM_RENDER_DOCS=1 the figures are copied into
+docs/tutorials/figures/, which is how the pages' figures are made.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .conftest import REFERENCE, REPO
+
+PAGES = REPO / "docs" / "tutorials"
+BLOCK = re.compile(r"```(python|bash)\n(.*?)```", re.S)
+FIGURE = re.compile(r"!\[[^\]]*\]\(figures/([^)]+\.png)\)")
+
+
+def run_page(page: Path, workdir: Path) -> dict:
+    """Run the page's code blocks in ``workdir``; the Python namespace they leave."""
+    namespace: dict = {"__name__": "__tutorial__"}
+    env = {**os.environ, "MPLBACKEND": "Agg",
+           "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"}
+    cwd = Path.cwd()
+    os.chdir(workdir)
+    try:
+        text = page.read_text()
+        for match in BLOCK.finditer(text):
+            language, code = match.groups()
+            # line numbers in tracebacks are the page's
+            code = "\n" * text.count("\n", 0, match.start(2)) + code.replace(
+                "../shared/reference", str(REFERENCE))
+            if language == "python":
+                exec(compile(code, str(page), "exec"), namespace)
+            else:
+                subprocess.run(["bash", "-euo", "pipefail", "-c", code], cwd=workdir, env=env,
+                               check=True, timeout=600)
+    finally:
+        os.chdir(cwd)
+    return namespace
+
+
+def check_figures(page: Path, workdir: Path) -> None:
+    import matplotlib.image
+
+    names = FIGURE.findall(page.read_text())
+    assert names, f"{page.name} shows no figure"
+    for name in names:
+        made = workdir / "figures" / name
+        assert made.is_file(), f"{page.name}: its code did not write figures/{name}"
+        pixels = matplotlib.image.imread(made)
+        assert pixels.std() > 0.01, f"{page.name}: figures/{name} is blank"
+        if os.environ.get("BRACHIUM_RENDER_DOCS", "") not in ("", "0"):
+            shutil.copyfile(made, PAGES / "figures" / name)
+
+
+def tutorial(name: str, request, tmp_path, monkeypatch) -> dict:
+    page = PAGES / f"{name}.md"
+    if "../shared/reference" in page.read_text():
+        request.getfixturevalue("reference")
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    started = time.perf_counter()
+    namespace = run_page(page, tmp_path)
+    print(f"{name}: {time.perf_counter() - started:.1f} s")
+    check_figures(page, tmp_path)
+    return namespace
+
+
+def test_every_tutorial_is_tested():
+    tested = {name[len("test_"):].replace("_", "-") for name in globals()
+              if name.startswith("test_") and name != "test_every_tutorial_is_tested"}
+    assert {p.stem for p in PAGES.glob("*.md")} - {"index"} <= tested
+
+
+def test_moment_arms_and_strength(request, tmp_path, monkeypatch):
+    """Moment arms against central differences of the lengths; tendon forces at full activation
+    against OpenSim 4.6's (the CSV the page plots)."""
+    ns = tutorial("moment-arms-and-strength", request, tmp_path, monkeypatch)
+    import brachium
+
+    model, q, arms = ns["model"], ns["q"], ns["arms"]
+    h = 1e-6
+    step = np.zeros_like(q)
+    step[:, 1] = h
+    central = -(brachium.muscle_tendon_lengths(model, q + step)
+                - brachium.muscle_tendon_lengths(model, q - step)) / (2 * h)
+    np.testing.assert_allclose(arms[:, :, 1], central, atol=1e-7)
+    opensim = ns["opensim"]
+    for j, muscle in enumerate(model.muscle_names):
+        expected = opensim[f"{muscle}_tendon_force"].to_numpy()
+        np.testing.assert_allclose(ns["at_opensim"].tendon_force[:, j], expected, rtol=1e-6)
+    assert isinstance(ns["table"], pd.DataFrame) and len(ns["table"]) == len(q)
+
+
+def test_ejc_and_fitting(request, tmp_path, monkeypatch):
+    """The fit finds the subject's parameters again (an exact oracle: the subject is a model)."""
+    ns = tutorial("ejc-and-fitting", request, tmp_path, monkeypatch)
+    fit, subject = ns["fit"], ns["subject"]
+    assert fit.success, fit.message
+    truth = {(m.name, p): getattr(m, p) for m in subject.muscles
+             for p in ("optimal_fiber_length", "tendon_slack_length", "max_isometric_force")}
+    expected = [truth[key] for key in zip(fit.parameters.muscle, fit.parameters.parameter,
+                                          strict=True)]
+    np.testing.assert_allclose(fit.parameters.fitted, expected, rtol=1e-6)
+    assert (fit.errors.rms_before_Nm > 1).all() and (fit.errors.rms_after_Nm < 1e-6).all()
+    assert (tmp_path / "fit").is_dir() and any((tmp_path / "fit").iterdir())
+
+
+def test_seed001_load_sharing(request, tmp_path, monkeypatch):
+    """IK against OpenSim's IK of the same trial, ID against OpenSim's filtered ID; EALS meets
+    the moments with more co-contraction than SLS; the cone keeps SR >= 0 where the free
+    solution leaves it."""
+    ns = tutorial("seed001-load-sharing", request, tmp_path, monkeypatch)
+    from brachium.io.storage import read_storage
+
+    ours, theirs = ns["ours"], ns["opensim_ik"]
+    for name in ("r_shoulder_elev", "r_elbow_flex"):
+        rms = np.sqrt(np.mean((ours[name].to_numpy() - theirs[name].to_numpy()) ** 2))
+        assert rms < 0.01, f"{name}: IK {rms:.4f} deg RMS from OpenSim's"
+    filtered = read_storage(REFERENCE / "arm26" / "OutputReference" / "InverseDynamics" /
+                            "FilteredResults" / "arm26_InverseDynamics.sto")
+    tau = ns["tau"]
+    for column in filtered.columns:
+        rms = np.sqrt(np.mean((tau[column].to_numpy() - filtered[column].to_numpy()) ** 2))
+        assert rms < 0.01, f"{column}: ID {rms:.4f} N m RMS from OpenSim's"
+    sls, eals = ns["sls"], ns["eals"]
+    assert sls.success and eals.success and eals.solved.all()
+    assert np.abs(eals.residuals.to_numpy()).max() < 1e-6
+    flexors, extensors = ["BIClong", "BICshort", "BRA"], ["TRIlong", "TRIlat", "TRImed"]
+
+    def cocontraction(result):
+        return np.minimum(result.forces[flexors].sum(axis=1),
+                          result.forces[extensors].sum(axis=1)).mean()
+
+    assert cocontraction(eals) > 1.5 * cocontraction(sls)
+    assert (ns["free"].stability_ratio < 0).any()
+    assert (ns["stable"].stability_ratio >= -1e-9).all()
+    assert (tmp_path / "so" / "summary.json").is_file()
+
+
+def test_forward_simulation(request, tmp_path, monkeypatch):
+    """Driven by the tutorial's excitations, OpenSim 2.x's muscles: within 0.5 deg of that run's
+    states over the whole second (measured 0.29 / 0.48 deg), activations within 1e-3."""
+    ns = tutorial("forward-simulation", request, tmp_path, monkeypatch)
+    run, reference = ns["run"], ns["reference"]
+    assert run.success, run.message
+    t = run.states.index
+    for name in ns["coordinates"]:
+        gap = np.degrees(np.abs(run.states[name] - np.interp(t, reference.index, reference[name])))
+        assert gap.max() < 0.5, f"{name}: {gap.max():.3f} deg"
+    for m in ns["model"].muscle_names:
+        expected = np.interp(t, reference.index, reference[f"{m}.activation"])
+        assert np.abs(run.states[f"{m}.activation"] - expected).max() < 1e-3
+
+
+def test_ballistic_movement(request, tmp_path, monkeypatch):
+    """Rest to rest at the given angles, a final time that the coarser mesh agrees with (1 %),
+    and seed 000's agonist-antagonist-agonist order of the bursts."""
+    ns = tutorial("ballistic-movement", request, tmp_path, monkeypatch)
+    solution, start, end = ns["solution"], ns["start"], ns["end"]
+    assert solution.status == "Solve_Succeeded"
+    states = solution.states
+    for name in start:
+        assert abs(states[name].iloc[0] - start[name]) < 1e-8
+        assert abs(states[name].iloc[-1] - end[name]) < 1e-8
+        assert abs(states[f"{name}_u"].iloc[[0, -1]]).max() < 1e-8
+    assert 0.1 < solution.final_time < 0.3 and ns["change"] < 0.01
+    u, t = solution.excitations, solution.excitations.index.to_numpy()
+    extensors = u[["TRI", "ANC"]].max(axis=1).to_numpy()
+    braking = t[np.argmax(extensors > 0.5)]                      # the antagonist burst starts
+    assert 0.3 * t[-1] < braking < 0.9 * t[-1]
+    assert u[["BRA", "BRD"]][t < 0.5 * braking].min().min() > 0.9   # agonists first
+    assert extensors[t < 0.5 * braking].max() < 0.1
+    assert u[["BIC", "BRA", "BRD"]][t > braking].max().max() > 0.2  # and again at the end
+    assert (tmp_path / "ballistic" / "summary.csv").is_file()
+
+
+def test_holzbaur_report(request, tmp_path, monkeypatch):
+    """The paper's numbers (Holzbaur et al. 2005, Results) and findings, on MoBL-ARMS: elbow
+    flexion peak within 10 % of the paper's 103 N m, 18 of the 19 applicable findings."""
+    ns = tutorial("holzbaur-report", request, tmp_path, monkeypatch)
+    versus = ns["versus"].set_index("quantity")
+    peak = versus.loc["elbow flexion peak moment"]
+    assert abs(peak.model / peak.paper - 1) < 0.10
+    applicable = ns["applicable"]
+    assert len(applicable) == 19 and applicable.holds.sum() == 18
+
+
+def test_command_line(request, tmp_path, monkeypatch):
+    """The commands end as documented, and their files hold what the Python API gives."""
+    tutorial("command-line", request, tmp_path, monkeypatch)
+    import brachium
+    from brachium.io.storage import read_storage
+
+    model = brachium.load_model(REFERENCE / "models" / "arm26.osim")
+    table = pd.read_csv(tmp_path / "ma.csv")
+    assert len(table) == 27
+    ik = read_storage(tmp_path / "ik.mot")
+    assert ik.shape[0] > 100 and {"r_shoulder_elev", "r_elbow_flex"} <= set(ik.columns)
+    forces = read_storage(tmp_path / "so" / "forces.sto")
+    assert set(model.muscle_names) <= set(forces.columns) and (forces[model.muscle_names] >= -1e-9
+                                                                ).all().all()
+    assert (tmp_path / "fwd").is_dir() and any((tmp_path / "fwd").iterdir())
