@@ -32,6 +32,7 @@ nav:
       - opensim.md
   - Evidence:
       - validation.md
+      - where-opensim-is-wrong.md
       - performance.md
   - Reference:
       - reference/api.md
@@ -73,4 +74,5 @@ validation:
     absolute_links: warn
     unrecognized_links: warn
 exclude_docs: |
+  evidence.py
   hooks.py

@@ -28,6 +28,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from results import publish, ratio, seconds
+
 import brachium
 from brachium.muscle.replace import degroote_muscles
 from brachium.optimal_control import OptimalControlProblem, solve
@@ -62,8 +64,8 @@ def moco(model_path: Path, intervals: int, compliant: bool) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def row(name, t_f, iterations, seconds, status):
-    print(f"{name:30s}{t_f:10.5f}{iterations:12d}{seconds:11.2f}  {status}")
+def row(name, t_f, iterations, spent, status) -> list:
+    return [name, f"{t_f:.5f}", str(iterations), seconds(spent), status]
 
 
 def main():
@@ -81,29 +83,32 @@ def main():
     total = time.perf_counter() - began
     again = solve(problem)
     theirs = moco(path, args.intervals, False)
-    print(f"arm26 elbow minimum time, {args.intervals} Hermite-Simpson intervals")
-    print(f"{'':30s}{'t_f (s)':>10s}{'iterations':>12s}{'solve (s)':>11s}  status")
-    row("OpenSim Moco 4.6", theirs["final_time"], theirs["iterations"],
-        theirs["solve_seconds"], theirs["status"])
-    row("brachium (first solve)", ours.final_time, ours.iterations, total,
-        f"{ours.status} (model compile included)")
-    row("brachium (compiled)", again.final_time, again.iterations, again.solve_seconds,
-        again.status)
-    print(f"t_f brachium / Moco: {ours.final_time / theirs['final_time']:.4f}; "
-          f"time ratio Moco / brachium: {theirs['solve_seconds'] / total:.2f}x")
+    rows = [row("OpenSim Moco 4.6", theirs["final_time"], theirs["iterations"],
+                theirs["solve_seconds"], theirs["status"]),
+            row("brachium, first solve (model build included)", ours.final_time,
+                ours.iterations, total, ours.status),
+            row("brachium, again", again.final_time, again.iterations, again.solve_seconds,
+                again.status)]
+    notes = [f"final time brachium / Moco: {ours.final_time / theirs['final_time']:.4f}; "
+             f"time, Moco / brachium's first solve: {ratio(theirs['solve_seconds'], total)}"]
     compliant = solve(arm26_problem(model, args.intervals, compliant=True))
-    row("brachium, compliant tendons", compliant.final_time, compliant.iterations,
-        compliant.solve_seconds, compliant.status)
+    rows.append(row("brachium, compliant tendons", compliant.final_time, compliant.iterations,
+                    compliant.solve_seconds, compliant.status))
     if args.compliant:
         theirs = moco(path, args.intervals, True)
-        row("Moco 4.6, compliant tendons", theirs["final_time"], theirs["iterations"],
-            theirs["solve_seconds"], theirs["status"])
-        print(f"compliant: t_f brachium / Moco {compliant.final_time / theirs['final_time']:.4f}"
-              f"; time ratio {theirs['solve_seconds'] / compliant.solve_seconds:.1f}x")
+        rows.append(row("Moco 4.6, compliant tendons", theirs["final_time"],
+                        theirs["iterations"], theirs["solve_seconds"], theirs["status"]))
+        notes.append(f"compliant: final time brachium / Moco "
+                     f"{compliant.final_time / theirs['final_time']:.4f}; time "
+                     f"{ratio(theirs['solve_seconds'], compliant.solve_seconds)}")
     began = time.perf_counter()
     ejc = minimum_time(brachium.load_model("ejc"), EJC_START, EJC_END, nodes=args.intervals)
     t_ejc = time.perf_counter() - began
-    row("ejc ballistic (coarse guess in)", ejc.final_time, ejc.iterations, t_ejc, ejc.status)
+    rows.append(row("brachium, ejc ballistic (seed 000)", ejc.final_time, ejc.iterations, t_ejc,
+                    ejc.status))
+    publish("ballistic", f"Minimum-time movement (arm26 elbow, against Moco; ejc), "
+            f"{args.intervals} Hermite-Simpson intervals",
+            ["", "final time (s)", "iterations", "solve", "status"], rows, notes=notes)
 
 
 if __name__ == "__main__":

@@ -35,11 +35,22 @@ import textwrap
 import time
 from pathlib import Path
 
+from results import publish, seconds
+
 REPO = Path(__file__).resolve().parents[1]
 INDEPENDENT = ("elv_angle", "shoulder_elv", "shoulder_rot", "elbow_flexion", "pro_sup",
                "deviation", "flexion")
 THORAX = ("r_x", "r_y", "r_z", "t_x", "t_y", "t_z")
 POSTURES = 1000
+
+CASE_WORK = {
+    "mobl-geometry": "MoBL-ARMS, 1,000 random postures of the 7 independent coordinates, 50 "
+                     "lengths + moment arms about the 7",
+    "arm26-geometry": "arm26, 1,000 random postures, 6 lengths + moment arms about both",
+    "mobl-so": "MoBL-ARMS static optimization, 101 frames, 7 reserves",
+    "arm26-forward": "arm26, 1 s at excitation 0.5",
+    "demo": "`brachium demo`",
+}
 
 BRACHIUM = {
     "geometry": """
@@ -219,7 +230,7 @@ def main():
     if not with_opensim:
         print("opensim is not installed: brachium's times only")
     print(f"fresh process per run, {os.cpu_count()} CPUs; wall time from process start to exit")
-    print(f"{'case':16s}{'run':30s}{'wall':>10s}{'OpenSim/brachium':>18s}")
+    table = []
     for name in args.cases.split(","):
         rows = bench_demo() if name == "demo" else bench_case(name, args.reference, with_opensim,
                                                               args.mobl_empty)
@@ -227,6 +238,16 @@ def main():
             shown = f"{wall:9.2f}s" if wall is not None else f"{'-':>10s}"
             print(f"{case:16s}{who:30s}{shown}{f'{ratio:17.1f}x' if ratio else '':>18s}",
                   flush=True)
+            table.append([case, who, seconds(wall),
+                          "" if not ratio else f"{ratio:.1f}×" if ratio >= 0.1 else f"{ratio:.3f}×"])
+    publish("cold_start", "First calls: a fresh process per run, from its start to its exit "
+            "(imports, model load, build, compile, the work)",
+            ["case", "run", "wall", "OpenSim / brachium"], table,
+            notes=["cases: " + "; ".join(f"`{c}`: {CASE_WORK[c]}" for c in args.cases.split(",")
+                                         if c in CASE_WORK),
+                   "default, empty cache: no options, a new cache folder (the virtual machine); "
+                   "jit, empty cache: `jit=True`, the compile; default, filled cache: no options "
+                   "again, the compiled code from the cache"])
 
 
 if __name__ == "__main__":

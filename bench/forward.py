@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from results import publish, ratio, seconds
 from timing import median_time, timed
 
 import brachium
@@ -129,8 +130,8 @@ def main():
     model_path = args.reference / "models" / "arm26.osim"
     model = brachium.load_model(model_path)
     excite = lambda t: np.full(len(model.muscles), EXCITATION)  # noqa: E731
-    t_first, _ = timed(lambda: brachium.simulate(model, excite, t_end=1.0))
-    t_vm, run = timed(lambda: brachium.simulate(model, excite, t_end=1.0))
+    t_first, _ = timed(lambda: brachium.simulate(model, excite, t_end=1.0, jit=False))
+    t_vm, run = timed(lambda: brachium.simulate(model, excite, t_end=1.0, jit=False))
     t_jit_first, _ = timed(lambda: brachium.simulate(model, excite, t_end=1.0, jit=True))
 
     given = initial_state(model)
@@ -149,7 +150,7 @@ def main():
     ours_band = {(method, rtol, atol): [coordinates(method, f * rtol, f * atol) for f in BAND]
                  for method, rtol, atol in OURS}
     plain = model.without_wraps(WrapEllipsoid)
-    run_plain = brachium.simulate(plain, excite, t_end=1.0)
+    run_plain = brachium.simulate(plain, excite, t_end=1.0, jit=False)
     with tempfile.TemporaryDirectory() as work:
         work = Path(work)
         mine_rounds, their_rounds = [], []
@@ -187,49 +188,51 @@ def main():
 
     ours_err = {setting: errors(band, q_ours_tight) for setting, band in ours_band.items()}
     their_err = {a: errors(band, q_os_tight) for a, band in their_band.items()}
-    print("arm26, 1 s at constant excitation 0.5 from the same state (the default pose, fibres "
-          f"in equilibrium); times are medians of {ROUNDS} rounds (the tools in turn) of the "
-          f"median of {REPEATS} runs; error: largest coordinate difference from the tool's own "
-          f"tight run, over the tolerance times {len(BAND)} factors from {BAND[0]:g} to "
-          f"{BAND[-1]:g}: largest / median (at the tolerance alone)")
-    print(f"  OpenSim Manager, RK-Merson (tight run: accuracy {OPENSIM_TIGHT:g})")
-    for accuracy, seconds in theirs.items():
+    rows = []
+    for accuracy, spent in theirs.items():
         note = " (its default)" if accuracy == OPENSIM_DEFAULT else ""
-        print(f"    accuracy {accuracy:g}{note:14s} {seconds:7.3f} s  error "
-              "{:.1e} / {:.1e} deg ({:.1e})".format(*their_err[accuracy]))
-    print(f"  brachium jit=True (tight run: CVODES Adams rtol {OURS_TIGHT[1]:g})")
-    for (method, rtol, atol), seconds in mine.items():
+        rows.append([f"OpenSim Manager, RK-Merson, accuracy {accuracy:g}{note}", seconds(spent),
+                     "{:.1e} / {:.1e} ({:.1e})".format(*their_err[accuracy])])
+    for (method, rtol, atol), spent in mine.items():
         note = " (default)" if (method, rtol) == ("adams", 1e-6) else ""
-        print(f"    {method:5s} rtol {rtol:g}, atol {atol:g}{note:10s} {seconds:7.4f} s  error "
-              "{:.1e} / {:.1e} deg ({:.1e})".format(*ours_err[method, rtol, atol]))
-    print("  ratios where brachium is at least as accurate (largest and median error), median "
-          "of the rounds [each round's]:")
-    for setting, seconds in mine.items():
+        rows.append([f"brachium `jit=True`, {method} rtol {rtol:g}, atol {atol:g}{note}",
+                     seconds(spent), "{:.1e} / {:.1e} ({:.1e})".format(
+                         *ours_err[method, rtol, atol])])
+    notes = [f"times: medians of {ROUNDS} rounds (the tools in turn) of the median of {REPEATS} "
+             "runs; error: largest coordinate difference (deg) from the tool's own tight run "
+             f"(OpenSim accuracy {OPENSIM_TIGHT:g}, brachium rtol {OURS_TIGHT[1]:g}) over the "
+             f"tolerance times {len(BAND)} factors from {BAND[0]:g} to {BAND[-1]:g}: largest / "
+             "median (at the tolerance alone)"]
+    for setting, spent in mine.items():
         method, rtol, _ = setting
         for accuracy, their_seconds in theirs.items():
             if all(o <= t for o, t in zip(ours_err[setting][:2], their_err[accuracy][:2],
                                           strict=True)):
-                print(f"    brachium {method} rtol {rtol:g} vs OpenSim accuracy {accuracy:g}: "
-                      f"{their_seconds / seconds:6.2f}x  {round_range(setting, accuracy)}")
-    print(f"  {FROM_POSE}, each tool finding its own fibre equilibrium in the timed run: "
-          f"brachium {OURS[0][0]} rtol {OURS[0][1]:g} {mine_pose:.4f} s, OpenSim accuracy "
-          f"{OPENSIM_DEFAULT:g} {theirs_pose:.3f} s: {theirs_pose / mine_pose:.2f}x  "
-          f"{round_range(FROM_POSE, FROM_POSE)}")
-    print(f"  at the same nominal tolerance 1e-6: {theirs[1e-6] / mine[OURS[-1]]:.2f}x (jit), "
-          f"{theirs[1e-6] / t_vm:.2f}x (VM, {t_vm:.3f} s)")
-    print(f"first call: {t_first:.1f} s (builds the ODE functions, once per model); jit=True "
-          f"first call {t_jit_first:.1f} s (compiles once, then loads the cached library)")
+                notes.append(f"brachium {method} rtol {rtol:g} against OpenSim accuracy "
+                             f"{accuracy:g}, at least as accurate: "
+                             f"{ratio(their_seconds, spent)} {round_range(setting, accuracy)}")
+    notes.append(f"{FROM_POSE}, each tool finding its own fibre equilibrium in the timed run: "
+                 f"brachium {seconds(mine_pose)}, OpenSim {seconds(theirs_pose)}: "
+                 f"{ratio(theirs_pose, mine_pose)} {round_range(FROM_POSE, FROM_POSE)}")
+    notes.append(f"at the same nominal tolerance 1e-6: {ratio(theirs[1e-6], mine[OURS[-1]])} "
+                 f"(jit), {ratio(theirs[1e-6], t_vm)} (virtual machine, {seconds(t_vm)})")
+    notes.append(f"first call: {t_first:.1f} s (builds the ODE functions, once per model); "
+                 f"`jit=True` first call {t_jit_first:.1f} s (compiles once, then loads the "
+                 "cached library)")
     gap = np.degrees(np.abs(run.states[COORDINATES].to_numpy() - q_theirs[1e-6]).max())
-    print(f"largest coordinate difference from OpenSim: {gap:.2f} deg ({run.message})")
+    notes.append(f"largest coordinate difference from OpenSim: {gap:.2f} deg")
     reached = len(run_plain.states)
-    plain_note = f"brachium stops at t = {run_plain.states.index[-1]:g} s ({run_plain.message})"
+    plain_note = f"brachium stops at t = {run_plain.states.index[-1]:g} s"
     if q_os_plain is None:
         plain_note += f"; OpenSim did not finish in {TIMEOUT} s"
     else:
         gap_plain = np.degrees(np.abs(run_plain.states[COORDINATES].to_numpy()
                                       - q_os_plain[:reached]).max())
         plain_note += f"; {gap_plain:.3f} deg from OpenSim up to there"
-    print(f"with the ellipsoid wraps removed from both: {plain_note}")
+    notes.append(f"with the ellipsoid wraps removed from both: {plain_note}")
+    publish("forward", "arm26: forward simulation, 1 s at constant excitation 0.5 from the "
+            "default pose (fibres in equilibrium)", ["", "time", "error (deg)"], rows,
+            notes=notes)
 
 
 if __name__ == "__main__":

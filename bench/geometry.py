@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from results import publish, ratio, seconds
 from timing import timed
 
 import brachium
@@ -55,7 +56,7 @@ def main():
     n = len(q)
 
     start = time.perf_counter()
-    vm = compile_model(model)
+    vm = compile_model(model, jit=False)
     evaluate_geometry(vm, q[:10])
     first_vm = time.perf_counter() - start
     t_vm = timed(lambda: evaluate_geometry(vm, q), 3)[0]
@@ -73,28 +74,30 @@ def main():
         t_jit = timed(lambda: evaluate_geometry(jit, q), 3)[0]
     lengths, _ = evaluate_geometry(jit, q)
 
-    print(f"arm26, {n} postures, lengths + moment arms about both coordinates, 6 muscles")
-    print(f"brachium first call: VM build {first_vm:.2f} s; JIT build + C compile {first_jit:.2f} s, "
-          f"later runs (library cached on disk) {cached_jit:.2f} s")
-    print(f"brachium VM : {t_vm:.4f} s  ({t_vm / n * 1e6:.2f} us/posture)")
     backend = "AVX2, 4 postures per instruction" if jit.batch is not None else "CasADi C code"
-    print(f"brachium JIT: {t_jit:.4f} s  ({t_jit / n * 1e6:.2f} us/posture; {backend})")
     try:
         t_osim, osim_out, built = opensim_geometry(path, q)
     except ImportError as err:
         print(f"OpenSim comparison unavailable ({err}); pip install 'brachium[opensim]'")
-        return
-    print(f"OpenSim 4.6 : {t_osim:.4f} s  ({t_osim / n * 1e6:.2f} us/posture)")
-    print(f"ratio OpenSim/brachium: VM {t_osim / t_vm:.1f}x, JIT {t_osim / t_jit:.1f}x")
-    reported = np.abs(lengths - osim_out[:, :, 0])
-    own_path = np.abs(lengths - built)
-    print("length within 0.05 mm of OpenSim's reported length / of the length of its built path:")
-    for j, name in enumerate(model.muscle_names):
-        worst = int(own_path[:, j].argmax())
-        print(f"  {name:<9} {np.mean(reported[:, j] < 5e-5):7.2%} / {np.mean(own_path[:, j] < 5e-5):7.2%}"
-              f" of postures; worst vs built path {own_path[worst, j] * 1e3:7.3f} mm at "
-              f"{np.degrees(q[worst]).round(1)} deg")
-    print("  (README, 'Where OpenSim is wrong', classifies the postures above 0.05 mm)")
+        t_osim, osim_out, built = None, None, None
+    rows = [["OpenSim 4.6", "—", seconds(t_osim and t_osim / n), "1×" if t_osim else "—"],
+            ["brachium, virtual machine (`jit=False`)", f"{first_vm:.2f} s (build)",
+             seconds(t_vm / n), ratio(t_osim, t_vm)],
+            [f"brachium, `jit=True` ({backend})",
+             f"{first_jit:.1f} s (C compile); {cached_jit:.2f} s from the cache",
+             seconds(t_jit / n), ratio(t_osim, t_jit)]]
+    notes = []
+    if built is not None:
+        reported = np.abs(lengths - osim_out[:, :, 0])
+        own_path = np.abs(lengths - built)
+        notes.append("lengths within 0.05 mm of OpenSim's reported length / of the length of the "
+                     "path it built: " + ", ".join(
+                         f"{name} {np.mean(reported[:, j] < 5e-5):.2%} / "
+                         f"{np.mean(own_path[:, j] < 5e-5):.2%}"
+                         for j, name in enumerate(model.muscle_names))
+                     + " of postures (the rest: 'Where OpenSim is wrong', validation.md)")
+    publish("geometry", f"arm26: lengths + moment arms about both coordinates, 6 muscles, {n:,} "
+            "random postures", ["", "first call", "per posture", "vs OpenSim"], rows, notes=notes)
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from results import publish, ratio, seconds
 from timing import median_time, timed
 
 import brachium
@@ -55,16 +56,18 @@ def main():
         if done.returncode != 0:
             sys.exit(f"OpenSim worker failed: {done.stderr.strip()[-500:]}")
         o_ik, o_id = (float(v) for v in done.stdout.split()[-2:])
-    print(f"arm26 tutorial, 121 frames (brachium built and jit: medians of 30 runs; OpenSim: "
-          f"median of {OPENSIM_REPEATS})")
-    print(f"{'':20s}{'first call':>12s}{'built':>10s}{'jit':>10s}{'OpenSim 4.6':>13s}"
-          f"{'ratio built / jit / first':>28s}")
+    rows = []
     for name, first, built, jit, theirs in (
             ("inverse kinematics", t_ik, t_ik2, t_ik3, o_ik),
             ("inverse dynamics", t_id, t_id2, t_id3, o_id),
             ("IK + ID", t_ik + t_id, t_ik2 + t_id2, t_ik3 + t_id3, o_ik + o_id)):
-        print(f"{name:20s}{first:11.4f}s{built:9.4f}s{jit:9.4f}s{theirs:12.4f}s"
-              f"{theirs / built:12.1f}x /{theirs / jit:5.1f}x /{theirs / first:5.1f}x")
+        rows.append([name, seconds(theirs), seconds(first), seconds(built), seconds(jit),
+                     f"{ratio(theirs, first)} / {ratio(theirs, built)} / {ratio(theirs, jit)}"])
+    publish("ik_id", "arm26 tutorial: inverse kinematics (121 frames) and inverse dynamics (6 Hz)",
+            ["", "OpenSim 4.6", "brachium first call", "built", "`jit=True`",
+             "vs OpenSim: first / built / jit"], rows,
+            notes=["built and `jit=True`: medians of 30 runs in one process; OpenSim: median of "
+                   f"{OPENSIM_REPEATS} runs of its tools in one process"])
 
 
 if __name__ == "__main__":

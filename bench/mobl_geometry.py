@@ -23,6 +23,7 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+from results import publish, ratio, seconds
 
 import brachium
 from brachium.compile import compile_model
@@ -62,7 +63,8 @@ def main():
     q[:, [model.coordinate_index(n) for n in INDEPENDENT]] = picks
     print(f"MoBL-ARMS, {args.postures} postures, 50 muscles, moment arms about 7 coordinates")
     start = time.perf_counter()
-    vm = compile_model(model)
+    vm = compile_model(model, jit=False)
+    _ = vm.geometry                     # built when first asked for: the build, not the work
     compile_vm = time.perf_counter() - start
     start = time.perf_counter()
     jit = compile_model(model, jit=True)
@@ -70,30 +72,36 @@ def main():
     rows = {}
     start = time.perf_counter()
     vm.geometry.map(args.postures)(q.T)
-    rows["brachium VM"] = time.perf_counter() - start
+    rows["brachium, virtual machine"] = time.perf_counter() - start
     if jit.batch is not None:
         jit.batch(q)                    # warm
         start = time.perf_counter()
         jit.batch(q)
-        rows["brachium jit=True"] = time.perf_counter() - start
+        rows["brachium, `jit=True`"] = time.perf_counter() - start
     try:
         theirs = opensim_times(path, picks)
     except ImportError as error:
         print(f"OpenSim not run: {error}")
         theirs = None
-    print(f"load: brachium {load:.3f} s + compile {compile_vm:.1f} s (VM), jit {compile_jit:.1f} s"
-          " (cached on disk after the first run)")
+    n = args.postures
     if theirs:
-        print(f"load: OpenSim load + initSystem {theirs['load_init_s']:.3f} s")
-        rows["OpenSim lengths only"] = theirs["lengths_s"]
-        rows["OpenSim + elbow moment arms"] = theirs["elbow_arms_s"]
-        rows["OpenSim + moment arms about 7"] = theirs["all_arms_s"]
-    for name, seconds in rows.items():
-        line = f"{name:32s} {seconds:8.3f} s  {seconds / args.postures * 1e6:9.1f} us/posture"
-        if theirs and name.startswith("brachium"):
-            line += (f"  {theirs['elbow_arms_s'] / seconds:6.1f}x vs OpenSim (elbow arms), "
-                     f"{theirs['all_arms_s'] / seconds:6.1f}x (arms about 7)")
-        print(line)
+        rows["OpenSim 4.6, lengths only"] = theirs["lengths_s"]
+        rows["OpenSim 4.6, + elbow moment arms"] = theirs["elbow_arms_s"]
+        rows["OpenSim 4.6, + moment arms about 7"] = theirs["all_arms_s"]
+    all_arms = theirs["all_arms_s"] if theirs else None
+    elbow = theirs["elbow_arms_s"] if theirs else None
+    table = [[name, seconds(t / n), ratio(all_arms, t) if name.startswith("brachium") else "",
+              ratio(elbow, t) if name.startswith("brachium") else ""]
+             for name, t in rows.items()]
+    notes = [f"load: brachium {load:.3f} s; building the virtual machine's functions "
+             f"{compile_vm:.1f} s; `jit=True` {compile_jit:.1f} s (from the cache where it is "
+             "filled; the first compile is in compiled-code.md)"]
+    if theirs:
+        notes.append(f"OpenSim's load + initSystem {theirs['load_init_s']:.3f} s")
+    publish("mobl_geometry", f"MoBL-ARMS: {n:,} random postures of the 7 independent coordinates, "
+            "50 lengths + moment arms about the 7",
+            ["", "per posture", "vs OpenSim, same work", "vs OpenSim, elbow arms only"], table,
+            notes=notes)
 
 
 if __name__ == "__main__":

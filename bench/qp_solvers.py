@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import qpsolvers
+from results import publish
 from timing import timed
 
 import brachium
@@ -40,17 +41,18 @@ def per_frame(solver, A, b, lower, upper, G=None, h=None):
     return x
 
 
-def report(title, A, b, lower, upper, G=None, h=None):
+def report(title, A, b, lower, upper, G=None, h=None) -> list[list[str]]:
+    """Rows (problem, solver, µs per frame, largest |Δx| from ours, residual)."""
     N = len(b)
     t, ours = timed(lambda: solve_frames(np.ones(lower.shape), A, b, lower, upper, G, h), 5)
     t_loop, loop = timed(lambda: solve_frames(np.ones(lower.shape), A, b, lower, upper, G,
                                                   h, mapped=False), 5)
-    print(f"{title}: {N} frames")
-    print(f"{'solver':28s}{'µs/frame':>10s}{'max |Δx|':>12s}{'residual':>11s}")
-    for name, seconds, x in (("brachium (DAQP, mapped)", t, ours.x),
-                             ("brachium (DAQP loop, warm)", t_loop, loop.x)):
-        print(f"{name:28s}{1e6 * seconds / N:10.1f}{np.abs(x - ours.x).max():12.1e}"
-              f"{np.abs(np.einsum('kcn,kn->kc', A, x) - b).max():11.1e}")
+    problem = f"{title} ({N} frames)"
+    rows = []
+    for name, spent, x in (("brachium (DAQP, mapped)", t, ours.x),
+                           ("brachium (DAQP loop, warm)", t_loop, loop.x)):
+        rows.append([problem, name, f"{1e6 * spent / N:.1f}", f"{np.abs(x - ours.x).max():.1e}",
+                     f"{np.abs(np.einsum('kcn,kn->kc', A, x) - b).max():.1e}"])
     for solver in SOLVERS:
         if solver not in qpsolvers.available_solvers:
             continue
@@ -59,12 +61,15 @@ def report(title, A, b, lower, upper, G=None, h=None):
             t, x = timed(lambda s=solver: per_frame(s, A, b, lower, upper, G, h), 2)
         solved = np.isfinite(x).all(axis=1)
         if not solved.any():
-            print(f"{'qpsolvers ' + solver:28s}{1e6 * t / N:10.1f}   no frame solved")
+            rows.append([problem, f"qpsolvers {solver}", f"{1e6 * t / N:.1f}", "no frame solved",
+                         "—"])
             continue
         residual = np.abs(np.einsum("kcn,kn->kc", A[solved], x[solved]) - b[solved]).max()
-        print(f"{'qpsolvers ' + solver:28s}{1e6 * t / N:10.1f}"
-              f"{np.abs(x[solved] - ours.x[solved]).max():12.1e}{residual:11.1e}"
-              + ("" if solved.all() else f"  ({(~solved).sum()} frames unsolved)"))
+        rows.append([problem, f"qpsolvers {solver}" + ("" if solved.all() else
+                                                        f" ({(~solved).sum()} frames unsolved)"),
+                     f"{1e6 * t / N:.1f}", f"{np.abs(x[solved] - ours.x[solved]).max():.1e}",
+                     f"{residual:.1e}"])
+    return rows
 
 
 def main():
@@ -76,7 +81,7 @@ def main():
               "arm26_InverseKinematics.mot")
     result = brachium.static_optimization(model, motion, cost="activation")
     p = result.problem
-    report("box and equations", p.A, p.b, p.lower, p.upper)
+    rows = report("box and equations", p.A, p.b, p.lower, p.upper)
     free = brachium.static_optimization(model, motion)
     base, per_force, _ = reaction_terms(model, "r_shoulder", free.states, "parent")
     force = base[:, 3:] + np.einsum("nkm,nm->nk", per_force[:, 3:],
@@ -85,7 +90,10 @@ def main():
     glenoid = Glenoid("r_shoulder", tuple(normal), (0.0, 1.0, 0.0), 0.010, 0.008, 0.025)
     q = free.problem
     G, h = cone_constraints(glenoid, base, per_force, q.scale, q.passive)
-    report("with the 40-plane stability cone", q.A, q.b, q.lower, q.upper, G, h)
+    rows += report("with the 40-plane stability cone", q.A, q.b, q.lower, q.upper, G, h)
+    publish("qp_solvers", "Static optimization's per-frame QPs (arm26 tutorial): DAQP against "
+            "the solvers of qpsolvers", ["problem", "solver", "µs per frame", "largest |Δx|",
+                                         "residual"], rows)
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from results import publish, ratio, seconds
 from timing import median_time, timed
 
 import brachium
@@ -70,8 +71,8 @@ def mobl(ref):
                               "pro_sup", "deviation", "flexion"], 1.0)
     run = lambda **kw: brachium.static_optimization(model, motion, cost="activation",  # noqa: E731
                                                     reserves=reserves, **kw)
-    t_first, sls = timed(run)
-    t_vm, _ = timed(run)
+    t_first, sls = timed(lambda: run(jit=False))
+    t_vm, _ = timed(lambda: run(jit=False))
     run(jit=True)
     t_jit, sls = timed(lambda: run(jit=True), repeat=3)
     emg = sls.activations[["DELT2", "BIClong"]]
@@ -84,12 +85,15 @@ def mobl(ref):
                             work, ["--repeat", "1", "--lock", "MOBL_ARMS_41_thorax_locked.osim",
                                    *thorax])
     n = len(motion)
-    print(f"\nMoBL-ARMS, {n} frames, 50 muscles + 7 reserves")
-    print(f"{'':26s}{'time':>10s}{'per frame':>12s}{'vs OpenSim':>12s}")
-    for name, t in (("OpenSim 4.6", t_osim), ("brachium SLS first call", t_first),
-                    ("brachium SLS built", t_vm), ("brachium SLS jit", t_jit),
-                    (f"brachium EALS jit (ε={eals.epsilon:.3g})", t_eals)):
-        print(f"{name:26s}{t:9.3f}s{1e3 * t / n:9.2f} ms{t_osim / t:11.1f}x")
+    rows = [[name, seconds(t), seconds(t / n), ratio(t_osim, t) if t is not t_osim else "1×"]
+            for name, t in (("OpenSim 4.6, StaticOptimization tool", t_osim),
+                            ("brachium SLS, first call (virtual machine)", t_first),
+                            ("brachium SLS, built (virtual machine)", t_vm),
+                            ("brachium SLS, `jit=True`", t_jit),
+                            (f"brachium EALS, `jit=True` (ε = {eals.epsilon:.3g})", t_eals))]
+    publish("static_optimization_mobl", f"MoBL-ARMS: static optimization, {n} frames, 50 muscles "
+            "+ 7 reserves (OpenSim's formulation, thorax locked)",
+            ["", "time", "per frame", "vs OpenSim"], rows)
 
 
 def arm26(ref):
@@ -98,9 +102,9 @@ def arm26(ref):
     setup = ref / "arm26" / "OutputReference" / "StaticOptimization" / "arm26_Setup_StaticOptimization.xml"
     run = lambda model, **kw: brachium.static_optimization(model, read_storage(ik_path),  # noqa: E731
                                                            cost="activation", **kw)
-    t_first, _ = timed(lambda: run(brachium.load_model(model_path)))
+    t_first, _ = timed(lambda: run(brachium.load_model(model_path), jit=False))
     model = brachium.load_model(model_path)
-    t_built, ours = timed(lambda: run(model), repeat=5)
+    t_built, ours = timed(lambda: run(model, jit=False), repeat=5)
     run(model, jit=True)                                  # compile (or load the cache)
     t_jit, _ = timed(lambda: run(model, jit=True), repeat=30)
     t_jit_median = median_time(lambda: run(model, jit=True), 30)
@@ -112,16 +116,20 @@ def arm26(ref):
     problem = ours.problem
     violation = lambda forces: np.abs(np.einsum("kcm,km->kc", problem.moment_arms,  # noqa: E731
                                                 forces) - problem.tau).max()
-    print(f"arm26 tutorial, {len(a)} frames, OpenSim's formulation")
-    print(f"{'':22s}{'time':>10s}{'per frame':>12s}{'vs OpenSim':>12s}")
-    for name, t in (("OpenSim 4.6", t_osim), ("brachium first call", t_first),
-                    ("brachium built", t_built), ("brachium jit", t_jit),
-                    ("brachium jit, median", t_jit_median)):
-        print(f"{name:22s}{t:9.4f}s{1e6 * t / len(a):10.0f}µs{t_osim / t:11.1f}x")
-    print(f"mean Σa² per frame: brachium {np.mean((a ** 2).sum(1)):.6f}, "
-          f"OpenSim {np.mean((theirs_a ** 2).sum(1)):.6f}")
-    print(f"largest joint-moment violation (N·m): brachium {violation(ours.forces.to_numpy()):.2e}"
-          f", OpenSim {violation(theirs_f):.2e}")
+    n = len(a)
+    rows = [[name, seconds(t), seconds(t / n), ratio(t_osim, t) if t is not t_osim else "1×"]
+            for name, t in (("OpenSim 4.6, StaticOptimization tool", t_osim),
+                            ("brachium, first call (virtual machine)", t_first),
+                            ("brachium, built (virtual machine)", t_built),
+                            ("brachium, `jit=True`, best of 30", t_jit),
+                            ("brachium, `jit=True`, median of 30", t_jit_median))]
+    publish("static_optimization", f"arm26 tutorial: static optimization, {n} frames "
+            "(OpenSim's formulation: activations squared, rigid-tendon strengths)",
+            ["", "time", "per frame", "vs OpenSim"], rows,
+            notes=[f"mean Σa² per frame: brachium {np.mean((a ** 2).sum(1)):.6f}, OpenSim "
+                   f"{np.mean((theirs_a ** 2).sum(1)):.6f}",
+                   "largest joint-moment violation (N·m): brachium "
+                   f"{violation(ours.forces.to_numpy()):.2e}, OpenSim {violation(theirs_f):.2e}"])
 
 
 if __name__ == "__main__":

@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from results import publish, ratio, seconds
 from timing import timed
 
 import brachium
@@ -49,13 +50,9 @@ def main():
     start = time.perf_counter()
     run_protocol(ejc, protocol, jit=True)
     first = time.perf_counter() - start
-    t_vm, _ = timed(lambda: run_protocol(ejc, protocol), 3)
+    t_vm, _ = timed(lambda: run_protocol(ejc, protocol, jit=False), 3)
     t_ejc, result = timed(lambda: run_protocol(ejc, protocol, jit=True), 3)
     k = int(result.moment.argmax())
-    print(f"ejc flexion at full supination, 141 angles: first call (jit build) {first:.2f} s, "
-          f"then {t_ejc * 1e3:.1f} ms with jit=True ({t_ejc / 141 * 1e6:.0f} us/angle), "
-          f"{t_vm * 1e3:.1f} ms without; peak {result.moment[k]:.1f} N m at "
-          f"{result.angles_deg[k]:g} deg")
 
     arm26 = brachium.load_model(args.reference / "models" / "arm26.osim")
     angles = np.arange(0.0, 131.0)
@@ -65,18 +62,24 @@ def main():
     t_ours, strength = timed(lambda: brachium.max_isometric_moment(
         arm26, q, "r_elbow_flex", groups=groups, jit=True), 3)
     ours = strength.group_moment["flexors"]
-    print(f"arm26 flexor curve, 131 angles: brachium (jit=True, compiled library cached) "
-          f"{t_ours * 1e3:.1f} ms ({t_ours / 131 * 1e6:.0f} us/angle)")
     try:
         t_osim, theirs = opensim_flexor_curve(args.reference / "models" / "arm26.osim", angles)
     except ImportError as err:
         print(f"OpenSim comparison unavailable ({err}); pip install 'brachium[opensim]'")
-        return
-    print(f"arm26 flexor curve, 131 angles: OpenSim 4.6 {t_osim * 1e3:.1f} ms "
-          f"({t_osim / 131 * 1e6:.0f} us/angle); ratio {t_osim / t_ours:.1f}x")
-    diff = np.abs(ours - theirs) / np.abs(theirs)
-    print(f"  largest relative difference {diff.max():.2%} at {angles[diff.argmax()]:g} deg "
-          "(OpenSim's computeMomentArm for BRA near full extension, see README)")
+        t_osim, theirs = None, None
+    rows = [["ejc flexion at full supination, 141 angles", "—",
+             f"{seconds(t_ejc)} (`jit=True`; first call {first:.2f} s); {seconds(t_vm)} "
+             "on the virtual machine", "—"],
+            ["arm26 flexor curve, 131 angles", seconds(t_osim),
+             f"{seconds(t_ours)} (`jit=True`, cached)", ratio(t_osim, t_ours)]]
+    notes = [f"ejc peak {result.moment[k]:.1f} N m at {result.angles_deg[k]:g} deg"]
+    if theirs is not None:
+        diff = np.abs(ours - theirs) / np.abs(theirs)
+        notes.append(f"arm26: largest relative difference from OpenSim {diff.max():.2%} at "
+                     f"{angles[diff.argmax()]:g} deg (OpenSim's computeMomentArm for BRA near "
+                     "full extension, validation.md)")
+    publish("strength", "Maximum isometric moment curves (fibres equilibrated at each angle)",
+            ["", "OpenSim 4.6", "brachium", "vs OpenSim"], rows, notes=notes)
 
 
 if __name__ == "__main__":

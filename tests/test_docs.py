@@ -51,6 +51,24 @@ def test_every_public_name_is_on_the_api_page():
     assert not absent, f"not in docs/reference/api.md: {absent}"
 
 
+def test_the_validation_table_is_what_the_tests_measured():
+    """docs/validation.md's table is rendered from tests/validation/measured.json, whose every
+    row names a test that exists (the tests themselves check their rows' tolerances)."""
+    import importlib.util
+    import json
+    import re
+
+    spec = importlib.util.spec_from_file_location("evidence", REPO / "docs" / "evidence.py")
+    evidence = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(evidence)
+    page = (REPO / "docs" / "validation.md").read_text()
+    assert page == evidence.rendered(page), "run python docs/evidence.py"
+    for row in json.loads(evidence.RECORD.read_text())["rows"]:
+        path, name = row["test"].split("::")
+        function = name.split("[")[0]
+        assert re.search(rf"^def {function}\(", (REPO / path).read_text(), re.M), row["test"]
+
+
 def test_the_citation_names_this_version():
     import re
 

@@ -1,10 +1,11 @@
-"""The tutorials (docs/tutorials/*.md) run as written, and give the numbers their oracles give.
+"""The tutorials (docs/tutorials/*.md) and the evidence page docs/where-opensim-is-wrong.md run as
+written, and give the numbers their oracles give.
 
 Each page's ``python`` blocks run in order in one namespace, its ``bash`` blocks in a shell, all in
 a fresh working folder (``../shared/reference`` pointing at the reference data). Every figure the
 page shows (``figures/NAME.png``) must have been written there by the page's own code, and be a
 picture (not blank). With BRACHIUM_RENDER_DOCS=1 the figures are copied into
-docs/tutorials/figures/, which is how the pages' figures are made.
+the page's figures/ folder, which is how the pages' figures are made.
 """
 
 from __future__ import annotations
@@ -39,8 +40,7 @@ def run_page(page: Path, workdir: Path) -> dict:
         for match in BLOCK.finditer(text):
             language, code = match.groups()
             # line numbers in tracebacks are the page's
-            code = "\n" * text.count("\n", 0, match.start(2)) + code.replace(
-                "../shared/reference", str(REFERENCE))
+            code = "\n" * text.count("\n", 0, match.start(2)) + _located(code)
             if language == "python":
                 exec(compile(code, str(page), "exec"), namespace)
             else:
@@ -49,6 +49,13 @@ def run_page(page: Path, workdir: Path) -> dict:
     finally:
         os.chdir(cwd)
     return namespace
+
+
+def _located(code: str) -> str:
+    """The page's code with its data paths made absolute: the reference data, and the
+    repository's golden files (pages are read from the repository's root)."""
+    return code.replace("../shared/reference", str(REFERENCE)).replace(
+        '"tests/validation/golden/', f'"{REPO}/tests/validation/golden/')
 
 
 def check_figures(page: Path, workdir: Path) -> None:
@@ -62,11 +69,13 @@ def check_figures(page: Path, workdir: Path) -> None:
         pixels = matplotlib.image.imread(made)
         assert pixels.std() > 0.01, f"{page.name}: figures/{name} is blank"
         if os.environ.get("BRACHIUM_RENDER_DOCS", "") not in ("", "0"):
-            shutil.copyfile(made, PAGES / "figures" / name)
+            shutil.copyfile(made, page.parent / "figures" / name)
 
 
 def tutorial(name: str, request, tmp_path, monkeypatch) -> dict:
     page = PAGES / f"{name}.md"
+    if not page.is_file():
+        page = PAGES.parent / f"{name}.md"           # an evidence page
     if "../shared/reference" in page.read_text():
         request.getfixturevalue("reference")
     monkeypatch.setenv("MPLBACKEND", "Agg")
@@ -212,3 +221,16 @@ def test_command_line(request, tmp_path, monkeypatch):
     assert set(model.muscle_names) <= set(forces.columns) and (forces[model.muscle_names] >= -1e-9
                                                                 ).all().all()
     assert (tmp_path / "fwd").is_dir() and any((tmp_path / "fwd").iterdir())
+
+
+def test_where_opensim_is_wrong(request, tmp_path, monkeypatch):
+    """brachium's moment arm is -dL/dq of the paths OpenSim built (0.1 mm) where
+    computeMomentArm is more than 1 mm off; brachium's length is the length of the path
+    OpenSim built (1e-6 m) where OpenSim reports up to 3.8 mm more."""
+    ns = tutorial("where-opensim-is-wrong", request, tmp_path, monkeypatch)
+    paths, ours = ns["paths"], ns["ours"]
+    np.testing.assert_allclose(ours, paths.minus_dL_dq_path_fd, atol=1e-4)
+    assert ns["gap"][0] < 1e-6 and ns["gap"].max() > 1e-3
+    tri = ns["tri"]
+    np.testing.assert_allclose(ns["ours_length"], tri.path_length, atol=1e-6)
+    assert (tri.reported_length - tri.path_length).max() > 3.5e-3

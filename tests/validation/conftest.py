@@ -1,6 +1,12 @@
 """Shared fixtures of the validation tests: models that are slow to compile, loaded once."""
 
+import datetime
+import json
+import os
+import platform
+import tempfile
 import warnings
+from pathlib import Path
 
 import pytest
 
@@ -22,3 +28,57 @@ def wrist_model(reference):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return brachium.load_model(reference / "models" / "wrist.osim")
+
+
+# --- the Validation page's table (docs/validation.md), from what these tests measure ---------
+
+RECORD = Path(__file__).with_name("measured.json")
+RECORDING = "BRACHIUM_RECORD_VALIDATION"
+_measured: list[dict] = []
+
+
+def recording() -> bool:
+    return os.environ.get(RECORDING, "") not in ("", "0")
+
+
+@pytest.fixture
+def measured(request):
+    """``measured(quantity, value, oracle=..., tolerance=...)``: one row of the Validation
+    page's table, from the test that checks it. Under BRACHIUM_RECORD_VALIDATION=1 the session
+    writes the rows to tests/validation/measured.json (``python docs/evidence.py`` then renders
+    the page's table); otherwise each row must be in that record with the same oracle and
+    tolerance, so a changed check cannot leave the page behind."""
+    test = f"{request.node.path.relative_to(Path(__file__).parents[2])}::{request.node.name}"
+
+    def record(quantity: str, value: str, *, oracle: str, tolerance: str) -> None:
+        row = {"quantity": quantity, "oracle": oracle, "tolerance": tolerance, "measured": value,
+               "test": test}
+        _measured.append(row)
+        if recording():
+            return
+        known = {(r["test"], r["quantity"]): r for r in _recorded()}
+        old = known.get((test, quantity))
+        assert old is not None and (old["oracle"], old["tolerance"]) == (oracle, tolerance), (
+            f"{test}: '{quantity}' is not in {RECORD.name} as checked here; renew it: "
+            f"{RECORDING}=1 python -m pytest tests/validation, then python docs/evidence.py")
+
+    return record
+
+
+def _recorded() -> list[dict]:
+    try:
+        return json.loads(RECORD.read_text())["rows"]
+    except FileNotFoundError:
+        return []
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if not (recording() and _measured and exitstatus == 0):
+        return
+    rows = {(r["test"], r["quantity"]): r for r in _recorded()}
+    rows.update({(r["test"], r["quantity"]): r for r in _measured})
+    data = {"date": datetime.date.today().isoformat(), "machine": platform.platform(),
+            "rows": sorted(rows.values(), key=lambda r: (r["test"], r["quantity"]))}
+    with tempfile.NamedTemporaryFile("w", dir=RECORD.parent, delete=False, suffix=".tmp") as out:
+        json.dump(data, out, indent=1, ensure_ascii=False)
+    os.replace(out.name, RECORD)

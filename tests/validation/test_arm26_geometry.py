@@ -66,9 +66,10 @@ def _q(frame, shoulder="shoulder_deg", elbow="elbow_deg"):
     return np.radians(frame[[shoulder, elbow]].to_numpy(float))
 
 
-def test_lengths_match_opensim_at_all_81_postures(arm26, geometry, golden):
+def test_lengths_match_opensim_at_all_81_postures(arm26, geometry, golden, measured):
     ours = brachium.muscle_tendon_lengths(arm26, _q(geometry))
     assert ours.shape == (81, 6)
+    largest = 0.0
     path = golden[golden.coord == "r_elbow_flex"].set_index(["shoulder_deg", "elbow_deg",
                                                               "muscle"]).path_length
     for j, name in enumerate(arm26.muscle_names):
@@ -83,9 +84,13 @@ def test_lengths_match_opensim_at_all_81_postures(arm26, geometry, golden):
             f"{geometry.shoulder_deg[worst]} deg, elbow {geometry.elbow_deg[worst]} deg")
         assert error.max() < (ELLIPSOID_LENGTH if name in ("TRIlong", "BIClong")
                               else OTHER_LENGTH), name
+        largest = max(largest, error.max())
+    measured("arm26: muscle-tendon lengths, 6 muscles at 81 postures", f"{largest * 1e3:.1e} mm",
+             oracle="OpenSim 4.6 lengths (the length of its built path where its reported one "
+             "is not)", tolerance="0.05 mm")
 
 
-def test_moment_arms_match_opensim_length_derivatives(arm26, fdcheck, golden):
+def test_moment_arms_match_opensim_length_derivatives(arm26, fdcheck, golden, measured):
     q = _q(fdcheck)
     arms = brachium.moment_arms(arm26, q)
     muscle = fdcheck.muscle.map({n: i for i, n in enumerate(arm26.muscle_names)}).to_numpy()
@@ -104,6 +109,9 @@ def test_moment_arms_match_opensim_length_derivatives(arm26, fdcheck, golden):
         f"{row.muscle} about {row.coord}: {error.max() * 1e3:.4f} mm off at shoulder "
         f"{row.shoulder_deg}, elbow {row.elbow_deg}")
     assert error.max() < MEASURED_MOMENT_ARM
+    measured("arm26: moment arms, 252 (posture, muscle, coordinate) entries",
+             f"{error.max() * 1e3:.1e} mm", oracle="−dL/dq by central differences of OpenSim "
+             "4.6's lengths", tolerance="0.1 mm")
 
 
 def test_moment_arms_equal_finite_differences_of_our_lengths(arm26):

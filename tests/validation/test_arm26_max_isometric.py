@@ -47,13 +47,16 @@ def test_every_fibre_equilibrated(strength):
 
 
 @pytest.mark.parametrize("muscle", FLEXORS + EXTENSORS)
-def test_tendon_force_and_fibre_length(arm26, strength, oracle, muscle):
+def test_tendon_force_and_fibre_length(arm26, strength, oracle, muscle, measured):
     j = arm26.muscle_names.index(muscle)
     expected = oracle[f"{muscle}_tendon_force"].to_numpy()
     allowed = np.maximum(FORCE_REL * np.abs(expected), FORCE_ABS)
     error = np.abs(strength.tendon_force[:, j] - expected)
     assert (error <= allowed).all(), f"{muscle}: worst {error.max():.3f} N"
     assert (error <= MEASURED_FORCE_REL * np.abs(expected) + 1e-6).all(), muscle
+    measured(f"arm26 {muscle}: tendon force at isometric equilibrium, activation 1",
+             f"{(error / np.abs(expected)).max():.1e} relative", oracle="OpenSim 4.6 "
+             "(equilibrateMuscles)", tolerance="0.5 % or 0.5 N")
     lceN = strength.state.normalized_fiber_length[:, j]
     np.testing.assert_allclose(lceN, oracle[f"{muscle}_norm_fiber_length"], atol=FIBER_LENGTH_ABS)
     np.testing.assert_allclose(lceN, oracle[f"{muscle}_norm_fiber_length"],
@@ -68,8 +71,13 @@ def _oracle_moment(oracle, group):
                * np.array([arm[(e, m)] for e in oracle.elbow_deg]) for m in group)
 
 
-def test_group_moments(strength, oracle):
+def test_group_moments(strength, oracle, measured):
     flex, ext = _oracle_moment(oracle, FLEXORS), _oracle_moment(oracle, EXTENSORS)
+    worst = max(np.abs(strength.group_moment["flexors"] / flex - 1).max(),
+                np.abs(strength.group_moment["extensors"] / ext - 1).max())
+    measured("arm26: flexor and extensor maximum isometric moments, elbow 0–130°",
+             f"{worst:.1e} relative", oracle="OpenSim 4.6's tendon forces × −dL/dq of its "
+             "lengths", tolerance="0.5 %")
     np.testing.assert_allclose(strength.group_moment["flexors"], flex, rtol=GROUP_REL)
     np.testing.assert_allclose(strength.group_moment["extensors"], ext, rtol=GROUP_REL)
     np.testing.assert_allclose(strength.group_moment["flexors"], flex, rtol=MEASURED_FLEXORS_REL)

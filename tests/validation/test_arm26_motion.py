@@ -42,7 +42,7 @@ def tutorial(reference):
 
 
 @pytest.mark.parametrize("jit", [False, True], ids=["vm", "jit"])
-def test_inverse_kinematics_matches_opensim(arm26, tutorial, jit, request):
+def test_inverse_kinematics_matches_opensim(arm26, tutorial, jit, request, measured):
     if jit:
         request.getfixturevalue("simd")
     markers = read_trc(tutorial / "InverseKinematics" / "arm26_elbow_flex.trc")
@@ -57,6 +57,9 @@ def test_inverse_kinematics_matches_opensim(arm26, tutorial, jit, request):
     assert (rms < 0.01).all()
     assert result.errors["rms"].max() < 1.5e-3     # OpenSim's ~0.6 mm
     assert (result.errors["markers"] == 3).all()
+    measured("arm26 tutorial: inverse kinematics, 121 frames (shoulder, elbow)",
+             f"{rms[0]:.1e}°, {rms[1]:.1e}° RMS", oracle="OpenSim 4.6's IK of the same trial",
+             tolerance="0.1° RMS")
 
 
 @pytest.mark.parametrize("folder, lowpass, tolerance", [
@@ -65,7 +68,7 @@ def test_inverse_kinematics_matches_opensim(arm26, tutorial, jit, request):
 ])
 @pytest.mark.parametrize("jit", [False, True], ids=["vm", "jit"])
 def test_inverse_dynamics_matches_opensim(arm26, tutorial, folder, lowpass, tolerance, jit,
-                                          request):
+                                          request, measured):
     if jit:
         request.getfixturevalue("simd")
     out = tutorial / "OutputReference"
@@ -77,6 +80,9 @@ def test_inverse_dynamics_matches_opensim(arm26, tutorial, folder, lowpass, tole
     rms = np.sqrt(((ours.to_numpy() - theirs.to_numpy()) ** 2).mean(axis=0))
     print(f"ID {folder} RMS vs OpenSim (N m): {rms}")
     assert (rms < tolerance).all()
+    measured(f"arm26 tutorial: inverse dynamics, {'6 Hz low-pass' if lowpass else 'no filter'}",
+             f"{rms.max():.1e} N·m RMS", oracle=f"OpenSim 4.6's InverseDynamics/{folder}",
+             tolerance=f"{tolerance:g} N·m RMS")
     assert np.abs(theirs.to_numpy()).max() > 2.0              # a real load
 
 
@@ -106,7 +112,7 @@ def _initial(states, muscles):
 ])
 @pytest.mark.parametrize("variant", ["Physiological", "Nonphysiological", "ModifiedPhysiological"])
 def test_forward_simulation_matches_opensim(arm26, tutorial, opensim_python, tmp_path, variant,
-                                            ellipsoids, floor, tolerance):
+                                            ellipsoids, floor, tolerance, measured):
     model = arm26 if ellipsoids else arm26.without_wraps(WrapEllipsoid)
     folder = tutorial / "OutputReference" / "ForwardDynamics" / f"{variant}Results"
     old = read_storage(folder / "arm26_states.sto")
@@ -130,6 +136,7 @@ def test_forward_simulation_matches_opensim(arm26, tutorial, opensim_python, tmp
     assert result.success, result.message
     theirs = np.load(tmp_path / "os.npz")
     names = list(theirs["names"])
+    gaps = []
     for c, joint in zip(COORDINATES, ("r_shoulder", "r_elbow"), strict=True):
         opensim = theirs["states"][:, names.index(f"/jointset/{joint}/{c}/value")]
         ours = result.states[c].to_numpy()
@@ -144,6 +151,12 @@ def test_forward_simulation_matches_opensim(arm26, tutorial, opensim_python, tmp
               f"{drift[1]:.2f} deg")
         assert gap < tolerance
         assert np.ptp(np.degrees(opensim)) > 1.0      # it moves
+        gaps.append(gap)
+    setting = ("" if ellipsoids else ", ellipsoid wraps off") + ("" if floor else
+                                                                ", OpenSim's activation")
+    measured(f"arm26: forward simulation from the {variant} controls{setting}",
+             f"{max(gaps):.2f}°", oracle="OpenSim 4.6's Manager on the same model, run live",
+             tolerance=f"{tolerance:g}° (coordinates, whole run)")
 
 
 @pytest.mark.parametrize("variant, tolerance", [

@@ -50,12 +50,16 @@ def _error(ours, theirs, joint, part):
     return np.linalg.norm(a - b, axis=1).max() / np.linalg.norm(b, axis=1).max()
 
 
-def test_reactions_of_static_optimization_forces(arm26, reference, so, opensim_python, tmp_path):
+def test_reactions_of_static_optimization_forces(arm26, reference, so, opensim_python, tmp_path,
+                                                measured):
     theirs = _opensim(opensim_python, reference, so.forces, tmp_path)
     ours = so.joint_reactions(arm26, list(JOINTS))
     assert len(theirs) == len(ours)
     assert _error(ours, theirs, "r_elbow", "f") < 0.01            # measured 0.39 %
     assert _error(ours, theirs, "r_elbow", "m") < 0.02            # 1.2 %
+    measured("arm26 tutorial: elbow reaction force (static optimization's forces)",
+             f"{_error(ours, theirs, 'r_elbow', 'f'):.2%} of its peak",
+             oracle="OpenSim 4.6's JointReaction analysis on the same forces", tolerance="1 %")
     # At the shoulder OpenSim applies BIClong's wrapped path force off the gradient of its own
     # path length (its force-based moment arms are not -dL/dq, ``arm26_momentarm_fdcheck.csv``):
     assert _error(ours, theirs, "r_shoulder", "f") < 0.03         # 2.5 %; see the next test

@@ -167,7 +167,7 @@ def test_coupled_coordinates_match_opensim_assembly(mobl):
     assert np.abs(ours - mobl["osim"]["q"]).max() < 5e-9          # measured 6.9e-10
 
 
-def test_lengths_match_where_opensim_is_sane(mobl):
+def test_lengths_match_where_opensim_is_sane(mobl, measured):
     _report_failures(mobl)
     sane = ~_insane(mobl)
     error = np.abs(mobl["length"] - mobl["osim"]["length"])
@@ -181,6 +181,10 @@ def test_lengths_match_where_opensim_is_sane(mobl):
     print(f"lengths within 0.1 mm at {share:.2%} of {sane.sum()} sane pairs")
     assert sane.sum() > 0.9 * sane.size
     assert share == 1.0
+    measured(f"MoBL-ARMS: lengths where OpenSim's path is sane ({sane.sum():,} of {sane.size:,} "
+             "posture–muscle pairs)", f"{share:.2%} within 0.1 mm (largest "
+             f"{error[sane].max() * 1e3:.3f} mm)", oracle="OpenSim 4.6, run live",
+             tolerance="all within 0.1 mm")
 
 
 def test_lengths_match_the_path_opensim_built_where_it_reports_another(mobl):
@@ -237,7 +241,7 @@ def _conditional_switch(mobl) -> np.ndarray:
     return switch
 
 
-def test_moment_arms_match_opensim_differences(mobl):
+def test_moment_arms_match_opensim_differences(mobl, measured):
     stencil = mobl["osim"]["stencil"]
     theirs = -(stencil[..., 1] - stencil[..., 0]) / (2 * STEP)
     second = np.abs(stencil[..., 1] - 2 * mobl["osim"]["length"][..., None] + stencil[..., 0])
@@ -253,6 +257,10 @@ def test_moment_arms_match_opensim_differences(mobl):
     assert np.isfinite(mobl["arm"]).all()
     assert within >= 0.999              # issue target 99%; measured 99.994%
     assert within_all == 1.0            # issue target; largest measured 1.1 mm
+    measured(f"MoBL-ARMS: moment arms about the 7 coordinates ({used.sum():,} triples)",
+             f"{within:.3%} within 0.5 mm, largest {error.max() * 1e3:.1f} mm",
+             oracle="central differences of OpenSim 4.6's lengths, run live",
+             tolerance="99.9 % within 0.5 mm, all within 2 mm")
 
 
 @pytest.fixture(scope="module")

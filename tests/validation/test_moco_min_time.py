@@ -25,7 +25,7 @@ from ballistic import arm26_problem  # noqa: E402
 from brachium.optimal_control import solve  # noqa: E402
 
 
-def test_final_time_matches_moco(arm26, reference, opensim_python, tmp_path):
+def test_final_time_matches_moco(arm26, reference, opensim_python, tmp_path, measured):
     done = subprocess.run([opensim_python, str(REPO / "bench" / "moco_min_time_worker.py"),
                            "--model", str(reference / "models" / "arm26.osim"),
                            "--intervals", "40", "--out", str(tmp_path / "moco.csv")],
@@ -37,6 +37,9 @@ def test_final_time_matches_moco(arm26, reference, opensim_python, tmp_path):
     ours = solve(problem, coarse)
     assert ours.success
     assert abs(ours.final_time / moco["final_time"] - 1) < 3e-3        # measured 6e-4
+    measured("arm26: minimum-time elbow flexion, final time (rigid tendons, 40 intervals)",
+             f"{abs(ours.final_time / moco['final_time'] - 1):.1e} relative",
+             oracle="OpenSim Moco 4.6 on the same problem, run live", tolerance="3e-3")
     last = ours.states.iloc[-1]
     # measured 0: bounds, which IPOPT keeps exactly
     assert abs(last["r_elbow_flex"] - 1.6) < 1e-12 and abs(last["r_elbow_flex_u"]) < 1e-12

@@ -60,7 +60,7 @@ def _exact(M, tau, lower, upper=1.0):
 
 @pytest.mark.parametrize("jit", [False, True], ids=["vm", "jit"])
 def test_opensim_formulation_gives_the_exact_solution(arm26, ik, reference, opensim_so, jit,
-                                                      request):
+                                                      request, measured):
     if jit:
         request.getfixturevalue("simd")
     result = static_optimization(arm26, ik, cost="activation", jit=jit)
@@ -75,6 +75,9 @@ def test_opensim_formulation_gives_the_exact_solution(arm26, ik, reference, open
     R = result.problem.moment_arms
     exact = np.array([_exact(R[k] * strength[k], tau[k], 0.01) for k in range(len(tau))])
     np.testing.assert_allclose(ours, exact, rtol=0, atol=4e-5)        # measured 7.8e-6
+    measured("arm26 tutorial: static optimization (OpenSim's formulation), activations",
+             f"{np.abs(ours - exact).max():.1e}", oracle="the exact solution of OpenSim's "
+             "problem (all 3⁶ active sets, OpenSim 4.6's strengths)", tolerance="4e-5")
     # joint moments reproduced exactly (our own inverse dynamics); roundoff, with a margin
     assert np.abs(result.residuals.to_numpy()).max() < 1e-11          # measured 1.3e-14 N·m
     moments = np.einsum("kcn,kn->kc", R, result.forces.to_numpy())

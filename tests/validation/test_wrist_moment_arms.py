@@ -15,7 +15,8 @@ INDEPENDENT = ("elbow_flexion", "pro_sup", "deviation", "flexion")
 POSTURES = 60
 
 
-def test_wrist_moment_arms_match_opensim_differences(reference, opensim_python, tmp_path):
+def test_wrist_moment_arms_match_opensim_differences(reference, opensim_python, tmp_path,
+                                                    measured):
     path = reference / "models" / "wrist.osim"
     model = brachium.load_model(path)
     lo = np.array([model.coordinate(n).range[0] for n in INDEPENDENT])
@@ -46,3 +47,6 @@ def test_wrist_moment_arms_match_opensim_differences(reference, opensim_python, 
     assert (error < 5e-4).mean() >= 0.99 and error.max() < 2e-3     # as MoBL-ARMS's targets
     # measured 3.0e-10 m: the difference quotient's own error at STEP = 1e-4 rad
     assert error.max() < 3e-9
+    measured(f"wrist.osim: moment arms about its 4 coordinates ({used.sum():,} triples)",
+             f"largest {error.max() * 1e3:.1e} mm", oracle="central differences of OpenSim "
+             "4.6's lengths, run live", tolerance="99 % within 0.5 mm, all within 2 mm")
