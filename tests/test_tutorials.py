@@ -55,7 +55,8 @@ def _located(code: str) -> str:
     """The page's code with its data paths made absolute: the reference data, and the
     repository's golden files (pages are read from the repository's root)."""
     return code.replace("../shared/reference", str(REFERENCE)).replace(
-        '"tests/validation/golden/', f'"{REPO}/tests/validation/golden/')
+        '"tests/validation/golden/', f'"{REPO}/tests/validation/golden/').replace(
+        '"bench/', f'"{REPO}/bench/')
 
 
 def check_figures(page: Path, workdir: Path) -> None:
@@ -78,6 +79,8 @@ def tutorial(name: str, request, tmp_path, monkeypatch) -> dict:
         page = PAGES.parent / f"{name}.md"           # an evidence page
     if "../shared/reference" in page.read_text():
         request.getfixturevalue("reference")
+    if "bench/opensim_" in page.read_text():               # runs OpenSim in a worker
+        request.getfixturevalue("opensim_python")
     monkeypatch.setenv("MPLBACKEND", "Agg")
     started = time.perf_counter()
     namespace = run_page(page, tmp_path)
@@ -226,7 +229,8 @@ def test_command_line(request, tmp_path, monkeypatch):
 def test_where_opensim_is_wrong(request, tmp_path, monkeypatch):
     """brachium's moment arm is -dL/dq of the paths OpenSim built (0.1 mm) where
     computeMomentArm is more than 1 mm off; brachium's length is the length of the path
-    OpenSim built (1e-6 m) where OpenSim reports up to 3.8 mm more."""
+    OpenSim built (1e-6 m) where OpenSim reports up to 3.8 mm more; with excitation_floor=False
+    the activation follows OpenSim's below its floor (1e-3), by default it stays at the floor."""
     ns = tutorial("where-opensim-is-wrong", request, tmp_path, monkeypatch)
     paths, ours = ns["paths"], ns["ours"]
     np.testing.assert_allclose(ours, paths.minus_dL_dq_path_fd, atol=1e-4)
@@ -234,3 +238,7 @@ def test_where_opensim_is_wrong(request, tmp_path, monkeypatch):
     tri = ns["tri"]
     np.testing.assert_allclose(ns["ours_length"], tri.path_length, atol=1e-6)
     assert (tri.reported_length - tri.path_length).max() > 3.5e-3
+    theirs, unclamped = ns["theirs"], ns["unclamped"].states["BIClong.activation"].to_numpy()
+    assert len(theirs) == len(unclamped) and theirs.min() < 0
+    np.testing.assert_allclose(unclamped, theirs, atol=1e-3)
+    assert ns["floored"].states["BIClong.activation"].min() >= 0.01 - 1e-9
