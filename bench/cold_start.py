@@ -35,7 +35,7 @@ import textwrap
 import time
 from pathlib import Path
 
-from results import publish, seconds
+from results import publish, seconds, times
 
 REPO = Path(__file__).resolve().parents[1]
 INDEPENDENT = ("elv_angle", "shoulder_elv", "shoulder_rot", "elbow_flexion", "pro_sup",
@@ -238,8 +238,7 @@ def main():
             shown = f"{wall:9.2f}s" if wall is not None else f"{'-':>10s}"
             print(f"{case:16s}{who:30s}{shown}{f'{ratio:17.1f}x' if ratio else '':>18s}",
                   flush=True)
-            table.append([case, who, seconds(wall),
-                          "" if not ratio else f"{ratio:.1f}×" if ratio >= 0.1 else f"{ratio:.3f}×"])
+            table.append([case, who, seconds(wall), times(ratio) if ratio else ""])
     publish("cold_start", "First calls: a fresh process per run, from its start to its exit "
             "(imports, model load, build, compile, the work)",
             ["case", "run", "wall", "OpenSim / brachium"], table,

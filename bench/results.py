@@ -55,8 +55,14 @@ def ratio(theirs: float | None, ours: float | None) -> str:
     """OpenSim's time over brachium's, e.g. '32.1×' ('—' where either is missing)."""
     if not theirs or not ours:
         return "—"
-    value = theirs / ours
-    return f"{value:.1f}×" if value < 100 else f"{value:.0f}×"
+    return times(theirs / ours)
+
+
+def times(value: float) -> str:
+    """A ratio as '32.1×', '226×' or '0.034×' (two significant digits below 0.1)."""
+    if value >= 100:
+        return f"{value:.0f}×"
+    return f"{value:.1f}×" if value >= 0.1 else f"{value:.2g}×"
 
 
 def seconds(value: float | None) -> str:

@@ -16,6 +16,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from results import markdown_table
+
 HERE = Path(__file__).resolve().parent
 PAGE = HERE.parent / "docs" / "performance.md"
 RESULTS = HERE / "results"
@@ -64,9 +66,7 @@ def render() -> str:
         versions = ", ".join(f"{k} {m[k]}" for k in ("brachium", "casadi", "opensim") if m.get(k))
         parts.append(f"## {record['title']}\n\n`{record['command']}`: {m['date']}, {m['cpu']}, "
                      f"{m['cores']} cores, {m['system']}, Python {m['python']}, {versions}.\n")
-        lines = ["| " + " | ".join(record["columns"]) + " |", "|" + "---|" * len(record["columns"])]
-        lines += ["| " + " | ".join(row) + " |" for row in record["rows"]]
-        parts.append("\n".join(lines) + "\n")
+        parts.append(markdown_table(record["columns"], record["rows"]) + "\n")
         if record["notes"]:
             parts.append("\n".join(f"- {note}" for note in record["notes"]) + "\n")
     return "\n".join(parts)

@@ -85,15 +85,22 @@ def mobl(ref):
                             work, ["--repeat", "1", "--lock", "MOBL_ARMS_41_thorax_locked.osim",
                                    *thorax])
     n = len(motion)
-    rows = [[name, seconds(t), seconds(t / n), ratio(t_osim, t) if t is not t_osim else "1×"]
-            for name, t in (("OpenSim 4.6, StaticOptimization tool", t_osim),
-                            ("brachium SLS, first call (virtual machine)", t_first),
-                            ("brachium SLS, built (virtual machine)", t_vm),
-                            ("brachium SLS, `jit=True`", t_jit),
-                            (f"brachium EALS, `jit=True` (ε = {eals.epsilon:.3g})", t_eals))]
     publish("static_optimization_mobl", f"MoBL-ARMS: static optimization, {n} frames, 50 muscles "
-            "+ 7 reserves (OpenSim's formulation, thorax locked)",
-            ["", "time", "per frame", "vs OpenSim"], rows)
+            "+ 7 reserves (OpenSim's formulation, thorax locked)", COLUMNS,
+            _rows(t_osim, n, [("brachium SLS, first call (virtual machine)", t_first),
+                              ("brachium SLS, built (virtual machine)", t_vm),
+                              ("brachium SLS, `jit=True`", t_jit),
+                              (f"brachium EALS, `jit=True` (ε = {eals.epsilon:.3g})", t_eals)]))
+
+
+COLUMNS = ["", "time", "per frame", "vs OpenSim"]
+
+
+def _rows(t_osim: float, frames: int, ours: list[tuple[str, float]]) -> list[list[str]]:
+    """OpenSim's row, then one per (name, time) of ours: time, per frame, ratio."""
+    return [["OpenSim 4.6, StaticOptimization tool", seconds(t_osim), seconds(t_osim / frames),
+             "1×"]] + [[name, seconds(t), seconds(t / frames), ratio(t_osim, t)]
+                       for name, t in ours]
 
 
 def arm26(ref):
@@ -117,15 +124,12 @@ def arm26(ref):
     violation = lambda forces: np.abs(np.einsum("kcm,km->kc", problem.moment_arms,  # noqa: E731
                                                 forces) - problem.tau).max()
     n = len(a)
-    rows = [[name, seconds(t), seconds(t / n), ratio(t_osim, t) if t is not t_osim else "1×"]
-            for name, t in (("OpenSim 4.6, StaticOptimization tool", t_osim),
-                            ("brachium, first call (virtual machine)", t_first),
-                            ("brachium, built (virtual machine)", t_built),
-                            ("brachium, `jit=True`, best of 30", t_jit),
-                            ("brachium, `jit=True`, median of 30", t_jit_median))]
+    rows = _rows(t_osim, n, [("brachium, first call (virtual machine)", t_first),
+                             ("brachium, built (virtual machine)", t_built),
+                             ("brachium, `jit=True`, best of 30", t_jit),
+                             ("brachium, `jit=True`, median of 30", t_jit_median)])
     publish("static_optimization", f"arm26 tutorial: static optimization, {n} frames "
-            "(OpenSim's formulation: activations squared, rigid-tendon strengths)",
-            ["", "time", "per frame", "vs OpenSim"], rows,
+            "(OpenSim's formulation: activations squared, rigid-tendon strengths)", COLUMNS, rows,
             notes=[f"mean Σa² per frame: brachium {np.mean((a ** 2).sum(1)):.6f}, OpenSim "
                    f"{np.mean((theirs_a ** 2).sum(1)):.6f}",
                    "largest joint-moment violation (N·m): brachium "

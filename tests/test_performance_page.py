@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import sys
 
 from .conftest import REPO
 
 
 def _run_all():
+    if str(REPO / "bench") not in sys.path:       # as when run from bench/: its results module
+        sys.path.insert(0, str(REPO / "bench"))
     spec = importlib.util.spec_from_file_location("run_all", REPO / "bench" / "run_all.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

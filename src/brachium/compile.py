@@ -26,7 +26,7 @@ from .model import (
 )
 from .native import compiler, jit_fallback, native
 from .native.batch import BatchFunction
-from .native.cache import digest, remembered_function
+from .native.cache import digest, remembered_function, simplified
 from .native.geometry_batch import (
     ByMuscle,
     geometry_batch,
@@ -185,12 +185,9 @@ def _function(name: str, inputs, outputs, names_in, names_out) -> ca.Function:
 
 
 def _cse(fn: ca.Function) -> ca.Function:
-    """A function from ``_function`` with its common subexpressions eliminated."""
-    if fn.n_instructions() <= LARGE:
-        return fn
-    inputs = fn.sx_in()
-    return ca.Function(fn.name(), inputs, fn.call(inputs), fn.name_in(), fn.name_out(),
-                       {"cse": True})
+    """A function from ``_function`` with its common subexpressions eliminated (a small one
+    already is)."""
+    return fn if fn.n_instructions() <= LARGE else simplified(fn)
 
 
 def staged_muscles(model: Model) -> tuple[int, ...]:

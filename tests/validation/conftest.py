@@ -1,6 +1,7 @@
 """Shared fixtures of the validation tests: models that are slow to compile, loaded once."""
 
 import datetime
+import functools
 import json
 import os
 import platform
@@ -56,8 +57,7 @@ def measured(request):
         _measured.append(row)
         if recording():
             return
-        known = {(r["test"], r["quantity"]): r for r in _recorded()}
-        old = known.get((test, quantity))
+        old = _recorded().get((test, quantity))
         assert old is not None and (old["oracle"], old["tolerance"]) == (oracle, tolerance), (
             f"{test}: '{quantity}' is not in {RECORD.name} as checked here; renew it: "
             f"{RECORDING}=1 python -m pytest tests/validation, then python docs/evidence.py")
@@ -65,17 +65,20 @@ def measured(request):
     return record
 
 
-def _recorded() -> list[dict]:
+@functools.cache
+def _recorded() -> dict[tuple[str, str], dict]:
+    """The record's rows by (test, quantity), read once per session."""
     try:
-        return json.loads(RECORD.read_text())["rows"]
+        rows = json.loads(RECORD.read_text())["rows"]
     except FileNotFoundError:
-        return []
+        return {}
+    return {(r["test"], r["quantity"]): r for r in rows}
 
 
 def pytest_sessionfinish(session, exitstatus):
     if not (recording() and _measured and exitstatus == 0):
         return
-    rows = {(r["test"], r["quantity"]): r for r in _recorded()}
+    rows = dict(_recorded())
     rows.update({(r["test"], r["quantity"]): r for r in _measured})
     data = {"date": datetime.date.today().isoformat(), "machine": platform.platform(),
             "rows": sorted(rows.values(), key=lambda r: (r["test"], r["quantity"]))}

@@ -47,8 +47,7 @@ def info():
                    f"{record.get('what', '')}")
     stale = cache.unused(PRUNE_DAYS, root)
     if stale:
-        size = sum(p.stat().st_size for r in stale for p in
-                   (r, r.with_suffix(cache.LIBRARY), r.with_suffix(cache.FUNCTION)) if p.exists())
+        size = sum(f.stat().st_size for r in stale for f in cache.entry_files(r))
         typer.echo(f"  {_entries(len(stale))} not used for {PRUNE_DAYS} days, {_megabytes(size)}"
                    " (brachium cache prune)")
     others = [path for env, path, _ in found if env != key]

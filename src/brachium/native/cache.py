@@ -272,7 +272,7 @@ def remembered_function(name: str, key: str, build: Callable[[], ca.Function], w
         return ca.Function.load(str(build_entry(name, key, _saver(build), what, FUNCTION)))
     plain = find_entry(name, key, FUNCTION)
     source = (lambda: ca.Function.load(str(plain.path))) if plain is not None else build
-    path = build_entry(name + SIMPLIFIED, key, _saver(lambda: _simplified(source())),
+    path = build_entry(name + SIMPLIFIED, key, _saver(lambda: simplified(source())),
                        f"{what} (simplified)", FUNCTION)
     if plain is not None:
         for stale in (plain.path, plain.record):
@@ -289,7 +289,7 @@ def _saver(build: Callable[[], ca.Function]) -> Callable[[Path], Path]:
     return save
 
 
-def _simplified(fn: ca.Function) -> ca.Function:
+def simplified(fn: ca.Function) -> ca.Function:
     """The SX function ``fn`` with its common subexpressions eliminated (the same numbers)."""
     inputs = fn.sx_in()
     return ca.Function(fn.name(), inputs, fn.call(inputs), fn.name_in(), fn.name_out(),
@@ -374,6 +374,13 @@ def unused(days: float, root: Path | None = None) -> list[Path]:
     return found
 
 
+def entry_files(record: Path) -> list[Path]:
+    """The files of the entry whose record is ``record``: its library or serialized function,
+    its lock and the record itself (those that exist)."""
+    files = [record.with_suffix(s) for s in (LIBRARY, FUNCTION, LOCK)] + [record]
+    return [f for f in files if f.exists()]
+
+
 def prune(days: float, root: Path | None = None) -> tuple[int, int]:
     """Remove the entries (libraries, serialized functions, index records, with their records
     and locks) not used for ``days`` days, and build folders left by a killed process; returns
@@ -382,8 +389,8 @@ def prune(days: float, root: Path | None = None) -> tuple[int, int]:
     root = root or cache_dir()
     removed = freed = 0
     for record in unused(days, root):
-        files = [record.with_suffix(s) for s in (LIBRARY, FUNCTION, LOCK)] + [record]
-        freed += sum(_size(f) for f in files if f.exists())
+        files = entry_files(record)
+        freed += sum(_size(f) for f in files)
         for f in files:
             f.unlink(missing_ok=True)
         removed += 1
