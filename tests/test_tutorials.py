@@ -242,3 +242,107 @@ def test_where_opensim_is_wrong(request, tmp_path, monkeypatch):
     assert len(theirs) == len(unclamped) and theirs.min() < 0
     np.testing.assert_allclose(unclamped, theirs, atol=1e-3)
     assert ns["floored"].states["BIClong.activation"].min() >= 0.01 - 1e-9
+    _check_lengthening_speed(ns)
+    _check_joint_reactions(ns)
+    _check_long_way_cylinders(ns)
+    _check_paths_through_bone(ns)
+    _check_implausible_wraps(ns)
+
+
+def _check_lengthening_speed(ns: dict) -> None:
+    """GetLengtheningSpeed is not the time derivative of the length (1 %)."""
+    at = ns["speed_at"]
+    assert abs(ns["speed_elbow"][at] - 0.1) < 1e-9
+    assert abs(ns["speed_reported"][at] - (-14.79)) < 0.01           # OpenSim, mm/s at 1 rad/s
+    assert abs(ns["speed_of_length"][at] - (-14.67)) < 0.01          # d(getLength)/dt
+    assert abs(ns["speed_ours"][at] - (-14.67)) < 0.01               # brachium
+    assert abs(ns["speed_gap"][at] - 0.0082) < 0.0003                # 0.82 %
+    assert abs(ns["speed_gap"].max() - 0.0102) < 0.0005              # 1.02 %, at 0 deg
+    assert ns["speed_deg"][np.argmax(ns["speed_gap"])] == 0.0
+    assert abs(ns["speed_worst"] - 0.154) < 0.005
+    assert 40 < ns["speed_wrapped"].max() < 46 and ns["speed_wrapped"].min() == 0.0
+    assert ns["speed_gap"][ns["speed_deg"] > 46].max() < 1e-6        # straight path: they agree
+    assert ns["speed_agree"] < 1e-5                                  # measured 1.6e-7 mm/s
+
+
+def _check_joint_reactions(ns: dict) -> None:
+    """The shoulder reaction is 2.5 % off with the wrapped muscles, 3e-4 without."""
+    all_, off = "all muscles", "BIClong, TRIlong off"
+    assert abs(ns["jrf_error"][all_] - 0.025) < 0.002                  # measured 2.49 %
+    assert abs(ns["jrf_error"][all_] * ns["jrf_peak"][all_] - 3.79) < 0.1   # N
+    assert abs(ns["jrf_peak"][all_] - 152.7) < 0.5                     # N
+    assert ns["jrf_magnitude"][all_] < 0.1                             # 0.066 N
+    assert abs(ns["jrf_angle"].max() - 1.42) < 0.05                    # deg
+    assert ns["jrf_error"][off] < 5e-4                                 # measured 2.6e-4
+    assert abs(ns["jrf_error"][off] * ns["jrf_peak"][off] - 0.0076) < 0.002  # N
+    assert abs(ns["jrf_peak"][off] - 29.1) < 0.2
+    assert ns["jrf_same"] < 1e-9                                       # 5.7e-14 N
+
+
+def _check_long_way_cylinders(ns: dict) -> None:
+    """Long-way cylinder wraps: OpenSim 1.02x to 166x the tangent path."""
+    ours, theirs, ratio = ns["cyl_ours"], ns["cyl_theirs"], ns["cyl_ratio"]
+    wrapped, long_way, off = ns["cyl_wrapped"], ns["cyl_long_way"], ns["cyl_off"]
+    assert len(ours) == len(theirs) == 1600
+    assert wrapped.sum() == 884 and long_way.sum() == 221                  # brachium's own geometry
+    assert (~wrapped).sum() == 716 and (wrapped & ~long_way).sum() == 663
+    turn = np.degrees(ns["cyl_turn"])
+    assert turn[wrapped & ~long_way].max() <= 180 + 1e-6 and turn[long_way].min() >= 180 - 1e-6
+    assert not off[~long_way].any() and ns["cyl_short_gap"] < 1e-6        # quoted 0.47 um
+    assert 100 <= off[long_way].sum() <= 118                               # quoted 109 (and 112 agree)
+    assert (ratio[off] > 1).all()                                          # OpenSim always longer
+    assert 1.0 < ratio[off].min() < 1.05                                   # quoted 1.02x
+    assert 150 < ratio[off].max() < 180                                    # quoted 166x
+    assert 8.0 < np.median(ratio[off]) < 9.5                               # quoted 8.7x
+    worst = ns["cyl_worst"]
+    assert abs(ours[worst] - 0.0955) < 5e-4 and 15.5 < theirs[worst] < 16.1   # 95.5 mm, 15.81 m
+
+
+def _check_paths_through_bone(ns: dict) -> None:
+    """TMIN's OpenSim path runs 10 mm inside its ellipsoid; brachium's wraps it."""
+    j = ns["bone_j"]
+    theirs_length = ns["bone_os"]["length"][0, j]
+    # OpenSim: the straight path (3 points, no tangent point), reported = built = straight, 100.40 mm
+    assert len(ns["bone_theirs"]) == 3 and (ns["bone_os_owner"] == -1).all()
+    assert abs(theirs_length - ns["bone_os"]["path_length"][0, j]) < 1e-9
+    assert abs(theirs_length - ns["bone_flag"].straight_length) < 1e-9
+    assert abs(theirs_length - 0.10040) < 2e-5
+    # its first segment is 9.96 mm or more inside the TMIN ellipsoid, on the active side (x = 13.2 mm)
+    assert 9.5e-3 < ns["bone_dip"] < 10.5e-3
+    assert 0.010 < ns["bone_deep"][0] < 0.016
+    # brachium's replica: the same points; passes 303.19, 100.40, 303.19, 100.40 mm, never stopped;
+    # pass 1 wraps TMINhum 227 deg round (the long way)
+    assert ns["bone_replica_gap"] < 1e-9
+    assert abs(ns["bone_plain"].lengths[0, 0] - theirs_length) < 1e-9
+    passes = ns["bone_passes"]
+    assert abs(passes[0] - 0.30319) < 1e-3 and abs(passes[2] - passes[0]) < 1e-9
+    assert abs(passes[1] - theirs_length) < 1e-9 and abs(passes[3] - theirs_length) < 1e-9
+    assert 2.9 < passes[0] / ns["bone_flag"].straight_length < 3.1
+    assert ns["bone_stopped"] == 0
+    assert (ns["bone_on"] > 0.5).all() and 215 < ns["bone_turn"] < 240
+    # checked: repaired by the lifted-quadrant candidate, 103.31 mm (2.91 mm longer), wrapping the
+    # TMIN ellipsoid alone with both tangent points on its active side (x = 25.3 and 19.4 mm)
+    ours = ns["bone_checked"].lengths[0, 0]
+    assert ns["bone_flag"].surface == "TMIN" and ns["bone_checked"].checks.repaired.all()
+    assert abs(ours - 0.10331) < 3e-5 and 2.7e-3 < ours - theirs_length < 3.1e-3
+    assert {int(w) for w in ns["bone_owner"] if w >= 0} == {0}
+    assert (ns["bone_ours"][1:3, 0] > 0.015).all()
+    assert abs(ns["bone_drawn_length"] - ours) < 1e-5 and ns["bone_off_plane"] < 1e-9
+
+
+def _check_implausible_wraps(ns: dict) -> None:
+    """TRIlong's and BIClong's wraps that no muscle could take."""
+    tri, bic = ns["wraps_sweeps"]["TRIlong"], ns["wraps_sweeps"]["BIClong"]
+    for sweep, (low, high), (lo_mm, hi_mm), inside, outside in [
+            (tri, (-16.595, -16.517), (8.4, 8.6), 25, 2e-5),
+            (bic, (29.503, 29.638), (86.6, 86.9), 45, 5e-4)]:
+        assert np.allclose(sweep["band"], (low, high), atol=0.003)        # one band, quoted ends
+        wrong = sweep["wrong"]
+        assert np.ptp(np.flatnonzero(wrong)) + 1 == wrong.sum() >= inside  # contiguous
+        assert lo_mm < sweep["excess"][wrong].min() and sweep["excess"].max() < hi_mm
+        assert sweep["outside"] < outside                  # mm: 8 nm and 217 nm quoted
+        assert sweep["cached"] < 1e-6                      # getLength = its built path (mm)
+    assert np.allclose(ns["wraps_local"][:, 0], [-4.4, -18.6], atol=0.06)      # inactive side, mm
+    assert (ns["wraps_local"][:, 0] < 0).all() and ns["wraps_glen"].quadrant == "x"
+    assert np.allclose(ns["wraps_beyond"], [95, 204], atol=0.6)                # past its end, mm
+    assert np.isclose(ns["wraps_glen"].radius, 0.003) and np.isclose(ns["wraps_glen"].length, 0.03)
