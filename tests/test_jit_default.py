@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
+import pandas as pd
 import pytest
 
 import brachium
@@ -173,3 +174,35 @@ def test_the_default_simulation_takes_the_cached_right_hand_side(fresh_cache, c_
     np.testing.assert_array_equal(default.states.to_numpy(), compiled.states.to_numpy())
     assert run(jit=False).backend == "vm"
     _native_library.cache_clear()
+
+
+def test_the_path_checks_run_as_machine_code_once_jit_asks(fresh_cache, simd):
+    """The checks' own functions (straight paths, repair candidates, built paths): the virtual
+    machine by default; compiled by a ``jit=True`` call, with the same numbers; then found in the
+    cache by the default, which compiles nothing more."""
+    from .test_path_checks import _model
+
+    model = _model()                      # its wrap goes the long way at 24 of these postures
+    q = np.linspace(-1.0, 1.0, 41)[:, None]
+
+    def run(**options):
+        with pytest.warns(brachium.PathWarning, match="24 of 41 postures repaired"):
+            return brachium.lengths_and_moment_arms(model, q, check_surfaces=True, **options)
+
+    def code_records():
+        return sorted({p.name.split("_code_")[0] for p in fresh_cache.rglob("*_code_*.json")})
+
+    vm = run()
+    assert code_records() == []
+    compiled = run(jit=True)
+    assert code_records() == ["straight_lengths", "wrap_nodes", "wrap_subset"]
+    for ours, theirs in zip(compiled, vm, strict=True):
+        np.testing.assert_allclose(ours, theirs, rtol=1e-13, atol=1e-15)
+    pd.testing.assert_frame_equal(compiled.checks.flags, vm.checks.flags, rtol=1e-12)
+    libraries = _compiled(fresh_cache)
+    _forget_compiled()
+    again = run()
+    assert compile_model(model).backend == "simd" and not compile_model(model).compiles_checks
+    assert _compiled(fresh_cache) == libraries                    # nothing compiled
+    np.testing.assert_array_equal(again.lengths, compiled.lengths)
+    np.testing.assert_array_equal(again.moment_arms, compiled.moment_arms)

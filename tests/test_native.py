@@ -22,13 +22,15 @@ def test_native_matches_vm_and_is_cached(tmp_path, monkeypatch):
     native = brachium.moment_arms(model, q, jit=True)
     assert compile_model(model, jit=True).backend == JIT_BACKEND
     np.testing.assert_allclose(native, brachium.moment_arms(model, q, jit=False), rtol=1e-13)
-    libraries = list(tmp_path.glob("*/*.so"))      # <cache>/<environment>/<entry>.so
-    assert len(libraries) == 1
+    libraries = sorted(tmp_path.glob("*/*.so"))    # <cache>/<environment>/<entry>.so
+    # the geometry's, and (four-lane code) the straight paths' that the path checks compare with
+    assert len(libraries) == (2 if JIT_BACKEND == "simd" else 1)
     compile_model.cache_clear()
-    stamp = libraries[0].stat().st_mtime_ns
+    stamps = [library.stat().st_mtime_ns for library in libraries]
     np.testing.assert_allclose(brachium.muscle_tendon_lengths(model, q, jit=True),
                                brachium.muscle_tendon_lengths(model, q, jit=False), rtol=1e-13)
-    assert libraries[0].stat().st_mtime_ns == stamp          # loaded, not rebuilt
+    assert [library.stat().st_mtime_ns for library in libraries] == stamps   # loaded, not rebuilt
+    assert sorted(tmp_path.glob("*/*.so")) == libraries
 
 
 def test_arm26_batch_matches_vm(arm26, tmp_path, monkeypatch):

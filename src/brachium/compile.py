@@ -27,6 +27,7 @@ from .model import (
 from .native import compiler, jit_fallback, native
 from .native.batch import BatchFunction
 from .native.cache import digest, remembered_function, simplified
+from .native.frames_code import at_frames
 from .native.geometry_batch import (
     ByMuscle,
     geometry_batch,
@@ -54,19 +55,21 @@ SAMPLED_POSTURES = 400      # postures used to decide which segments a wrap may 
 NEAR_MARGIN = 0.01          # m added to a surface's size when deciding "near"
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class CompiledModel:
     """CasADi functions of one model. ``geometry``: q (C) -> (lengths (M), moment arms (M x C)),
     ``lengths``: q -> lengths; both built when first asked for where ``batch`` came from the
     cache. ``batch``: the same as four-lane native code for many postures at once (jit=True on
     x86-64 with AVX2), else None. ``backend``: what evaluates them, ``"simd"`` (four-lane machine
     code), ``"native"`` (CasADi's generated C, compiled) or ``"vm"`` (CasADi's virtual
-    machine)."""
+    machine). ``compiles_checks``: the path checks compile their functions too (``jit=True``
+    asked for compiled code); else they take compiled code only where the cache holds it."""
 
     model: Model
     batch: BatchFunction | ByMuscle | None = None
     backend: str = "vm"
     prune: bool = True
+    compiles_checks: bool = False
     functions: tuple[ca.Function, ca.Function] | None = field(default=None, repr=False)
 
     @property
@@ -93,7 +96,15 @@ def compile_model(model: Model, *, prune: bool = True, jit: bool | None = None
     if choice is None:
         choice = simd_available() and \
             recalled_geometry_batch(geometry_key(model, prune)) is not None
-    return _compile(model, prune, choice)
+        return _compile(model, prune, choice)
+    compiled = _compile(model, prune, choice)
+    return _compiling_checks(compiled) if choice and compiled.backend == "simd" else compiled
+
+
+@functools.lru_cache(maxsize=16)
+def _compiling_checks(compiled: CompiledModel) -> CompiledModel:
+    """``compiled`` whose path checks compile their functions (``jit=True``)."""
+    return dataclasses.replace(compiled, compiles_checks=True)
 
 
 @functools.lru_cache(maxsize=16)
@@ -283,6 +294,15 @@ def straight_lengths(model: Model) -> ca.Function:
                                f"the straight muscle paths of {model.name}")
 
 
+def straight_lengths_at(model: Model, q: np.ndarray) -> np.ndarray:
+    """:func:`straight_lengths` at the postures q (N, C): (N, M), m; machine code where the
+    checks run on it (:mod:`.native.frames_code`)."""
+    if not model.muscles:
+        return np.zeros((len(q), 0))
+    return at_frames("straight_lengths", geometry_key(model, True),
+                     lambda: straight_lengths(model), q)[0]
+
+
 @functools.lru_cache(maxsize=256)
 def wrap_subset_geometry(model: Model, m: int, kept: tuple[int, ...],
                          original: Model | None = None) -> ca.Function:
@@ -303,6 +323,15 @@ def wrap_subset_geometry(model: Model, m: int, kept: tuple[int, ...],
     return remembered_function("wrap_subset", _subset_key(model, m, kept, original), build,
                                f"a path-repair candidate of {model.muscles[m].name}",
                                simplify=True)
+
+
+def wrap_subset_geometry_at(model: Model, m: int, kept: tuple[int, ...], q: np.ndarray,
+                            original: Model | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`wrap_subset_geometry` at the postures q (F, C): lengths (F,) m and moment arms
+    (F, C); machine code where the checks run on it (:mod:`.native.frames_code`)."""
+    length, arms = at_frames("wrap_subset", _subset_key(model, m, kept, original),
+                             lambda: wrap_subset_geometry(model, m, kept, original), q)
+    return length[:, 0], arms
 
 
 @functools.lru_cache(maxsize=256)
@@ -328,6 +357,14 @@ def wrap_subset_nodes(model: Model, m: int, kept: tuple[int, ...] | None = None,
 
     return remembered_function("wrap_nodes", _subset_key(model, m, kept, original), build,
                                f"the built path of {model.muscles[m].name}", simplify=True)
+
+
+def wrap_subset_nodes_at(model: Model, m: int, kept: tuple[int, ...] | None, q: np.ndarray,
+                         original: Model | None = None) -> list[np.ndarray]:
+    """:func:`wrap_subset_nodes`' outputs at the postures q (F, C), each (F, n) with its entries
+    in column-major order; machine code where the checks run on it."""
+    return at_frames("wrap_nodes", _subset_key(model, m, kept, original),
+                     lambda: wrap_subset_nodes(model, m, kept, original), q)
 
 
 def _subset_key(model: Model, m: int, kept: tuple[int, ...] | None, original: Model | None
@@ -448,4 +485,10 @@ def _near(obj, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return (np.linalg.norm(pts, axis=1) < 2 * extent + NEAR_MARGIN).any(axis=0)
 
 
-compile_model.cache_clear = _compile.cache_clear
+def _clear_compiled() -> None:
+    """Forget the compiled models this process holds (tests switch cache folders)."""
+    _compile.cache_clear()
+    _compiling_checks.cache_clear()
+
+
+compile_model.cache_clear = _clear_compiled

@@ -37,7 +37,6 @@ import warnings
 from collections import Counter
 from dataclasses import dataclass, replace
 
-import casadi as ca
 import numpy as np
 import pandas as pd
 
@@ -104,9 +103,9 @@ class PathChecks:
     def lines(self) -> list[str]:
         """One line per muscle and kind of flag, e.g. ``"TMIN: 3 of 1,000 postures repaired:
         negative (3); quadrant of TMIN, TMINhum lifted (3)"``."""
-        return [line for muscle in self.muscles
-                for line in _muscle_lines(muscle, self.flags[self.flags["muscle"] == muscle],
-                                          self.n_frames)]
+        by_muscle = dict(tuple(self.flags.groupby("muscle", sort=False)))
+        return [line for muscle in self.muscles if muscle in by_muscle
+                for line in _muscle_lines(muscle, by_muscle[muscle], self.n_frames)]
 
     @property
     def message(self) -> str:
@@ -177,9 +176,9 @@ def check_paths(model: Model, q: np.ndarray, lengths: np.ndarray,
 
 
 def _straight_lengths(model: Model, q: np.ndarray) -> np.ndarray:
-    from .compile import straight_lengths
+    from .compile import straight_lengths_at
 
-    return np.array(straight_lengths(model).map(len(q))(q.T)).T.reshape(len(q), -1)
+    return straight_lengths_at(model, q)
 
 
 def _built_path_checks(model: Model, q: np.ndarray, codes: np.ndarray):
@@ -237,7 +236,7 @@ def repaired_paths(model: Model, m: int, q: np.ndarray, straight: np.ndarray
             frames = np.nonzero(todo)[0]
             best = np.full(frames.size, np.inf)
             for label, kept, lifted in level:
-                values, derivatives = _evaluate(_candidate(model, m, kept, lifted), q[frames])
+                values, derivatives = _candidate(model, m, kept, lifted, q[frames])
                 good = (_length_checks(values[:, None], straight[frames, None])[:, 0] == "") \
                     & (values < best)
                 if clear and good.any():
@@ -285,12 +284,14 @@ def _label(left_out: list[str], lifted: bool, restricted: list[str] = ()) -> str
     return "; ".join(parts)
 
 
-def _candidate(model: Model, m: int, kept: tuple[int, ...], lifted: bool) -> ca.Function:
-    from .compile import wrap_subset_geometry
+def _candidate(model: Model, m: int, kept: tuple[int, ...], lifted: bool, q: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """(lengths (F,), moment arms (F, C)) of one of muscle ``m``'s candidates at postures q."""
+    from .compile import wrap_subset_geometry_at
 
     if not lifted:
-        return wrap_subset_geometry(model, m, kept)
-    return wrap_subset_geometry(_lifted(model, m), m, kept, original=model)
+        return wrap_subset_geometry_at(model, m, kept, q)
+    return wrap_subset_geometry_at(_lifted(model, m), m, kept, q, original=model)
 
 
 @functools.lru_cache(maxsize=64)
@@ -299,12 +300,6 @@ def _lifted(model: Model, m: int) -> Model:
     names = {w.wrap_object for w in model.muscles[m].path.wraps}
     return replace(model, wrap_objects=tuple(replace(w, quadrant="all") if w.name in names
                                              else w for w in model.wrap_objects))
-
-
-def _evaluate(function: ca.Function, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(lengths (F,), moment arms (F, C)) of one muscle's candidate at postures q (F, C)."""
-    length, arms = function.map(q.shape[0])(q.T)
-    return np.array(length).ravel(), np.array(arms).reshape(q.shape)
 
 
 def _arm_flags(model: Model, arms: np.ndarray, straight: np.ndarray) -> list[tuple]:

@@ -7,6 +7,7 @@ import numpy as np
 from ..compile import CompiledModel, compile_model
 from ..model import Model
 from ..native.cache import simplifying
+from ..native.frames_code import checks_code
 from ..path_checks import PathChecks, check_paths
 from ..validation.postures import as_postures
 
@@ -40,11 +41,14 @@ def checked_geometry(compiled: CompiledModel, q: np.ndarray, *, with_moment_arms
     """Lengths (N, M) and, if asked, moment arms (N, M, C) at the postures q (N, C), impossible
     paths repaired, with their flags (:mod:`brachium.path_checks`; ``surfaces``: also the
     built paths' crossings of their own wrap surfaces and stalled torus searches). On compiled
-    code the checks' functions are kept simplified (:func:`~brachium.native.cache.simplifying`).
+    code the checks' functions are kept simplified (:func:`~brachium.native.cache.simplifying`)
+    and run as machine code (:mod:`~brachium.native.frames_code`).
     """
     raw = raw_geometry(compiled, q, with_moment_arms)
     lengths, arms = raw if with_moment_arms else (raw, None)
-    with simplifying(compiled.backend != "vm"):
+    compiled_code = compiled.backend == "simd"
+    with simplifying(compiled.backend != "vm"), \
+            checks_code(True if compiled.compiles_checks else None if compiled_code else False):
         return PathGeometry(*check_paths(compiled.model, q, lengths, arms, surfaces=surfaces))
 
 

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import functools
 import hashlib
 import inspect
 import math
@@ -103,9 +104,13 @@ def simd_available() -> bool:
     """x86-64 with AVX2, a C compiler and glibc's libmvec."""
     if platform.machine() not in ("x86_64", "AMD64") or compiler() is None:
         return False
-    if ctypes.util.find_library("mvec") is None:
-        return False
-    return "avx2" in cpu_features()
+    return _has_libmvec() and "avx2" in cpu_features()
+
+
+@functools.cache
+def _has_libmvec() -> bool:
+    """Whether glibc's vector math library is there (looked up once: it runs ldconfig)."""
+    return ctypes.util.find_library("mvec") is not None
 
 
 def _constant(value: float) -> str:

@@ -45,18 +45,16 @@ def built_path(model: Model, m: int, q: np.ndarray, kept: tuple[int, ...] | None
     """Muscle ``m``'s built path at the postures ``q`` (F, C): with all its active wraps, or only
     ``kept``, in ``variant`` of the model (e.g. quadrants lifted) where given; the wrap objects'
     frames are ``model``'s."""
-    from ..compile import wrap_subset_nodes
+    from ..compile import wrap_subset_nodes_at
 
-    function = wrap_subset_nodes(variant or model, m, kept, model if variant else None)
+    values = wrap_subset_nodes_at(variant or model, m, kept, q, model if variant else None)
     n_wraps = len(active_wraps(model, model.muscles[m].path)) if kept is None else len(kept)
     owners, firsts = node_layout(len(model.muscles[m].path.points), n_wraps)
-    values = [np.array(v) for v in function.map(len(q))(q.T)]
     n, k = len(q), len(owners)
-    active = values[1].reshape(n, k) > 0.5
-    order = np.argsort(np.where(active, values[2].reshape(n, k), np.inf), axis=1, kind="stable")
+    active = values[1] > 0.5
+    order = np.argsort(np.where(active, values[2], np.inf), axis=1, kind="stable")
     wraps = tuple(active_wraps(model, model.muscles[m].path))
-    frames = tuple((values[4 + 2 * j].reshape(3, n, 3).transpose(1, 0, 2),
-                    values[5 + 2 * j].reshape(3, n).T) for j in range(len(wraps)))
-    return BuiltPath(values[0].reshape(3, n, k).transpose(1, 2, 0), active,
-                     values[3].reshape(n, k), order, np.argsort(order, axis=1),
-                     np.array(owners), np.array(firsts), wraps, frames)
+    frames = tuple((values[4 + 2 * j].reshape(n, 3, 3).transpose(0, 2, 1), values[5 + 2 * j])
+                   for j in range(len(wraps)))
+    return BuiltPath(values[0].reshape(n, k, 3), active, values[3], order,
+                     np.argsort(order, axis=1), np.array(owners), np.array(firsts), wraps, frames)
