@@ -59,6 +59,8 @@ NO_CANDIDATE = "none possible (straight path not finite)"
 NOT_CLEAR = "no candidate clear of the surfaces"
 THROUGH = "runs through its wrap surface"
 STALLED = "torus closest-point search stalled"
+CHECKS = ("", NOT_FINITE, NEGATIVE, SHORT, LONG, THROUGH)
+"""The length and surface checks, by the code :func:`check_paths` gives them (0: passed)."""
 COLUMNS = ["frame", "muscle", "check", "coordinate", "surface", "value", "straight_length",
            "repair"]
 
@@ -152,22 +154,23 @@ def check_paths(model: Model, q: np.ndarray, lengths: np.ndarray,
     (:mod:`.path.torus_searches`); on MoBL-ARMS about 7 ms a posture on CasADi's virtual
     machine, a quarter of the geometry's own time there."""
     straight = _straight_lengths(model, q)
-    codes = _length_checks(lengths, straight)
-    crossed, stalled = (_built_path_checks(model, q, codes) if surfaces else
-                        (np.full(codes.shape, "", dtype=object),) * 2)
-    codes[crossed != ""] = THROUGH
+    codes = _length_codes(lengths, straight)
+    crossed, stalled = _built_path_checks(model, q, codes) if surfaces else (None, None)
+    if crossed is not None:
+        codes[crossed != ""] = CHECKS.index(THROUGH)
     out_lengths, out_arms = lengths.copy(), None if arms is None else arms.copy()
     rows = []
     for m in np.unique(np.nonzero(codes)[1]):
         frames = np.nonzero(codes[:, m])[0]
         labels = (_repair_muscle(model, m, q, frames, straight[:, m], codes[:, m], out_lengths,
                                  out_arms) if repair else [""] * frames.size)
-        rows += [(int(n), model.muscles[m].name, codes[n, m], "", crossed[n, m],
-                  float(lengths[n, m]), float(straight[n, m]), label)
-                 for n, label in zip(frames, labels, strict=True)]
-    rows += [(int(n), model.muscles[m].name, STALLED, "", stalled[n, m], float(lengths[n, m]),
-              float(straight[n, m]), "") for n, m in zip(*np.nonzero(stalled != ""), strict=True)
-             if codes[n, m] == ""]
+        rows += [(int(n), model.muscles[m].name, CHECKS[codes[n, m]], "",
+                  "" if crossed is None else crossed[n, m], float(lengths[n, m]),
+                  float(straight[n, m]), label) for n, label in zip(frames, labels, strict=True)]
+    if stalled is not None:
+        rows += [(int(n), model.muscles[m].name, STALLED, "", stalled[n, m],
+                  float(lengths[n, m]), float(straight[n, m]), "")
+                 for n, m in zip(*np.nonzero(stalled != ""), strict=True) if codes[n, m] == 0]
     if out_arms is not None:
         rows += _arm_flags(model, out_arms, straight)
     flags = pd.DataFrame(rows, columns=COLUMNS).sort_values(["frame", "muscle"], kind="stable")
@@ -187,7 +190,7 @@ def _built_path_checks(model: Model, q: np.ndarray, codes: np.ndarray):
     crossed = np.full(codes.shape, "", dtype=object)
     stalled = np.full(codes.shape, "", dtype=object)
     for m in range(len(model.muscles)):
-        frames = np.nonzero(codes[:, m] == "")[0]
+        frames = np.nonzero(codes[:, m] == 0)[0]
         if active_wraps(model, model.muscles[m].path) and frames.size:
             path = built_path(model, m, q[frames])
             crossed[frames, m] = crossings(model, m, path)
@@ -201,21 +204,22 @@ def _repair_muscle(model, m, q, frames, straight, codes, lengths, arms) -> list[
     a surface, and no candidate is clear of them)."""
     new_lengths, new_arms, labels = repaired_paths(model, m, q[frames], straight[frames])
     keep = np.array([label.endswith(f"({NOT_CLEAR})") for label in labels]) & \
-        (codes[frames] == THROUGH)
+        (codes[frames] == CHECKS.index(THROUGH))
     lengths[frames[~keep], m] = new_lengths[~keep]
     if arms is not None:
         arms[frames[~keep], m] = new_arms[~keep]
     return ["" if k else label for k, label in zip(keep, labels, strict=True)]
 
 
-def _length_checks(lengths: np.ndarray, straight: np.ndarray) -> np.ndarray:
-    """(N, M) object array: the failed check per pair, "" where the length passes."""
-    codes = np.full(lengths.shape, "", dtype=object)
+def _length_codes(lengths: np.ndarray, straight: np.ndarray) -> np.ndarray:
+    """(N, M) int8: the index in :data:`CHECKS` of the failed check per pair, 0 where the
+    length passes."""
+    codes = np.zeros(lengths.shape, np.int8)
     with np.errstate(invalid="ignore"):
-        codes[lengths > LONGER * straight] = LONG
-        codes[lengths < straight - SHORTER] = SHORT
-        codes[lengths < 0] = NEGATIVE
-    codes[~np.isfinite(lengths)] = NOT_FINITE
+        codes[lengths > LONGER * straight] = CHECKS.index(LONG)
+        codes[lengths < straight - SHORTER] = CHECKS.index(SHORT)
+        codes[lengths < 0] = CHECKS.index(NEGATIVE)
+    codes[~np.isfinite(lengths)] = CHECKS.index(NOT_FINITE)
     return codes
 
 
@@ -237,7 +241,7 @@ def repaired_paths(model: Model, m: int, q: np.ndarray, straight: np.ndarray
             best = np.full(frames.size, np.inf)
             for label, kept, lifted in level:
                 values, derivatives = _candidate(model, m, kept, lifted, q[frames])
-                good = (_length_checks(values[:, None], straight[frames, None])[:, 0] == "") \
+                good = (_length_codes(values[:, None], straight[frames, None])[:, 0] == 0) \
                     & (values < best)
                 if clear and good.any():
                     at = np.nonzero(good)[0]
