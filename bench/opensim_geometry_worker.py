@@ -49,7 +49,7 @@ def main(model_path, postures_path, out_path, *flags):
             model.assemble(state)        # dependent coordinates follow their couplers
         model.realizePosition(state)
         for j, m in enumerate(muscles):
-            out[n, j, 0] = m.getGeometryPath().getLength(state)
+            out[n, j, 0] = m.getLength(state)        # any path kind (FunctionBasedPath too)
             for k, c in enumerate(coords):
                 out[n, j, 1 + k] = m.computeMomentArm(state, c)
     print(time.perf_counter() - start)

@@ -27,6 +27,7 @@ from .analysis import (
 from .analysis.calibration import CalibrationResult, TorqueCurve, calibrate, read_torque_curves
 from .analysis.geometric_moment_arm import geometric_moment_arms
 from .analysis.geometry import PathGeometry
+from .analysis.path_fit import PathFit, fit_paths
 from .analysis.protocols import Protocol, run_protocol
 from .builtin import PROTOCOLS
 from .compile import compile_model
@@ -44,9 +45,10 @@ __version__ = "0.1.0"
 
 __all__ = [
     "PROTOCOLS", "CalibrationResult", "Glenoid", "InputError", "IsometricStrength", "Model",
-    "ModelError", "OsimError", "PathChecks", "PathGeometry", "PathWarning", "Protocol",
-    "TorqueCurve", "calibrate", "check_paths", "compile_dynamics", "compile_model",
-    "coordinate_limit_forces", "emg_driven_forces", "geometric_moment_arms", "inverse_dynamics",
+    "ModelError", "OsimError", "PathChecks", "PathFit", "PathGeometry", "PathWarning",
+    "Protocol", "TorqueCurve", "calibrate", "check_paths", "compile_dynamics", "compile_model",
+    "coordinate_limit_forces", "emg_driven_forces", "fit_paths", "geometric_moment_arms",
+    "inverse_dynamics",
     "inverse_kinematics", "joint_reaction_forces", "lengthening_velocities",
     "lengths_and_moment_arms", "load_model", "max_isometric_moment", "moment_arms",
     "muscle_tendon_lengths", "read_torque_curves", "run_protocol", "simulate",

@@ -375,6 +375,40 @@ def calibrate(
         raise typer.Exit(1)
 
 
+@command(app, "fit-paths")
+def fit_paths_command(
+    model: str = typer.Argument(..., help=MODEL_HELP),
+    order: int = typer.Option(4, help="Polynomial order: the largest sum of exponents in a term."),
+    samples: int = typer.Option(2000, help="Random postures fitted, within the coordinates' "
+                                "ranges."),
+    postures: Path = typer.Option(None, help="CSV of postures to fit instead (coordinate "
+                                  "columns, deg), e.g. around a motion."),
+    seed: int = typer.Option(0, help="Seed of the random postures."),
+    output: Path = typer.Option(Path("path-fit"), *OUTPUT, help="Folder for the results."),
+):
+    """Fit every muscle's path with a polynomial of the coordinates it crosses (its length and,
+    as its derivative, its moment arms); write the fit (fit.json), its errors at postures not
+    fitted (errors.csv) and, for an .osim model, the model with OpenSim FunctionBasedPaths
+    (<name>_fitted.osim), which OpenSim and Moco load.
+
+    Example: brachium fit-paths arm26.osim --order 5 --output fit
+    """
+    from ..analysis.path_fit import fit_paths
+
+    output = output_folder(output)
+    m = load_model(model)
+    _has_muscles(m)
+    given = None if postures is None else read_postures(m, postures)
+    fit = fit_paths(m, order=order, samples=samples, postures=given, seed=seed)
+    written = fit.write(output)
+    written.append(fit.save(output / "fit.json"))
+    if m.source.endswith(".osim"):
+        written.append(fit.write_osim(m, m.source, output / f"{Path(m.source).stem}_fitted.osim"))
+    typer.echo(fit.errors.round(4).to_string(index=False))
+    for path in written:
+        typer.echo(f"wrote {path}")
+
+
 def _has_muscles(model: Model) -> None:
     if not model.muscles:
         raise InputError(f"model '{model.name}' has no muscles"
