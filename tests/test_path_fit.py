@@ -11,13 +11,10 @@ import numpy as np
 import pytest
 
 import brachium
-from brachium.analysis.path_fit import (
-    FittedPath,
-    PathFitWarning,
-    fit_polynomial,
-    polynomial_exponents,
-)
+from brachium.analysis.path_fit import FittedPath, PathFitWarning, fit_polynomial
 from brachium.errors import InputError
+from brachium.model import FunctionBasedPath
+from brachium.path.function_path import polynomial_exponents
 
 from .conftest import REPO
 from .test_geometry import hinge_model
@@ -140,3 +137,70 @@ def test_the_command_writes_the_fit_its_errors_and_the_opensim_model(reference, 
     assert (tmp_path / "fit" / "errors.csv").read_text().count("\n") == 7
     written = (tmp_path / "fit" / "arm26_fitted.osim").read_text()
     assert written.count("<FunctionBasedPath") == 6 and "<GeometryPath" not in written
+
+
+def test_brachium_reads_function_based_paths_back(arm26, arm26_fit, reference, tmp_path):
+    """The written .osim loads as a model with FunctionBasedPaths whose lengths and moment arms
+    are the fit's (virtual machine and compiled code), and fitting it again at the same order
+    recovers its polynomials: a polynomial is its own best fit."""
+    target = arm26_fit.write_osim(arm26, reference / "models" / "arm26.osim",
+                                  tmp_path / "arm26_fitted.osim")
+    fitted = brachium.load_model(target)
+    assert all(isinstance(m.path, FunctionBasedPath) for m in fitted.muscles)
+    q = np.radians([[30.0, 20.0], [120.0, 100.0], [-60.0, 5.0]])
+    expected = arm26_fit.lengths_and_moment_arms(arm26, q)
+    for jit in (False, True):
+        for ours, theirs in zip(brachium.lengths_and_moment_arms(fitted, q, jit=jit), expected,
+                                strict=True):
+            np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12)
+    again = brachium.fit_paths(fitted, order=6, samples=300)
+    assert (again.errors[["length_max_mm", "moment_arm_max_mm"]] < 1e-6).all().all()
+    np.testing.assert_allclose(again.path("BRA").coefficients,
+                               arm26_fit.path("BRA").coefficients, rtol=1e-6, atol=1e-9)
+
+
+def test_bad_function_based_paths_name_the_file_line_and_element(arm26_fit, arm26, reference,
+                                                                tmp_path):
+    from brachium.errors import OsimError
+
+    good = arm26_fit.write_osim(arm26, reference / "models" / "arm26.osim",
+                                tmp_path / "good.osim").read_text()
+    cases = {
+        "<order>6</order>": ("<order>5</order>", "a polynomial of order 5 in 2 coordinates has "
+                             "21 coefficients, got 28"),
+        "<MultivariatePolynomialFunction>": ("<Constant><value>0.3</value></Constant>"
+                                             "<MultivariatePolynomialFunction>",
+                                             "length_function must be a "
+                                             "MultivariatePolynomialFunction, got Constant"),
+        "/jointset/r_elbow/r_elbow_flex</coordinate_paths>": (
+            "/jointset/r_elbow/r_wrist</coordinate_paths>", "depends on unknown coordinate "
+            "'r_wrist'"),
+    }
+    for old, (new, message) in cases.items():
+        bad = tmp_path / "bad.osim"
+        bad.write_text(good.replace(old, new, 1))
+        with pytest.raises((OsimError, brachium.ModelError), match=message) as error:
+            brachium.load_model(bad)
+        assert "bad.osim" in str(error.value)
+
+
+def test_brachium_reads_opensims_own_fitted_paths(reference, opensim_python, tmp_path):
+    """OpenSim 4.6's PolynomialPathFitter fits arm26 and writes the model with its
+    FunctionBasedPaths (bench/opensim_path_fitter_worker.py); brachium reads that file and gives
+    OpenSim's lengths and moment arms of it."""
+    target = tmp_path / "arm26_opensim_fit.osim"
+    subprocess.run([opensim_python, str(REPO / "bench" / "opensim_path_fitter_worker.py"),
+                    str(reference / "models" / "arm26.osim"), str(tmp_path / "fit"),
+                    str(target)], check=True, capture_output=True)
+    model = brachium.load_model(target)
+    assert all(isinstance(m.path, FunctionBasedPath) for m in model.muscles)
+    lo, hi = np.array([c.range for c in model.coordinates]).T
+    q = lo + (hi - lo) * np.random.default_rng(3).uniform(0.2, 0.8, (40, 2))
+    np.save(tmp_path / "q.npy", q)
+    subprocess.run([opensim_python, str(REPO / "bench" / "opensim_geometry_worker.py"),
+                    str(target), str(tmp_path / "q.npy"), str(tmp_path / "out.npy")],
+                   check=True, capture_output=True)
+    theirs = np.load(tmp_path / "out.npy")
+    lengths, arms = brachium.lengths_and_moment_arms(model, q)
+    np.testing.assert_allclose(lengths, theirs[:, :, 0], atol=1e-12)    # measured 1.7e-16 m
+    np.testing.assert_allclose(arms, theirs[:, :, 1:], atol=1e-12)      # 6.9e-17 m

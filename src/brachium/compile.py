@@ -19,6 +19,7 @@ from .kinematics.transforms import body_fixed_xyz
 from .model import (
     GROUND,
     ConditionalPathPoint,
+    FunctionBasedPath,
     Model,
     WrapCylinder,
     WrapEllipsoid,
@@ -38,6 +39,7 @@ from .native.mode import jit_choice
 from .native.progress import Build
 from .native.simd import LARGE, simd_available
 from .path import implicit
+from .path.function_path import function_path_length
 from .path.geometry_path import (
     FIRST_PASSES,
     _wrap_frame,
@@ -222,10 +224,13 @@ def length_coordinates(model: Model) -> list[int]:
     not locked, and not a coordinate of a joint to ground when no path point or wrap object is
     on ground (moving the whole model rigidly changes no length)."""
     independent = set(model.independent_coordinate_names)
-    on_ground = any(p.body == GROUND for m in model.muscles for p in m.path.points) or any(
+    on_ground = any(p.body == GROUND for m in model.muscles
+                    for p in getattr(m.path, "points", ())) or any(
         w.body == GROUND for w in model.wrap_objects)
     rigid = set() if on_ground else {c.name for j in model.joints if j.parent.body == GROUND
                                       for c in j.coordinates}
+    rigid -= {name for m in model.muscles if isinstance(m.path, FunctionBasedPath)
+              for name in m.path.coordinates}
     return [i for i, c in enumerate(model.coordinates)
             if c.name in independent and not c.locked and c.name not in rigid]
 
@@ -233,7 +238,7 @@ def length_coordinates(model: Model) -> list[int]:
 def path_bodies(model: Model, owner) -> set[str]:
     """Bodies carrying the path points and wrap objects of a muscle's or ligament's path: its
     length depends only on their relative poses."""
-    return ({p.body for p in owner.path.points}
+    return ({p.body for p in getattr(owner.path, "points", ())}
             | {model.wrap_object(w.wrap_object).body for w in owner.path.wraps})
 
 
@@ -246,7 +251,10 @@ def path_lengths(model: Model, owners, q, filters=None) -> list:
 
 
 def _path_length(model: Model, owner, q, rooted: dict, may_wrap):
-    """One path's length, in body poses relative to its common root (``rooted``: per root)."""
+    """One path's length, in body poses relative to its common root (``rooted``: per root);
+    a function-based path's from the coordinates' values."""
+    if isinstance(owner.path, FunctionBasedPath):
+        return function_path_length(owner.path, coordinate_values(model, q))
     return path_length(model, owner.path, _root_poses(model, owner, q, rooted), q, may_wrap)
 
 
@@ -274,6 +282,8 @@ def muscle_straight_path(model: Model, m: int, q, rooted: dict | None = None
     takes any of its segments (:func:`~.path.geometry_path.straight_path`), under the segment
     filters :func:`compile_model` uses; None without wraps or where a wrap has no cheap test."""
     muscle = model.muscles[m]
+    if isinstance(muscle.path, FunctionBasedPath):
+        return None
     poses = _root_poses(model, muscle, q, {} if rooted is None else rooted)
     return straight_path(model, muscle.path, poses, q, segment_filters(model)[m])
 
@@ -286,7 +296,7 @@ def straight_lengths(model: Model) -> ca.Function:
     def build() -> ca.Function:
         q = ca.SX.sym("q", len(model.coordinates))
         rooted: dict[str, dict] = {}
-        total = ca.vertcat(*[points_length(model, m.path, _root_poses(model, m, q, rooted), q)
+        total = ca.vertcat(*[_straight_length(model, m, q, rooted)
                              for m in model.muscles]) if model.muscles else ca.DM(0, 1)
         return _function("straight_lengths", [q], [total], ["q"], ["lengths"])
 
@@ -301,6 +311,14 @@ def straight_lengths_at(model: Model, q: np.ndarray) -> np.ndarray:
         return np.zeros((len(q), 0))
     return at_frames("straight_lengths", geometry_key(model, True),
                      lambda: straight_lengths(model), q)[0]
+
+
+def _straight_length(model: Model, muscle, q, rooted: dict):
+    """A muscle's straight path, through its points alone; NaN for a function-based path,
+    which has none."""
+    if isinstance(muscle.path, FunctionBasedPath):
+        return ca.SX(np.nan)
+    return points_length(model, muscle.path, _root_poses(model, muscle, q, rooted), q)
 
 
 @functools.lru_cache(maxsize=256)

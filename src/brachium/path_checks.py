@@ -41,7 +41,7 @@ import numpy as np
 import pandas as pd
 
 from .errors import BrachiumWarning
-from .model import Model
+from .model import FunctionBasedPath, Model
 from .path.built_path import built_path
 from .path.crossings import crossed_surfaces, crossings
 from .path.geometry_path import active_wraps
@@ -162,8 +162,9 @@ def check_paths(model: Model, q: np.ndarray, lengths: np.ndarray,
     rows = []
     for m in np.unique(np.nonzero(codes)[1]):
         frames = np.nonzero(codes[:, m])[0]
+        repairable = repair and not isinstance(model.muscles[m].path, FunctionBasedPath)
         labels = (_repair_muscle(model, m, q, frames, straight[:, m], codes[:, m], out_lengths,
-                                 out_arms) if repair else [""] * frames.size)
+                                 out_arms) if repairable else [""] * frames.size)
         rows += [(int(n), model.muscles[m].name, CHECKS[codes[n, m]], "",
                   "" if crossed is None else crossed[n, m], float(lengths[n, m]),
                   float(straight[n, m]), label) for n, label in zip(frames, labels, strict=True)]

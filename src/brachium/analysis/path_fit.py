@@ -12,7 +12,6 @@ ones fitted.
 
 from __future__ import annotations
 
-import itertools
 import json
 import math
 import warnings
@@ -26,6 +25,7 @@ import pandas as pd
 from ..errors import BrachiumWarning, InputError
 from ..io.atomic import write_atomic
 from ..model import Model
+from ..path.function_path import polynomial_exponents
 from ..results import Result
 from ..validation.paths import input_file, output_file
 from ..validation.postures import as_postures
@@ -60,12 +60,6 @@ class FittedPath:
                                                                           self.order))
         c = np.asarray(self.coefficients)
         return values @ c, -(slopes @ c)
-
-
-def polynomial_exponents(dimension: int, order: int) -> np.ndarray:
-    """(T, dimension) the exponents of each term, in OpenSim's order."""
-    return np.array([e for e in itertools.product(range(order + 1), repeat=dimension)
-                     if sum(e) <= order], int).reshape(-1, dimension)
 
 
 def basis(x: np.ndarray, exponents: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -17,7 +17,7 @@ from .. import lengths_and_moment_arms, max_isometric_moment
 from ..errors import InputError
 from ..io.tables import read_postures, write_csv_atomic
 from ..loading import load_model
-from ..model import Model
+from ..model import FunctionBasedPath, Model
 from ..plots import plot_curves
 from ..validation.paths import output_file, output_folder
 from .errors import EXIT_CODES, command, parse_assignments
@@ -114,7 +114,13 @@ def info(model: str = typer.Argument(..., help=MODEL_HELP)):
         typer.echo(f"  muscle {mu.name:<12} F_o {mu.max_isometric_force:8.1f} N  "
                    f"l_o {mu.optimal_fiber_length:.4f} m  l_s {mu.tendon_slack_length:.4f} m  "
                    f"alpha_o {np.degrees(mu.pennation_angle_at_optimal):5.1f} deg  "
-                   f"{len(mu.path.points)} points, {len(mu.path.wraps)} wraps")
+                   f"{_path_summary(mu.path)}")
+
+
+def _path_summary(path) -> str:
+    if isinstance(path, FunctionBasedPath):
+        return f"a polynomial of order {path.order} in {', '.join(path.coordinates)}"
+    return f"{len(path.points)} points, {len(path.wraps)} wraps"
 
 
 @command(app, "moment-arms")

@@ -36,6 +36,7 @@ from ..model import (
     CoordinateLimitForce,
     FiberForceLengthCurve,
     ForceVelocityCurve,
+    FunctionBasedPath,
     GeometryPath,
     Joint,
     Ligament,
@@ -450,8 +451,11 @@ class _Reader:
         except ModelError as err:
             raise self.fail(node, str(err)) from None
 
-    def geometry_path(self, muscle: Node, wrap_names: set[str]) -> GeometryPath | None:
+    def geometry_path(self, muscle: Node, wrap_names: set[str]
+                      ) -> GeometryPath | FunctionBasedPath | None:
         node = muscle.find("GeometryPath")
+        if node is None and muscle.find("FunctionBasedPath") is not None:
+            return self.function_path(muscle.find("FunctionBasedPath"))
         if node is None:
             raise self.fail(muscle, "missing <GeometryPath>")
         points = []
@@ -474,6 +478,29 @@ class _Reader:
             return GeometryPath(tuple(points), tuple(wraps))
         except ModelError as err:
             raise self.fail(muscle, str(err)) from None
+
+    def function_path(self, node: Node) -> FunctionBasedPath:
+        """A FunctionBasedPath whose length is a MultivariatePolynomialFunction of its
+        coordinates (the kind OpenSim's PolynomialPathFitter writes)."""
+        holder = node.find("length_function")
+        function = holder.children[0] if holder is not None and holder.children else None
+        if function is None or function.tag != "MultivariatePolynomialFunction":
+            kind = "none" if function is None else function.tag
+            raise self.fail(node, f"a FunctionBasedPath's length_function must be a "
+                                  f"MultivariatePolynomialFunction, got {kind}")
+        coordinates = tuple(c.rsplit("/", 1)[-1]
+                            for c in (node.child_text("coordinate_paths", "") or "").split())
+        order = self.number(function, "order")
+        dimension = self.number(function, "dimension")
+        if dimension != len(coordinates) or order != int(order):
+            raise self.fail(function, f"dimension {dimension:g} and order {order:g} must be "
+                                      f"integers, the dimension that of the {len(coordinates)} "
+                                      "coordinate_paths")
+        try:
+            return FunctionBasedPath(coordinates, int(order),
+                                     self.numbers(function, "coefficients", None))
+        except ModelError as err:
+            raise self.fail(function, str(err)) from None
 
     def path_point(self, node: Node) -> PathPoint:
         body = self.body_name(node.child_text("socket_parent_frame", "") or "")

@@ -15,7 +15,14 @@ from .muscle import (
     Thelen2003DeprecatedCurves,
     UnsupportedCurves,
 )
-from .path import ConditionalPathPoint, GeometryPath, MovingPathPoint, PathPoint, PathWrap
+from .path import (
+    ConditionalPathPoint,
+    FunctionBasedPath,
+    GeometryPath,
+    MovingPathPoint,
+    PathPoint,
+    PathWrap,
+)
 from .skeleton import (
     GROUND,
     Body,
@@ -32,6 +39,7 @@ __all__ = [
     "GROUND", "ActiveForceLengthCurve", "Body", "ConditionalPathPoint", "Coordinate",
     "CoordinateLimitForce", "Ligament",
     "CoordinateCoupler", "DeGrooteFregly2016Curves", "FiberForceLengthCurve", "ForceVelocityCurve",
+    "FunctionBasedPath",
     "Millard2012Curves", "MovingPathPoint", "Schutte1993Curves", "TendonForceLengthCurve",
     "GeometryPath", "Joint", "Marker", "Model", "Muscle", "OffsetFrame", "PathPoint", "PathWrap",
     "Thelen2003Curves", "Thelen2003DeprecatedCurves", "TransformAxis", "UnsupportedCurves",

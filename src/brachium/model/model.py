@@ -9,7 +9,7 @@ from ..errors import ModelError
 from .force import CoordinateLimitForce, Ligament
 from .hashing import cached_hash, state_without_hash
 from .muscle import Muscle
-from .path import ConditionalPathPoint, MovingPathPoint
+from .path import ConditionalPathPoint, FunctionBasedPath, MovingPathPoint
 from .skeleton import GROUND, Body, Coordinate, CoordinateCoupler, Joint, Marker
 from .wrap import WrapObject
 
@@ -78,6 +78,12 @@ class Model:
     def _check_path(self, where: str, muscle: Muscle | Ligament, bodies: set[str],
                     kind: str = "muscle") -> None:
         coordinates = set(self.coordinate_names)
+        if isinstance(muscle.path, FunctionBasedPath):
+            for name in muscle.path.coordinates:
+                if name not in coordinates:
+                    raise ModelError(f"{where}: {kind} '{muscle.name}': its FunctionBasedPath "
+                                     f"depends on unknown coordinate '{name}'")
+            return
         wraps = {w.name for w in self.wrap_objects}
         n = len(muscle.path.points)
         for point in muscle.path.points:

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from ..errors import ModelError
 from ..functions import CoordinateFunction, SimmSpline
 from .hashing import cached_hash, state_without_hash
-from .path import GeometryPath
+from .path import FunctionBasedPath, GeometryPath
 
 
 @dataclass(frozen=True)
@@ -314,7 +314,7 @@ class Muscle:
     angles in rad, time constants in s."""
 
     name: str
-    path: GeometryPath
+    path: GeometryPath | FunctionBasedPath
     max_isometric_force: float
     optimal_fiber_length: float
     tendon_slack_length: float

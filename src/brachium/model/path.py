@@ -1,7 +1,9 @@
-"""Muscle paths as data: path points, conditional path points, and wrap assignments."""
+"""Muscle paths as data: path points, conditional path points, and wrap assignments; or a
+path given as a function of coordinates."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from ..errors import ModelError
@@ -80,3 +82,31 @@ class GeometryPath:
                 raise ModelError(
                     f"path point '{end.name}': the first and last points must not be conditional"
                 )
+
+
+@dataclass(frozen=True)
+class FunctionBasedPath:
+    """A path given as a function of coordinates (OpenSim's ``FunctionBasedPath`` with a
+    ``MultivariatePolynomialFunction``): its length (m) is the polynomial of order ``order`` in
+    ``coordinates`` (model names, rad or m) with ``coefficients`` in OpenSim's term order
+    (:mod:`brachium.path.function_path`). It has no points and no wraps."""
+
+    coordinates: tuple[str, ...]
+    order: int
+    coefficients: tuple[float, ...]
+
+    def __post_init__(self):
+        if not self.coordinates:
+            raise ModelError("a FunctionBasedPath needs at least one coordinate")
+        if self.order < 0:
+            raise ModelError(f"a polynomial's order must be >= 0, got {self.order}")
+        terms = math.comb(len(self.coordinates) + self.order, self.order)
+        if len(self.coefficients) != terms:
+            raise ModelError(f"a polynomial of order {self.order} in {len(self.coordinates)} "
+                             f"coordinates has {terms} coefficients, got "
+                             f"{len(self.coefficients)}")
+
+    @property
+    def wraps(self) -> tuple:
+        """None: a function-based path wraps over nothing."""
+        return ()
