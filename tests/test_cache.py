@@ -321,16 +321,22 @@ def test_mobl_arms_with_other_tendon_slack_lengths_finds_the_same_compiled_geome
 
 def test_a_filled_cache_gives_the_forward_right_hand_side_without_building_it(arm26, simd):
     """``simulate(jit=True)`` in a new process loads the compiled right-hand side recorded for
-    this model (no ODE expression, no geometry expression built) and gives the same states."""
+    this model (no ODE expression, no geometry expression built) and gives the same states.
+    arm26 with BRA alone (over its cylinder): the whole model's right-hand side compiles for
+    about 70 s here, this one in a fraction of that."""
+    import dataclasses
+
     import brachium
 
-    excitation = "lambda t: np.full(6, 0.5)"
-    ours = brachium.simulate(arm26, eval(excitation, {"np": np}), t_end=0.2, jit=True)
+    model = dataclasses.replace(arm26, muscles=arm26.muscles[-1:])
+    excitation = "lambda t: np.full(1, 0.5)"
+    ours = brachium.simulate(model, eval(excitation, {"np": np}), t_end=0.2, jit=True)
     script = textwrap.dedent(f"""
-        import json, numpy as np, brachium
+        import dataclasses, json, numpy as np, brachium
         from brachium.compile import _VM_FUNCTIONS
         from brachium.motion.muscle_ode import muscle_driven_ode
-        model = brachium.load_model({arm26.source!r})
+        arm26 = brachium.load_model({arm26.source!r})
+        model = dataclasses.replace(arm26, muscles=arm26.muscles[-1:])
         result = brachium.simulate(model, {excitation}, t_end=0.2, jit=True)
         print(json.dumps({{"odes": muscle_driven_ode.cache_info().currsize,
                           "geometry": len(_VM_FUNCTIONS), "backend": result.backend,
