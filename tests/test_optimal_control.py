@@ -257,3 +257,26 @@ def test_cli_ballistic_with_compliant_tendons(tmp_path):
     # measured 2.3e-8 deg: the .sto's 10 significant digits (up to 3e-8 deg here)
     assert abs(np.degrees(states["elbow_flexion"].iloc[-1] - EJC_END["elbow_flexion"])) < 1e-6
     assert (tmp_path / "ballistic.png").stat().st_size > 0
+
+
+def test_the_rest_state_holds_the_posture_with_the_limit_forces(ejc):
+    """Seed 000's rest state where a coordinate limit force acts (a stop at 30 deg of elbow
+    flexion, the start at 10 deg): the muscles hold gravity less that force, so the ODE the
+    problem integrates starts at zero acceleration (before, 1-4 rad/s^2 on MoBL-ARMS)."""
+    from brachium.dynamics import free_coordinates
+    from brachium.model import CoordinateLimitForce
+    from brachium.motion.muscle_ode import muscle_driven_ode
+    from brachium.muscle.replace import degroote_muscles
+    from brachium.optimal_control.rest_state import rest_state
+
+    stop = CoordinateLimitForce("stop", "elbow_flexion", 10.0, np.radians(120.0), 10.0,
+                                np.radians(30.0))
+    model = degroote_muscles(replace(ejc, limit_forces=(stop,)))
+    assert brachium.coordinate_limit_forces(model, [[np.radians(10.0), 0.0]], [[0.0, 0.0]]
+                                            )[0, 0] > 0.5            # N m: it pushes
+    names = free_coordinates(model)
+    q = np.array([EJC_START.get(c, model.coordinate(c).default_value) for c in names])
+    activations, _ = rest_state(model, q)
+    x = np.concatenate([q, np.zeros(len(q)), activations])
+    accelerations = np.array(muscle_driven_ode(model).rhs(x, activations)).ravel()
+    np.testing.assert_allclose(accelerations[len(q):2 * len(q)], 0.0, atol=1e-9)

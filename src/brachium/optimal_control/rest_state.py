@@ -1,7 +1,7 @@
 """Seed 000's initial muscle state: at rest in a posture (zero velocity and acceleration), the
 activations (and, with compliant tendons, isometric fibre lengths) that minimise the root sum
-of squared muscle stresses while holding the posture against gravity, each within 20 % of every
-member of its synergist group.
+of squared muscle stresses while holding the posture against gravity (and with the coordinate
+limit forces, which act at rest too), each within 20 % of every member of its synergist group.
 
 Stress is force / PCSA with PCSA ∝ F_o (uniform specific tension), so the unknowns are
 y = F / F_o: minimise Σ y² subject to R(q) (F_o y) = τ_gravity(q) and activation bounds. Forces
@@ -40,7 +40,9 @@ def rest_state(model: Model, q: np.ndarray, synergists: dict[str, list[str]] | N
     full = dynamics.full_coordinates(model, np.asarray(q, float))
     lengths, arms = evaluate_geometry(compile_model(model), full)
     lengths, R = lengths[0], arms[0][:, [model.coordinate_index(c) for c in names]].T
-    tau = np.array(dynamics.gravity(np.asarray(q, float))).ravel()
+    at = np.asarray(q, float)
+    tau = (np.array(dynamics.gravity(at)).ravel()     # what the muscles hold: gravity, less
+           - np.array(dynamics.limit_forces(at, np.zeros_like(at))).ravel())  # the limit forces
     active, passive = _strength(model, lengths)
     f_max = np.array([m.max_isometric_force for m in model.muscles])
     lower, upper = passive / f_max, (active + passive) / f_max          # a in [0, 1]
