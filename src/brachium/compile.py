@@ -242,6 +242,46 @@ def path_bodies(model: Model, owner) -> set[str]:
             | {model.wrap_object(w.wrap_object).body for w in owner.path.wraps})
 
 
+def crossed_coordinates(model: Model, owner) -> set[str]:
+    """The coordinates a muscle's or ligament's path can depend on: those of every joint with
+    path bodies on both of its sides, those its conditional and moving points follow (a
+    function-based path: those it names), and the independent coordinates of any of them set by
+    a coupler."""
+    path = owner.path
+    if isinstance(path, FunctionBasedPath):
+        crossed = set(path.coordinates)
+    else:
+        bodies = path_bodies(model, owner)
+        crossed = {c.name for j in model.joints
+                   if bodies & (below := _subtree(model, j.child.body)) and bodies - below
+                   for c in j.coordinates}
+        for point in path.points:
+            crossed |= ({point.coordinate} if isinstance(point, ConditionalPathPoint) else
+                        set(getattr(point, "coordinates", ())))
+    couplers = {c.dependent: c.independents for c in model.couplers}
+    pending = list(crossed)
+    while pending:
+        for name in couplers.get(pending.pop(), ()):
+            if name not in crossed:
+                crossed.add(name)
+                pending.append(name)
+    return crossed
+
+
+def _subtree(model: Model, body: str) -> set[str]:
+    """``body`` and every body below it in the joint tree."""
+    children: dict[str, list[str]] = {}
+    for joint in model.joints:
+        children.setdefault(joint.parent.body, []).append(joint.child.body)
+    found, pending = set(), [body]
+    while pending:
+        current = pending.pop()
+        if current not in found:
+            found.add(current)
+            pending += children.get(current, [])
+    return found
+
+
 def path_lengths(model: Model, owners, q, filters=None) -> list:
     """Length expressions of the paths of ``owners`` (muscles or ligaments), each in the frame
     of its most distal common body; ``filters``: per owner, the segment filter of its wraps."""

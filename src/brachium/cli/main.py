@@ -318,12 +318,19 @@ def ballistic(
     nodes: int = typer.Option(50, help="Collocation intervals."),
     tendons: str = typer.Option("rigid", help="'rigid' or 'compliant' (fibre lengths as "
                                 "states, implicit force balance)."),
+    free: str = typer.Option(None, help="Coordinates that move, comma separated: the others are "
+                             "locked and only the muscles crossing these kept."),
+    fit_order: int = typer.Option(None, help="Replace the paths by polynomials of this order "
+                                  "fitted over the free coordinates (smooth for IPOPT)."),
 ):
     """Seed 000's minimum-time movement from rest to rest (direct collocation, IPOPT): states,
     excitations, activations, forces and the paper-style figure.
 
     Example: brachium ballistic ejc --start elbow_flexion=10 --start pro_sup=-50 --end
     elbow_flexion=80 --end pro_sup=40 --output ballistic
+
+    Example: brachium ballistic MOBL_ARMS_41.osim --free elbow_flexion,pro_sup --fit-order 4
+    --output ballistic-mobl
     """
     from ..optimal_control.ballistic import ballistic as run
 
@@ -336,7 +343,9 @@ def ballistic(
     parse = lambda items, option: {k: float(np.radians(v)) for k, v in  # noqa: E731
                                    parse_assignments(items, option).items()} or None
     solution, written = run(m, output, start=parse(start, "--start"), end=parse(end, "--end"),
-                            nodes=nodes, muscle_dynamics=tendons)
+                            nodes=nodes, muscle_dynamics=tendons,
+                            free=[s.strip() for s in free.split(",")] if free else None,
+                            fit_order=fit_order)
     typer.echo(f"IPOPT: {solution.status}, {solution.iterations} iterations; t_f = "
                f"{solution.final_time:.4f} s")
     if solution.path_checks is not None:
