@@ -69,3 +69,18 @@ def test_protocol_outside_the_range_names_the_protocol():
     with pytest.raises(InputError, match=r"protocol 'too_far': frame 2, coordinate 'flex' = "
                                          r"3.31613 rad \(190°\)"):
         run_protocol(hinge_model(), protocol)
+
+
+def test_crossed_coordinates_are_those_with_moment_arms(arm26):
+    """The joints between a path's bodies (compile.crossed_coordinates) against the numbers:
+    the coordinates about which the moment arm is nonzero at some of 200 random postures."""
+    from brachium.compile import crossed_coordinates
+
+    lo, hi = np.array([c.range for c in arm26.coordinates]).T
+    q = lo + (hi - lo) * np.random.default_rng(4).random((200, 2))
+    arms = brachium.moment_arms(arm26, q)
+    for j, muscle in enumerate(arm26.muscles):
+        moving = {c.name for i, c in enumerate(arm26.coordinates)
+                  if np.abs(arms[:, j, i]).max() > 1e-9}
+        assert crossed_coordinates(arm26, muscle) == moving, muscle.name
+    assert crossed_coordinates(arm26, arm26.muscle("BRA")) == {"r_elbow_flex"}
