@@ -103,6 +103,15 @@ def arm26(reference):
 
 
 @pytest.fixture(scope="session")
+def arm26_bra(arm26):
+    """arm26 with BRA alone (over its cylinder): for compiled forward simulation, whose
+    right-hand side compiles in seconds instead of the whole model's 70-90 s."""
+    from dataclasses import replace
+
+    return replace(arm26, muscles=(arm26.muscle("BRA"),))
+
+
+@pytest.fixture(scope="session")
 def opensim_python() -> str:
     """A Python that can import opensim, for cross-checks run in a separate process (opensim's
     bundled libcasadi cannot share a process with the casadi wheel); skipped, or failed in CI,

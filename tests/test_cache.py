@@ -319,16 +319,16 @@ def test_mobl_arms_with_other_tendon_slack_lengths_finds_the_same_compiled_geome
     assert geometry_key(moved, True) != geometry_key(mobl, True)
 
 
-def test_a_filled_cache_gives_the_forward_right_hand_side_without_building_it(arm26, simd):
+def test_a_filled_cache_gives_the_forward_right_hand_side_without_building_it(arm26, arm26_bra,
+                                                                              simd):
     """``simulate(jit=True)`` in a new process loads the compiled right-hand side recorded for
     this model (no ODE expression, no geometry expression built) and gives the same states.
     arm26 with BRA alone (over its cylinder): the whole model's right-hand side compiles for
     about 70 s here, this one in a fraction of that."""
-    import dataclasses
-
     import brachium
 
-    model = dataclasses.replace(arm26, muscles=arm26.muscles[-1:])
+    model = arm26_bra
+    assert model.muscle_names == ["BRA"] == arm26.muscle_names[-1:]
     excitation = "lambda t: np.full(1, 0.5)"
     ours = brachium.simulate(model, eval(excitation, {"np": np}), t_end=0.2, jit=True)
     script = textwrap.dedent(f"""

@@ -21,11 +21,11 @@ def through_casadi(monkeypatch, run):
         return run()
 
 
-def test_compiled_loop_takes_casadis_cvodes_steps_on_arm26(arm26, monkeypatch):
+def test_compiled_loop_takes_casadis_cvodes_steps_on_arm26(arm26_bra, monkeypatch):
     """The same solver with the same calls and options: the same states to roundoff over 1 s
-    (through BRA's wrap onset at t ~ 0.076 s), at a loose and at the default tolerance."""
+    (through BRA's wrap onset), at a loose and at the default tolerance."""
     for rtol, atol in ((1e-4, 1e-6), (1e-6, 1e-8)):
-        run = lambda: brachium.simulate(arm26, lambda t: np.full(6, 0.5), t_end=1.0,  # noqa
+        run = lambda: brachium.simulate(arm26_bra, lambda t: np.full(1, 0.5), t_end=1.0,  # noqa
                                         jit=True, rtol=rtol, atol=atol)  # noqa: B023
         loop, casadi = run(), through_casadi(monkeypatch, run)
         assert loop.success and loop.message.endswith("(compiled loop)")

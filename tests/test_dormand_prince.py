@@ -43,14 +43,14 @@ def test_compiled_rk45_takes_scipys_steps_on_the_pendulum():
     np.testing.assert_allclose(compiled.states.to_numpy(), plain.states.to_numpy(), atol=1e-12)
 
 
-def test_compiled_rk45_takes_scipys_steps_on_arm26(arm26):
-    """arm26 at constant excitation up to its first path kink (t ~ 0.076 s, where roundoff
+def test_compiled_rk45_takes_scipys_steps_on_arm26(arm26_bra):
+    """arm26 (BRA alone) at constant excitation, before its path's first kink (where roundoff
     picks the branch of a stage): SciPy's steps, to roundoff."""
-    excite = lambda t: np.full(6, 0.5)  # noqa: E731
-    compiled = brachium.simulate(arm26, excite, t_end=0.07, jit=True, method="RK45", rtol=1e-4,
-                                 atol=1e-6)
-    reference = scipy_rk45(_native_rhs(arm26, True, ()), compiled, np.full(6, 0.5), rtol=1e-4,
-                           atol=1e-6)
+    excite = lambda t: np.full(1, 0.5)  # noqa: E731
+    compiled = brachium.simulate(arm26_bra, excite, t_end=0.07, jit=True, method="RK45",
+                                 rtol=1e-4, atol=1e-6)
+    reference = scipy_rk45(_native_rhs(arm26_bra, True, ()), compiled, np.full(1, 0.5),
+                           rtol=1e-4, atol=1e-6)
     assert compiled.success and right_hand_sides(compiled) == reference.nfev
     assert compiled.backend == "compiled-loop"
     # measured 3e-12 relative; roundoff-chaotic near the kink (a stage's branch), so looser

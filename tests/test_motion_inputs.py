@@ -119,12 +119,12 @@ def test_bdf_falls_back_to_adams_at_a_path_kink(arm26):
     np.testing.assert_allclose(run.states.to_numpy(), adams.states.to_numpy())
 
 
-def test_compiled_simulation_gives_the_same_states_and_tendon_forces(arm26):
+def test_compiled_simulation_gives_the_same_states_and_tendon_forces(arm26_bra):
     """jit=True: the right-hand side, the output table's tendon forces and the lengths of the
-    initial equilibrium as machine code."""
-    excite = lambda t: np.full(6, 0.3 + 0.4 * t)  # noqa: E731
-    plain = brachium.simulate(arm26, excite, t_end=0.2, jit=False)
-    fast = brachium.simulate(arm26, excite, t_end=0.2, jit=True)
+    initial equilibrium as machine code (arm26 with BRA alone)."""
+    excite = lambda t: np.full(1, 0.3 + 0.4 * t)  # noqa: E731
+    plain = brachium.simulate(arm26_bra, excite, t_end=0.2, jit=False)
+    fast = brachium.simulate(arm26_bra, excite, t_end=0.2, jit=True)
     assert plain.success and fast.success
     assert fast.backend != "vm" and plain.backend == "vm"    # the loop, or its restarts
     np.testing.assert_allclose(fast.states.iloc[0], plain.states.iloc[0], rtol=1e-12)
