@@ -2,6 +2,8 @@
 act, and the later passes where OpenSim's loop stops, must give the lengths and Jacobians of the
 single expression of all wraps and passes."""
 
+from dataclasses import replace
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -61,13 +63,17 @@ def test_staged_passes_equal_all_passes_arm26(arm26):
 
 @pytest.mark.usefixtures("c_compiler")
 def test_native_rhs_with_staged_passes_equals_vm(arm26):
-    """The compiled right-hand side (staged) against the VM's (one expression), random states."""
-    rhs, native = muscle_driven_ode(arm26, True, ()).rhs, _native_rhs(arm26, True, ())
-    names, postures = _free_postures(arm26, 50, seed=8)
+    """The compiled right-hand side (staged) against the VM's (one expression), random states:
+    arm26 with TRIlong (whose two wraps run in passes) and BRA (one wrap), which compile in a
+    fraction of the whole model's 70 s."""
+    model = replace(arm26, muscles=(arm26.muscle("TRIlong"), arm26.muscle("BRA")))
+    assert staged_muscles(model) == (0,)
+    rhs, native = muscle_driven_ode(model, True, ()).rhs, _native_rhs(model, True, ())
+    names, postures = _free_postures(model, 50, seed=8)
     rng = np.random.default_rng(2)
-    n, m = len(names), len(arm26.muscles)
+    n, m = len(names), len(model.muscles)
     for q in postures:
-        fibre = [mu.optimal_fiber_length * rng.uniform(0.7, 1.2) for mu in arm26.muscles]
+        fibre = [mu.optimal_fiber_length * rng.uniform(0.7, 1.2) for mu in model.muscles]
         x = np.concatenate([q, rng.uniform(-2, 2, n), rng.uniform(0.05, 1, m), fibre])
         u = rng.uniform(0, 1, rhs.nnz_in(1))
         # measured 0 here; a margin for another C compiler's contraction (FMA) or libm in the
