@@ -204,3 +204,26 @@ def test_brachium_reads_opensims_own_fitted_paths(reference, opensim_python, tmp
     lengths, arms = brachium.lengths_and_moment_arms(model, q)
     np.testing.assert_allclose(lengths, theirs[:, :, 0], atol=1e-12)    # measured 1.7e-16 m
     np.testing.assert_allclose(arms, theirs[:, :, 1:], atol=1e-12)      # 6.9e-17 m
+
+
+def test_a_fit_around_a_motion_is_accurate_along_it(arm26, reference):
+    """Around the tutorial's IK motion (shoulder near 0, elbow 0-90 deg), within 10 deg: every
+    muscle within 0.1 mm RMS of its path at the motion's own 121 frames (measured <= 0.08 mm;
+    over the whole range the two-joint muscles are 1.2-2.3 mm off), and the ranges it was fitted
+    over are the motion's, widened by the spread."""
+    motion = (reference / "arm26" / "OutputReference" / "InverseKinematics" /
+              "arm26_InverseKinematics.mot")
+    fit = brachium.fit_paths(arm26, order=4, samples=500, motion=motion)
+    assert (fit.errors["length_rms_mm"] < 0.1).all()
+    from brachium.io.storage import read_storage
+    from brachium.validation.motion import motion_coordinates
+
+    lo, hi = np.array([c.range for c in arm26.coordinates]).T
+    frames = np.clip(motion_coordinates(arm26, read_storage(motion)), lo, hi)  # 0.05 deg out
+    ours, _ = fit.lengths_and_moment_arms(arm26, frames)
+    exact = brachium.muscle_tendon_lengths(arm26, frames)
+    assert 1000 * np.sqrt(np.mean((ours - exact) ** 2, axis=0)).max() < 0.1
+    shoulder = np.degrees(fit.path("TRIlong").ranges[0])
+    assert -10.1 < shoulder[0] < -9.5 and 9.5 < shoulder[1] < 10.1
+    with pytest.raises(InputError, match="give postures or a motion to fit around, not both"):
+        brachium.fit_paths(arm26, postures=frames, motion=motion)

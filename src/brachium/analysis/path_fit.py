@@ -27,6 +27,7 @@ from ..io.atomic import write_atomic
 from ..model import Model
 from ..path.function_path import polynomial_exponents
 from ..results import Result
+from ..validation.motion import as_motion, motion_coordinates
 from ..validation.paths import input_file, output_file
 from ..validation.postures import as_postures
 from .geometry import lengths_and_moment_arms
@@ -202,24 +203,34 @@ class PathFit(Result):
 
 
 def fit_paths(model: Model, *, order: int = 4, samples: int = 2000, postures=None,
-              seed: int = 0, jit: bool | None = None) -> PathFit:
+              motion=None, spread: float = math.radians(10.0), seed: int = 0,
+              jit: bool | None = None) -> PathFit:
     """Fit every muscle's path (:class:`PathFit`): a polynomial of order ``order`` in the
     coordinates it crosses, to the lengths and moment arms of the model's paths (repaired
-    where impossible, :mod:`brachium.path_checks`) at ``samples`` postures drawn uniformly
-    within the free coordinates' ranges (``seed``), or at ``postures`` (N, C) given; errors at
-    postures of their own. ``jit``: as :func:`brachium.lengths_and_moment_arms`."""
+    where impossible, :mod:`brachium.path_checks`), at ``samples`` postures drawn (``seed``)
+    uniformly within the free coordinates' ranges; or around a ``motion`` (a table of
+    coordinates, a ``.mot``/``.sto`` file or (N, C) postures): each draw a frame of it with
+    every free coordinate moved uniformly within ``spread`` (rad or m) and kept in its range,
+    as OpenSim's ``PolynomialPathFitter`` samples; or at ``postures`` (N, C) given. The errors
+    are measured at postures of their own, drawn the same way (around ``postures`` where
+    those are given). ``jit``: as :func:`brachium.lengths_and_moment_arms`."""
     if not model.muscles:
         raise InputError(f"model '{model.name}' has no muscles to fit")
     if not (isinstance(order, int) and 1 <= order <= 12):
         raise InputError(f"order={order!r}: use an integer from 1 to 12")
+    if postures is not None and motion is not None:
+        raise InputError("give postures or a motion to fit around, not both")
+    if not (math.isfinite(spread) and spread >= 0):
+        raise InputError(f"spread={spread!r}: a distance in rad (or m) >= 0")
     free = _free_coordinates(model)
     rng = np.random.default_rng(seed)
-    fitted_q = (_sample(model, free, samples, rng) if postures is None
+    around = None if motion is None else _motion_postures(model, motion)
+    fitted_q = (_draw(model, free, samples, rng, around, spread) if postures is None
                 else as_postures(model, postures, "postures"))
-    ranges = {i: model.coordinates[i].range if postures is None else
+    ranges = {i: model.coordinates[i].range if postures is None and around is None else
               (float(fitted_q[:, i].min()), float(fitted_q[:, i].max())) for i in free}
-    check_q = _sample(model, free, max(100, int(CHECK_SHARE * len(fitted_q))), rng,
-                      [ranges[i] for i in free])
+    check_q = _draw(model, free, max(100, int(CHECK_SHARE * len(fitted_q))), rng,
+                    around if postures is None else fitted_q, spread)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", BrachiumWarning)    # the model's own path warnings
         lengths, arms = lengths_and_moment_arms(model, fitted_q, jit=jit)
@@ -240,6 +251,26 @@ def fit_paths(model: Model, *, order: int = 4, samples: int = 2000, postures=Non
         rows.append(_errors(path, check_q[:, crossed], check_lengths[:, m],
                             check_arms[:, m][:, crossed]))
     return PathFit(model.name, tuple(paths), pd.DataFrame(rows))
+
+
+def _motion_postures(model: Model, motion) -> np.ndarray:
+    """(N, C) postures of a motion: a table or file of coordinates, or postures as given."""
+    if isinstance(motion, np.ndarray | list | tuple):
+        return as_postures(model, motion, "motion")
+    return motion_coordinates(model, as_motion(motion), source="motion")
+
+
+def _draw(model: Model, free: list[int], n: int, rng, around: np.ndarray | None,
+          spread: float) -> np.ndarray:
+    """(n, C) postures: uniform within the free coordinates' ranges, or each around a random
+    frame of ``around`` within ``spread``, kept in range; the others at their defaults (or the
+    frame's values)."""
+    if around is None:
+        return _sample(model, free, n, rng)
+    lo, hi = np.array([model.coordinates[i].range for i in free]).T
+    q = around[rng.integers(len(around), size=n)].copy()
+    q[:, free] = np.clip(q[:, free] + rng.uniform(-spread, spread, (n, len(free))), lo, hi)
+    return q
 
 
 def _free_coordinates(model: Model) -> list[int]:

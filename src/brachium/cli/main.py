@@ -397,7 +397,10 @@ def fit_paths_command(
     samples: int = typer.Option(2000, help="Random postures fitted, within the coordinates' "
                                 "ranges."),
     postures: Path = typer.Option(None, help="CSV of postures to fit instead (coordinate "
-                                  "columns, deg), e.g. around a motion."),
+                                  "columns, deg)."),
+    motion: Path = typer.Option(None, help="A motion (.mot/.sto) to fit around instead: "
+                                "postures drawn near its frames, within --spread."),
+    spread: float = typer.Option(10.0, help="How far (deg) around the motion's frames."),
     seed: int = typer.Option(0, help="Seed of the random postures."),
     output: Path = typer.Option(Path("path-fit"), *OUTPUT, help="Folder for the results."),
 ):
@@ -414,7 +417,8 @@ def fit_paths_command(
     m = load_model(model)
     _has_muscles(m)
     given = None if postures is None else read_postures(m, postures)
-    fit = fit_paths(m, order=order, samples=samples, postures=given, seed=seed)
+    fit = fit_paths(m, order=order, samples=samples, postures=given, motion=motion,
+                    spread=float(np.radians(spread)), seed=seed)
     written = fit.write(output)
     written.append(fit.save(output / "fit.json"))
     if m.source.endswith(".osim"):
