@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..compile import crossed_coordinates
 from ..errors import BrachiumWarning, InputError
 from ..io.atomic import write_atomic
 from ..model import Model
@@ -32,8 +33,6 @@ from ..validation.paths import input_file, output_file
 from ..validation.postures import as_postures
 from .geometry import lengths_and_moment_arms
 
-CROSSING = 1e-9
-"""m: a coordinate about which a muscle's moment arm never exceeds this is not one it crosses."""
 CHECK_SHARE = 0.25
 """Postures drawn for measuring the errors, as a share of those fitted (at least 100)."""
 
@@ -237,7 +236,8 @@ def fit_paths(model: Model, *, order: int = 4, samples: int = 2000, postures=Non
         check_lengths, check_arms = lengths_and_moment_arms(model, check_q, jit=jit)
     paths, rows = [], []
     for m, muscle in enumerate(model.muscle_names):
-        crossed = [i for i in free if np.abs(arms[:, m, i]).max() > CROSSING]
+        crosses = crossed_coordinates(model, model.muscles[m])
+        crossed = [i for i in free if model.coordinates[i].name in crosses]
         terms = math.comb(len(crossed) + order, order)
         if terms > (1 + len(crossed)) * len(fitted_q):
             raise InputError(f"muscle '{muscle}': {terms} terms of order {order} in "
