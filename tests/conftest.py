@@ -17,6 +17,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
@@ -123,3 +124,14 @@ def opensim_python() -> str:
             pytest.fail(message)
         pytest.skip(message)
     return sys.executable
+
+
+def opensim_geometry(opensim_python: str, model_file: Path, q: np.ndarray, folder: Path
+                     ) -> np.ndarray:
+    """OpenSim 4.6's lengths and moment arms (N, M, 1 + C) of the model file at postures q
+    (N, C), from bench/opensim_geometry_worker.py run in its own process."""
+    np.save(folder / "q.npy", q)
+    subprocess.run([opensim_python, str(REPO / "bench" / "opensim_geometry_worker.py"),
+                    str(model_file), str(folder / "q.npy"), str(folder / "out.npy")],
+                   check=True, capture_output=True)
+    return np.load(folder / "out.npy")

@@ -63,16 +63,22 @@ def test_synergists_are_not_lumped(solution):
         assert np.abs(normalised[:, i] - normalised[:, j]).max() > 0.2
 
 
+def replay(solution, coordinates):
+    """The solution's excitations simulated on the model it was solved on, from its first
+    state at rest (tight tolerances)."""
+    start = solution.states.iloc[0]
+    initial = {"q": [start[c] for c in coordinates], "qdot": [0.0] * len(coordinates),
+               "activation": [start[f"{m}.activation"] for m in solution.model.muscle_names]}
+    return brachium.simulate(solution.model, solution.controls, t_end=solution.final_time,
+                             initial=initial, step=solution.final_time / 30, rtol=1e-8,
+                             atol=1e-10)
+
+
 def test_replay_by_forward_simulation(ejc, solution):
     from brachium.muscle.replace import degroote_muscles
 
-    model = degroote_muscles(ejc)
-    start = solution.states.iloc[0]
-    initial = {"q": [start[c] for c in EJC_START], "qdot": [0.0, 0.0],
-               "activation": [start[f"{m}.activation"] for m in model.muscle_names]}
-    run = brachium.simulate(model, solution.controls, t_end=solution.final_time,
-                            initial=initial, step=solution.final_time / 30, rtol=1e-8,
-                            atol=1e-10)
+    assert solution.model == degroote_muscles(ejc)
+    run = replay(solution, list(EJC_START))
     assert run.success
     end = run.states.iloc[-1]
     for name, value in EJC_END.items():

@@ -16,7 +16,7 @@ from brachium.errors import InputError
 from brachium.model import FunctionBasedPath
 from brachium.path.function_path import polynomial_exponents
 
-from .conftest import REPO
+from .conftest import REPO, opensim_geometry
 from .test_geometry import hinge_model
 
 
@@ -89,11 +89,7 @@ def test_opensim_uses_the_exported_function_based_paths(arm26, arm26_fit, refere
     assert target.read_text().count("<FunctionBasedPath") == 6
     lo, hi = np.array([c.range for c in arm26.coordinates]).T
     q = lo + (hi - lo) * np.random.default_rng(3).random((50, 2))
-    np.save(tmp_path / "q.npy", q)
-    subprocess.run([opensim_python, str(REPO / "bench" / "opensim_geometry_worker.py"),
-                    str(target), str(tmp_path / "q.npy"), str(tmp_path / "out.npy")],
-                   check=True, capture_output=True)
-    theirs = np.load(tmp_path / "out.npy")
+    theirs = opensim_geometry(opensim_python, target, q, tmp_path)
     lengths, arms = arm26_fit.lengths_and_moment_arms(arm26, q)
     np.testing.assert_allclose(theirs[:, :, 0], lengths, atol=1e-12)   # measured 1.7e-16 m
     np.testing.assert_allclose(theirs[:, :, 1:], arms, atol=1e-12)     # 8.8e-17 m
@@ -118,7 +114,10 @@ def test_bad_input_names_the_option_or_the_muscle(arm26):
         brachium.fit_paths(arm26, order=6, postures=np.full((5, 2), 0.5))
     with pytest.raises(InputError, match="model 'hinge' has no muscles to fit"):
         brachium.fit_paths(replace(hinge_model(), muscles=()))
-    fitted = FittedPath("flexor", ("flex",), 1, (0.1, 0.2), ((0.0, 1.0),))
+    with pytest.raises(InputError, match="muscle 'TRIlat' crosses none of the free "
+                                         "coordinates: nothing to fit"):
+        brachium.fit_paths(arm26.with_locked(["r_elbow_flex"]), order=2, samples=50)
+    fitted = FittedPath("flexor", FunctionBasedPath(("flex",), 1, (0.1, 0.2)), ((0.0, 1.0),))
     with pytest.raises(InputError, match="no fitted path for muscle 'other'"):
         brachium.PathFit("hinge", (fitted,), None).path("other")
 
@@ -196,11 +195,7 @@ def test_brachium_reads_opensims_own_fitted_paths(reference, opensim_python, tmp
     assert all(isinstance(m.path, FunctionBasedPath) for m in model.muscles)
     lo, hi = np.array([c.range for c in model.coordinates]).T
     q = lo + (hi - lo) * np.random.default_rng(3).uniform(0.2, 0.8, (40, 2))
-    np.save(tmp_path / "q.npy", q)
-    subprocess.run([opensim_python, str(REPO / "bench" / "opensim_geometry_worker.py"),
-                    str(target), str(tmp_path / "q.npy"), str(tmp_path / "out.npy")],
-                   check=True, capture_output=True)
-    theirs = np.load(tmp_path / "out.npy")
+    theirs = opensim_geometry(opensim_python, target, q, tmp_path)
     lengths, arms = brachium.lengths_and_moment_arms(model, q)
     np.testing.assert_allclose(lengths, theirs[:, :, 0], atol=1e-12)    # measured 1.7e-16 m
     np.testing.assert_allclose(arms, theirs[:, :, 1:], atol=1e-12)      # 6.9e-17 m

@@ -75,6 +75,13 @@ class CompiledModel:
     functions: tuple[ca.Function, ca.Function] | None = field(default=None, repr=False)
 
     @property
+    def checks_jit(self) -> bool | None:
+        """What the path checks' functions run on (:func:`~.native.frames_code.checks_code`):
+        compiled on first use (True), compiled where the cache has them (None), or the virtual
+        machine (False)."""
+        return True if self.compiles_checks else None if self.backend == "simd" else False
+
+    @property
     def lengths(self) -> ca.Function:
         return self._functions[0]
 

@@ -17,7 +17,7 @@ from brachium.model import FunctionBasedPath
 from brachium.optimal_control.ballistic import EJC_END, EJC_START, ballistic
 from brachium.optimal_control.reduced import with_free_coordinates
 
-from ..test_optimal_control import _bursts
+from ..test_optimal_control import _bursts, replay
 
 FREE = ["elbow_flexion", "pro_sup"]
 FLEXORS, EXTENSORS = ["BIClong", "BICshort", "BRA", "BRD"], ["TRIlong", "TRIlat", "TRImed", "ANC"]
@@ -64,14 +64,9 @@ def test_replay_by_forward_simulation(run):
     _, solution, _ = run
     model = solution.model
     assert all(isinstance(m.path, FunctionBasedPath) for m in model.muscles)
-    start = solution.states.iloc[0]
-    initial = {"q": [start[c] for c in FREE], "qdot": [0.0, 0.0],
-               "activation": [start[f"{m}.activation"] for m in model.muscle_names]}
-    replay = brachium.simulate(model, solution.controls, t_end=solution.final_time,
-                               initial=initial, step=solution.final_time / 30, rtol=1e-8,
-                               atol=1e-10)
-    assert replay.success
-    end = replay.states.iloc[-1]
+    run = replay(solution, FREE)
+    assert run.success
+    end = run.states.iloc[-1]
     for name in FREE:
         assert abs(np.degrees(end[name] - EJC_END[name])) < 1.0   # measured 0.02 deg
 

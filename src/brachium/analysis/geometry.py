@@ -46,9 +46,7 @@ def checked_geometry(compiled: CompiledModel, q: np.ndarray, *, with_moment_arms
     """
     raw = raw_geometry(compiled, q, with_moment_arms)
     lengths, arms = raw if with_moment_arms else (raw, None)
-    compiled_code = compiled.backend == "simd"
-    with simplifying(compiled.backend != "vm"), \
-            checks_code(True if compiled.compiles_checks else None if compiled_code else False):
+    with simplifying(compiled.backend != "vm"), checks_code(compiled.checks_jit):
         return PathGeometry(*check_paths(compiled.model, q, lengths, arms, surfaces=surfaces))
 
 

@@ -23,10 +23,14 @@ import numpy as np
 import pandas as pd
 
 from ..compile import crossed_coordinates
-from ..errors import BrachiumWarning, InputError
+from ..errors import BrachiumWarning, InputError, ModelError
 from ..io.atomic import write_atomic
-from ..model import Model
-from ..path.function_path import polynomial_exponents
+from ..model import FunctionBasedPath, Model
+from ..path.function_path import (
+    function_path_geometry,
+    polynomial_basis,
+    polynomial_exponents,
+)
 from ..results import Result
 from ..validation.motion import as_motion, motion_coordinates
 from ..validation.paths import input_file, output_file
@@ -43,36 +47,33 @@ class PathFitWarning(BrachiumWarning):
 
 @dataclass(frozen=True)
 class FittedPath:
-    """One muscle's fitted path: ``coordinates`` it crosses (model names), the polynomial's
-    ``order`` and ``coefficients`` (OpenSim's term order; length in m, coordinates in rad or
-    m), and the ``ranges`` (min, max) of each coordinate it was fitted over."""
+    """One muscle's fitted ``path`` (a :class:`~brachium.model.FunctionBasedPath`: the
+    coordinates it crosses, the polynomial's order and coefficients) and the ``ranges`` (min,
+    max) of each of its coordinates it was fitted over."""
 
     muscle: str
-    coordinates: tuple[str, ...]
-    order: int
-    coefficients: tuple[float, ...]
+    path: FunctionBasedPath
     ranges: tuple[tuple[float, float], ...]
+
+    @property
+    def coordinates(self) -> tuple[str, ...]:
+        """The coordinates the polynomial takes (model names)."""
+        return self.path.coordinates
+
+    @property
+    def order(self) -> int:
+        """The polynomial's order."""
+        return self.path.order
+
+    @property
+    def coefficients(self) -> tuple[float, ...]:
+        """The polynomial's coefficients, in OpenSim's term order (m, coordinates in rad or m)."""
+        return self.path.coefficients
 
     def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Lengths (N,) m and moment arms -dl/dx (N, d) at x (N, d), columns as
         ``coordinates``."""
-        values, slopes = basis(np.asarray(x, float), polynomial_exponents(len(self.coordinates),
-                                                                          self.order))
-        c = np.asarray(self.coefficients)
-        return values @ c, -(slopes @ c)
-
-
-def basis(x: np.ndarray, exponents: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The terms (N, T) at x (N, d) and their partial derivatives (N, d, T)."""
-    powers = x[:, :, None] ** exponents.T[None]                       # (N, d, T)
-    values = powers.prod(axis=1)
-    slopes = np.empty((len(x),) + exponents.T.shape)
-    for i in range(exponents.shape[1]):
-        lowered = np.where(exponents[:, i] > 0, exponents[:, i] - 1, 0)
-        factor = exponents[:, i] * x[:, i, None] ** lowered
-        others = np.delete(powers, i, axis=1).prod(axis=1)
-        slopes[:, i] = factor * others
-    return values, slopes
+        return function_path_geometry(self.path, x)
 
 
 def fit_polynomial(x: np.ndarray, lengths: np.ndarray, arms: np.ndarray, order: int
@@ -80,7 +81,7 @@ def fit_polynomial(x: np.ndarray, lengths: np.ndarray, arms: np.ndarray, order: 
     """Coefficients (T,) of the order-``order`` polynomial whose values best match ``lengths``
     (N,) and whose negative gradients best match ``arms`` (N, d) at x (N, d), all in the same
     least-squares sense (m); columns scaled to unit norm for the solve."""
-    values, slopes = basis(x, polynomial_exponents(x.shape[1], order))
+    values, slopes = polynomial_basis(x, polynomial_exponents(x.shape[1], order))
     design = np.vstack([values, -slopes.transpose(1, 0, 2).reshape(-1, values.shape[1])])
     target = np.concatenate([lengths, arms.T.reshape(-1)])
     scale = np.linalg.norm(design, axis=0)
@@ -172,12 +173,11 @@ class PathFit(Result):
         source = input_file(path, "fit file")
         try:
             document = json.loads(source.read_text())
-            paths = tuple(FittedPath(p["muscle"], tuple(p["coordinates"]), int(p["order"]),
-                                     tuple(map(float, p["coefficients"])),
-                                     tuple(tuple(map(float, r)) for r in p["ranges"]))
-                          for p in document["paths"])
+            paths = tuple(FittedPath(p["muscle"], FunctionBasedPath(
+                tuple(p["coordinates"]), int(p["order"]), tuple(map(float, p["coefficients"]))),
+                tuple(tuple(map(float, r)) for r in p["ranges"])) for p in document["paths"])
             return cls(document["model"], paths, pd.DataFrame(document["errors"]))
-        except (json.JSONDecodeError, KeyError, TypeError, ValueError) as error:
+        except (json.JSONDecodeError, KeyError, TypeError, ValueError, ModelError) as error:
             raise InputError(f"{source}: not a path fit saved by brachium ({error})") from None
 
     def write_osim(self, model: Model, source: str | Path, target: str | Path) -> Path:
@@ -232,12 +232,18 @@ def fit_paths(model: Model, *, order: int = 4, samples: int = 2000, postures=Non
                     around if postures is None else fitted_q, spread)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", BrachiumWarning)    # the model's own path warnings
-        lengths, arms = lengths_and_moment_arms(model, fitted_q, jit=jit)
-        check_lengths, check_arms = lengths_and_moment_arms(model, check_q, jit=jit)
+        all_lengths, all_arms = lengths_and_moment_arms(model, np.vstack([fitted_q, check_q]),
+                                                        jit=jit)
+    n = len(fitted_q)
+    lengths, arms, check_lengths, check_arms = (all_lengths[:n], all_arms[:n], all_lengths[n:],
+                                                all_arms[n:])
     paths, rows = [], []
     for m, muscle in enumerate(model.muscle_names):
         crosses = crossed_coordinates(model, model.muscles[m])
         crossed = [i for i in free if model.coordinates[i].name in crosses]
+        if not crossed:
+            raise InputError(f"muscle '{muscle}' crosses none of the free coordinates: "
+                             "nothing to fit (lock fewer, or leave the muscle out)")
         terms = math.comb(len(crossed) + order, order)
         if terms > (1 + len(crossed)) * len(fitted_q):
             raise InputError(f"muscle '{muscle}': {terms} terms of order {order} in "
@@ -245,8 +251,9 @@ def fit_paths(model: Model, *, order: int = 4, samples: int = 2000, postures=Non
                              "postures")
         x = fitted_q[:, crossed]
         coefficients = fit_polynomial(x, lengths[:, m], arms[:, m][:, crossed], order)
-        path = FittedPath(muscle, tuple(model.coordinates[i].name for i in crossed), order,
-                          tuple(coefficients.tolist()), tuple(ranges[i] for i in crossed))
+        path = FittedPath(muscle, FunctionBasedPath(
+            tuple(model.coordinates[i].name for i in crossed), order, tuple(coefficients.tolist())),
+            tuple(ranges[i] for i in crossed))
         paths.append(path)
         rows.append(_errors(path, check_q[:, crossed], check_lengths[:, m],
                             check_arms[:, m][:, crossed]))
@@ -265,9 +272,11 @@ def _draw(model: Model, free: list[int], n: int, rng, around: np.ndarray | None,
     """(n, C) postures: uniform within the free coordinates' ranges, or each around a random
     frame of ``around`` within ``spread``, kept in range; the others at their defaults (or the
     frame's values)."""
+    lo, hi = np.array([model.coordinates[i].range for i in free]).reshape(-1, 2).T
     if around is None:
-        return _sample(model, free, n, rng)
-    lo, hi = np.array([model.coordinates[i].range for i in free]).T
+        q = np.tile([c.default_value for c in model.coordinates], (n, 1))
+        q[:, free] = lo + (hi - lo) * rng.random((n, len(free)))
+        return q
     q = around[rng.integers(len(around), size=n)].copy()
     q[:, free] = np.clip(q[:, free] + rng.uniform(-spread, spread, (n, len(free))), lo, hi)
     return q
@@ -277,16 +286,6 @@ def _free_coordinates(model: Model) -> list[int]:
     """Indices of the coordinates postures vary: independent and not locked."""
     independent = set(model.independent_coordinate_names)
     return [i for i, c in enumerate(model.coordinates) if c.name in independent and not c.locked]
-
-
-def _sample(model: Model, free: list[int], n: int, rng, ranges=None) -> np.ndarray:
-    """(n, C) postures: the free coordinates uniform within ``ranges`` (default: theirs),
-    the others at their defaults."""
-    q = np.tile([c.default_value for c in model.coordinates], (n, 1))
-    lo, hi = (np.array(r) for r in zip(*(ranges or [model.coordinates[i].range for i in free]),
-                                       strict=True))
-    q[:, free] = lo + (hi - lo) * rng.random((n, len(free)))
-    return q
 
 
 def _errors(path: FittedPath, x, lengths, arms) -> dict:

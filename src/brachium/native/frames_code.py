@@ -19,6 +19,7 @@ from collections.abc import Callable, Iterator
 import casadi as ca
 import numpy as np
 
+from .batch import map_frames
 from .simd import recalled_machine_code, remembered_machine_code
 
 _MODE: contextvars.ContextVar[bool | None] = contextvars.ContextVar("brachium_checks_code",
@@ -49,23 +50,11 @@ def at_frames(name: str, key: str, function: Callable[[], ca.Function], q: np.nd
         code = recalled_machine_code(f"{name}_code", key)
     if code is not None:
         return code(q)
-    fn = function()
-    return [_frames_first(np.array(out), fn.size_out(k)) for k, out in
-            enumerate(_as_list(fn.map(len(q))(q.T)))]
+    return [out.transpose(0, 2, 1).reshape(len(q), -1)     # column-major per frame
+            for out in map_frames(function(), q)]
 
 
 def _columns(fn: ca.Function) -> ca.Function:
     """``fn`` with each output as one dense column (what machine code packs)."""
     inputs = fn.sx_in()
     return ca.Function(fn.name(), inputs, [ca.densify(ca.vec(out)) for out in fn.call(inputs)])
-
-
-def _frames_first(mapped: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """``Function.map``'s (rows, cols * F) output as (F, rows * cols), column-major per frame."""
-    rows, cols = shape
-    frames = mapped.shape[1] // cols if cols else 0
-    return mapped.reshape(rows, frames, cols).transpose(1, 2, 0).reshape(frames, rows * cols)
-
-
-def _as_list(out) -> list:
-    return list(out) if isinstance(out, (list, tuple)) else [out]

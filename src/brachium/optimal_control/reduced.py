@@ -11,7 +11,7 @@ from dataclasses import replace
 from ..analysis.path_fit import PathFit, fit_paths
 from ..compile import crossed_coordinates
 from ..errors import InputError
-from ..model import FunctionBasedPath, Model
+from ..model import Model
 
 
 def with_free_coordinates(model: Model, free: list[str]) -> Model:
@@ -31,9 +31,8 @@ def with_free_coordinates(model: Model, free: list[str]) -> Model:
 
 def with_fitted_paths(model: Model, fit: PathFit) -> Model:
     """``model`` with each muscle's path replaced by its fitted polynomial."""
-    return replace(model, muscles=tuple(
-        replace(m, path=FunctionBasedPath(p.coordinates, p.order, p.coefficients))
-        for m, p in ((m, fit.path(m.name)) for m in model.muscles)))
+    return replace(model, muscles=tuple(replace(m, path=fit.path(m.name).path)
+                                        for m in model.muscles))
 
 
 def fitted(model: Model, order: int, samples: int = 300, seed: int = 0) -> tuple[Model, PathFit]:

@@ -1,7 +1,8 @@
 """Paths given as functions of coordinates (OpenSim's ``FunctionBasedPath`` with a
 ``MultivariatePolynomialFunction``): the length is a polynomial of the path's coordinates, its
-moment arms the polynomial's negative derivatives (by the same automatic differentiation as any
-other path).
+moment arms the polynomial's negative derivatives (in expressions, by the same automatic
+differentiation as any other path; in numbers, from the terms' derivatives, which fitting needs
+one by one).
 
 A polynomial of order p in d coordinates has every term whose exponents sum to at most p, in
 OpenSim's order: exponent tuples ascending, the first coordinate's power changing slowest
@@ -36,3 +37,25 @@ def function_path_length(path: FunctionBasedPath, values: dict[str, ca.SX]) -> c
                     term = term * value ** int(e)
             total = total + term
     return total
+
+
+def polynomial_basis(x: np.ndarray, exponents: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The terms (N, T) at x (N, d) and their partial derivatives (N, d, T)."""
+    powers = x[:, :, None] ** exponents.T[None]                       # (N, d, T)
+    values = powers.prod(axis=1)
+    slopes = np.empty((len(x),) + exponents.T.shape)
+    for i in range(exponents.shape[1]):
+        lowered = np.where(exponents[:, i] > 0, exponents[:, i] - 1, 0)
+        factor = exponents[:, i] * x[:, i, None] ** lowered
+        slopes[:, i] = factor * np.delete(powers, i, axis=1).prod(axis=1)
+    return values, slopes
+
+
+def function_path_geometry(path: FunctionBasedPath, x: np.ndarray
+                           ) -> tuple[np.ndarray, np.ndarray]:
+    """Lengths (N,) m and moment arms -dl/dx (N, d) at x (N, d), columns the path's
+    coordinates."""
+    values, slopes = polynomial_basis(np.asarray(x, float),
+                                      polynomial_exponents(len(path.coordinates), path.order))
+    c = np.asarray(path.coefficients)
+    return values @ c, -(slopes @ c)
