@@ -30,11 +30,13 @@ BENCHES = {
     "forward": ["forward.py"],
     "strength": ["strength.py"],
     "ballistic": ["ballistic.py"],
+    "path_fit": ["path_fit.py"],
     "qp_solvers": ["qp_solvers.py"],
 }
 """Benchmark -> its command line (scripts in bench/); each writes one or more records."""
 ORDER = ["cold_start", "geometry", "mobl_geometry", "static_optimization",
-         "static_optimization_mobl", "ik_id", "forward", "strength", "ballistic", "qp_solvers"]
+         "static_optimization_mobl", "ik_id", "forward", "strength", "ballistic", "path_fit",
+         "qp_solvers"]
 """The records in the page's order."""
 
 INTRO = """# Performance
