@@ -33,9 +33,9 @@ def test_native_matches_vm_and_is_cached(tmp_path, monkeypatch):
     assert sorted(tmp_path.glob("*/*.so")) == libraries
 
 
-def test_arm26_batch_matches_vm(arm26, tmp_path, monkeypatch):
-    """The four-lane (or scalar native) code of a model with wrapping equals the VM's numbers."""
-    monkeypatch.setenv("BRACHIUM_CACHE", str(tmp_path))
+def test_arm26_batch_matches_vm(arm26):
+    """The four-lane (or scalar native) code of a model with wrapping equals the VM's numbers
+    (the session's cache: test_cache compiles arm26 there too)."""
     lo, hi = np.array([c.range for c in arm26.coordinates]).T
     q = lo + (hi - lo) * np.random.default_rng(5).random((1001, 2))
     fast = brachium.lengths_and_moment_arms(arm26, q, jit=True)

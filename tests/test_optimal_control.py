@@ -113,6 +113,17 @@ def test_cli_rejects_a_start_outside_the_range(tmp_path):
     assert result.exit_code == 2 and "outside its range" in result.output
 
 
+def test_cli_reach_rejects_an_unknown_task(tmp_path):
+    from typer.testing import CliRunner
+
+    from brachium.cli.main import app
+
+    result = CliRunner().invoke(app, ["reach", "ejc", "waving", "--out", str(tmp_path)])
+    assert result.exit_code == 2 and "task 'waving': expected one of" in result.output
+    result = CliRunner().invoke(app, ["reach", "ejc", "flexion", "--out", str(tmp_path)])
+    assert result.exit_code == 2 and "model 'ejc' has no joint 'unrothum'" in result.output
+
+
 def test_a_failed_solve_is_reported(ejc):
     """Too little time to get there: IPOPT fails, the solution says so and where."""
     from brachium.muscle.replace import degroote_muscles
@@ -286,3 +297,36 @@ def test_the_rest_state_holds_the_posture_with_the_limit_forces(ejc):
     x = np.concatenate([q, np.zeros(len(q)), activations])
     accelerations = np.array(muscle_driven_ode(model).rhs(x, activations)).ravel()
     np.testing.assert_allclose(accelerations[len(q):2 * len(q)], 0.0, atol=1e-9)
+
+
+def test_a_path_constraint_holds_at_every_node(ejc, solution):
+    """The elbow's speed capped at 60 % of the minimum-time movement's peak: the cap holds at
+    every node, the movement takes at least the distance over the cap, and longer than
+    without it; an impossible cap is reported by its name, row and node."""
+    import casadi as ca
+
+    from brachium.muscle.replace import degroote_muscles
+    from brachium.optimal_control import PathConstraint
+
+    model = degroote_muscles(ejc)
+    names = OptimalControlProblem(model).state_names
+    cap = 0.6 * solution.states["elbow_flexion_u"].abs().max()
+    x, u = ca.SX.sym("x", len(names)), ca.SX.sym("u", len(OptimalControlProblem(model)
+                                                          .control_names))
+    speed = ca.Function("speed", [x, u], [x[names.index("elbow_flexion_u")]])
+    capped = PathConstraint("elbow speed cap", speed, ("elbow_flexion_u",), -cap, cap)
+    start = {**EJC_START, "elbow_flexion_u": 0.0, "pro_sup_u": 0.0}
+    end = {**EJC_END, "elbow_flexion_u": 0.0, "pro_sup_u": 0.0}
+    problem = OptimalControlProblem(model, initial=start, final=end, rest_acceleration=True,
+                                    effort_weight=1e-3, nodes=20, path_constraints=(capped,))
+    slow = solve(problem)
+    assert slow.status == "Solve_Succeeded"
+    assert slow.states["elbow_flexion_u"].abs().max() <= cap + 1e-6
+    distance = EJC_END["elbow_flexion"] - EJC_START["elbow_flexion"]
+    assert slow.final_time >= distance / cap
+    assert slow.final_time > solution.final_time + 0.01
+    stuck = replace(problem, final_time=0.5 * distance / cap)
+    report = solve(stuck, options={"ipopt.max_iter": 20}).violations
+    assert "elbow speed cap (elbow_flexion_u) violated by" in report and "at node" in report
+    with pytest.raises(InputError, match="2 rows but 1 labels"):
+        PathConstraint("bad", ca.Function("two", [x, u], [x[:2]]), ("one",))

@@ -357,6 +357,45 @@ def ballistic(
 
 
 @command(app)
+def reach(
+    model: str = typer.Argument(..., help=MODEL_HELP),
+    task: str = typer.Argument("flexion", help="'flexion' or 'abduction' to 90°."),
+    output: Path = typer.Option(Path("reach"), *OUTPUT, help="Folder for the results."),
+    duration: float = typer.Option(1.0, help="Movement time (s)."),
+    nodes: int = typer.Option(20, help="Collocation intervals."),
+    cone: bool = typer.Option(True, help="Keep the glenohumeral reaction inside the glenoid's "
+                              "stability cone at every node."),
+    fit_order: int = typer.Option(4, help="Order of the polynomials fitted to the paths and "
+                                  "lines of action over the task's postures."),
+):
+    """Seed 001's tasks as optimal control on MoBL-ARMS: the arm raised from rest at the side to
+    rest at 90° of flexion or abduction with the least effort, the shoulder and the elbow free,
+    optionally with the glenohumeral stability cone held at every node; states, excitations,
+    forces, the reaction and stability ratio per node, and a figure.
+
+    Example: brachium reach MOBL_ARMS_41.osim abduction --output reach-abduction
+    """
+    from ..optimal_control.reaching import TASKS, reaching, write_reaching
+
+    if task not in TASKS:
+        raise InputError(f"task '{task}': expected one of {sorted(TASKS)}")
+    if not 2 <= nodes <= MAX_NODES:
+        raise InputError(f"--nodes {nodes}: between 2 and {MAX_NODES} collocation intervals")
+    output = output_folder(output)
+    result = reaching(load_model(model), task, duration=duration, nodes=nodes, cone=cone,
+                      fit_order=fit_order)
+    solution = result.solution
+    written = write_reaching(result, output)
+    typer.echo(f"IPOPT: {solution.status}, {solution.iterations} iterations; effort "
+               f"{solution.objective:.4g}; least stability ratio "
+               f"{result.minimum_stability_ratio:.3f}")
+    typer.echo(f"wrote {len(written)} files to {output}")
+    if not solution.success:
+        typer.echo(f"failed: {solution.violations}", err=True)
+        raise typer.Exit(1)
+
+
+@command(app)
 def calibrate(
     model: str = typer.Argument(..., help=MODEL_HELP),
     data: Path = typer.Argument(..., help="CSV: protocol, angle_deg, torque_Nm."),

@@ -110,7 +110,7 @@ def reaction_terms(model: Model, joint_name: str, states: MotionStates,
         _, arms = evaluate_geometry(compile_model(split, jit=jit), q)
         per_force[:, crossing] = -arms[:, :, [split.coordinate_index(v) for v in virtual]]
     base = tau[:, [free.index(v) for v in virtual]]
-    frames = [np.array(a).T for a in _frame_rotations(split, joint).map(n)(q.T)]
+    frames = [np.array(a).T for a in frame_rotations(split, joint).map(n)(q.T)]
     R_GM, point = frames[0].reshape(n, 3, 3), frames[1]
     R = R_GM
     if expressed_in != "ground":
@@ -132,7 +132,7 @@ def _extend(model: Model, split: Model, q: np.ndarray) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=32)
-def _frame_rotations(split: Model, joint: Joint) -> ca.Function:
+def frame_rotations(split: Model, joint: Joint) -> ca.Function:
     """q -> (R_GM (column-major 9), origin of M in ground, R_G,child, R_G,parent)."""
     q = ca.SX.sym("q", len(split.coordinates))
     poses = body_transforms(split, q)

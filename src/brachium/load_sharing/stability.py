@@ -57,7 +57,12 @@ class Glenoid:
             raise InputError(f"model '{model.name}' has no joint '{joint}'")
         poles = []
         for name in (supraglenoid, infraglenoid):
-            origin = model.muscle(name).path.points[0]
+            path = model.muscle(name).path
+            if not getattr(path, "points", ()):
+                raise InputError(f"muscle '{name}' has no path points (a function-based "
+                                 "path) to place the glenoid by: take it from the model with "
+                                 "the muscle's own path")
+            origin = path.points[0]
             if origin.body != j.parent.body:
                 raise InputError(f"muscle '{name}' does not arise from '{j.parent.body}', the "
                                  f"parent of joint '{joint}'")

@@ -7,13 +7,16 @@ States x = (q, q̇, activations[, fibre lengths]) with OpenSim's names (``r_elbo
 node (implicit contraction dynamics, De Groote-Fregly muscles). The dynamics are those of
 ``brachium.simulate`` for the same model (``motion.muscle_ode.muscle_driven_ode``), so a solution replays by
 forward simulation. Objectives: final time, control effort ∫ Σ u² dt, tracking of
-coordinates; constraints: bounds, initial and final values, zero accelerations at either end.
+coordinates; constraints: bounds, initial and final values, zero accelerations at either end,
+and path constraints (:class:`PathConstraint`: bounds on functions of the states and controls at
+every node, such as the glenohumeral stability cone).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import casadi as ca
 import numpy as np
 
 from ..dynamics import free_coordinates
@@ -30,6 +33,27 @@ SCHEMES = ("trapezoidal", "hermite-simpson")
 
 
 @dataclass(frozen=True)
+class PathConstraint:
+    """``lower`` <= ``function``(x, u) <= ``upper`` at every node, ``function`` a CasADi function
+    of the states and controls (unscaled, as :class:`OptimalControlProblem` names them) with one
+    output of ``len(labels)`` rows; ``labels`` name the rows in messages."""
+
+    name: str
+    function: ca.Function
+    labels: tuple[str, ...]
+    lower: float = -np.inf
+    upper: float = 0.0
+
+    def __post_init__(self):
+        if self.function.nnz_out(0) != len(self.labels):
+            raise InputError(f"path constraint '{self.name}': {self.function.nnz_out(0)} rows "
+                             f"but {len(self.labels)} labels")
+        if not self.lower <= self.upper:
+            raise InputError(f"path constraint '{self.name}': lower {self.lower} above upper "
+                             f"{self.upper}")
+
+
+@dataclass(frozen=True)
 class OptimalControlProblem:
     """``final_time``: a value (s) or (lower, upper) bounds (free final time). ``initial`` and
     ``final``: state values by name (unnamed states are free within their bounds).
@@ -38,7 +62,7 @@ class OptimalControlProblem:
     Objective: ``time_weight``·t_f + ``effort_weight``·∫ Σ e² dt + Σ ``tracking`` weight ·
     ∫ (y − y_ref(t))² dt, where ``tracking`` maps a state (a coordinate, an activation) or an
     excitation (by muscle name: EMG tracking) to (times, values, weight); the reference's time
-    span is stretched onto [0, t_f]."""
+    span is stretched onto [0, t_f]. ``path_constraints`` hold at every node."""
 
     model: Model
     final_time: float | tuple[float, float] = (0.01, 2.0)
@@ -51,6 +75,7 @@ class OptimalControlProblem:
     tracking: dict[str, tuple] = field(default_factory=dict)
     nodes: int = 50
     scheme: str = "hermite-simpson"
+    path_constraints: tuple[PathConstraint, ...] = ()
 
     @property
     def system(self):
@@ -114,6 +139,12 @@ class OptimalControlProblem:
                 raise InputError(f"{what}: {unknown} are not states of model "
                                  f"'{self.model.name}' ({names})")
         _check_tracking(self.tracking, names + self.control_names, self.model.name)
+        for constraint in self.path_constraints:
+            shape = (constraint.function.nnz_in(0), constraint.function.nnz_in(1))
+            if shape != (len(names), len(self.control_names)):
+                raise InputError(f"path constraint '{constraint.name}' takes {shape} states and "
+                                 f"controls; the problem has {len(names)} and "
+                                 f"{len(self.control_names)}")
         lower, upper = self.state_bounds()
         bad = [n for n, lo, hi in zip(names, lower, upper, strict=True) if not lo <= hi]
         if bad:

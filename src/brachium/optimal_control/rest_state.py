@@ -27,10 +27,13 @@ from ..muscle.contraction import isometric_state_at_force
 SIMILAR = 0.8        # a_i >= 0.8 a_j within a synergist group ("within 20 %")
 
 
-def rest_state(model: Model, q: np.ndarray, synergists: dict[str, list[str]] | None = None
+def rest_state(model: Model, q: np.ndarray, synergists: dict[str, list[str]] | None = None,
+               force_rows: tuple[np.ndarray, np.ndarray] | None = None
                ) -> tuple[np.ndarray, np.ndarray]:
     """(activations (M,), fibre lengths (C,) of the compliant-tendon muscles, m) at the free
-    coordinates ``q`` (rad), isometric. A compliant muscle's strength and passive force are its
+    coordinates ``q`` (rad), isometric; ``force_rows``: (G (K, M), h (K,)) with G F <= h for
+    the muscle forces F (N) as well (the glenohumeral stability cone at rest,
+    :func:`.stability.static_cone_rows`). A compliant muscle's strength and passive force are its
     isometric equilibrium forces at activation 1 and 0; the 20 % rule is applied to the
     activations these imply linearly (exact for rigid tendons, close for compliant ones), and
     each compliant muscle's activation and fibre length are then those that hold its optimal
@@ -47,12 +50,15 @@ def rest_state(model: Model, q: np.ndarray, synergists: dict[str, list[str]] | N
     f_max = np.array([m.max_isometric_force for m in model.muscles])
     lower, upper = passive / f_max, (active + passive) / f_max          # a in [0, 1]
     G, h = _similarity_rows(model, synergists or {}, active, passive, f_max)
+    if force_rows is not None:
+        G, h = np.vstack([G, force_rows[0] * f_max]), np.concatenate([h, force_rows[1]])
     solution = solve_frames(np.ones((1, len(f_max))), (R * f_max)[None], tau[None],
                             lower[None], upper[None], G[None] if len(G) else None,
                             h[None] if len(G) else None)
     if not solution.solved[0]:
         raise InputError(f"no rest state at q = {np.round(q, 4)} rad: the muscles cannot hold "
-                         "the posture against gravity within their bounds and synergist rules")
+                         "the posture against gravity within their bounds, synergist rules "
+                         "and force rows")
     force = f_max * solution.x[0]
     with np.errstate(divide="ignore", invalid="ignore"):
         a = np.where(active > 0, (force - passive) / active, 0.0)

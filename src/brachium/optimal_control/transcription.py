@@ -9,8 +9,9 @@ h = t_f / N, solved by IPOPT (MUMPS) with exact first derivatives and a limited-
 
 The decision vector and the constraints (defects, rest accelerations, fibre force balances,
 each with an assembled sparse Jacobian) are :mod:`constraints`'. Bounds, boundary values (fixed
-variables) and the final time's range are bounds on z, so IPOPT meets them exactly. Integrals
-(effort, tracking) use the scheme's quadrature.
+variables) and the final time's range are bounds on z, so IPOPT meets them exactly; path
+constraints are bounded rows of g at every node. Integrals (effort, tracking) use the scheme's
+quadrature.
 """
 
 from __future__ import annotations
@@ -43,11 +44,11 @@ def solve(problem: OptimalControlProblem, guess: Solution | None = None,
     lower, upper = problem.state_bounds()
     scale = _scales(lower, upper, guess.x)
     began = time.perf_counter()
-    solver = ca.nlpsol("collocation", "ipopt", _transcribe(problem, layout, scale),
-                       {**IPOPT, **(options or {})})
+    nlp, lbg, ubg = _transcribe(problem, layout, scale)
+    solver = ca.nlpsol("collocation", "ipopt", nlp, {**IPOPT, **(options or {})})
     lbz, ubz = _variable_bounds(problem, layout, lower, upper, scale)
     z0 = np.clip(layout.join(guess.x / scale[:, None], guess.u, guess.final_time), lbz, ubz)
-    result = solver(x0=z0, lbx=lbz, ubx=ubz, lbg=0, ubg=0)
+    result = solver(x0=z0, lbx=lbz, ubx=ubz, lbg=lbg, ubg=ubg)
     elapsed = time.perf_counter() - began
     stats = solver.stats()
     Xs, U, T = layout.split(result["x"])
@@ -59,9 +60,10 @@ def solve(problem: OptimalControlProblem, guess: Solution | None = None,
                                 report)
 
 
-def _transcribe(problem, layout, scale) -> dict:
-    """IPOPT's problem: z, the objective and the constraints (defects, rest accelerations,
-    fibre force balances), all equalities g(z) = 0."""
+def _transcribe(problem, layout, scale) -> tuple[dict, np.ndarray, np.ndarray]:
+    """(IPOPT's problem: z, the objective and the constraints g; lower and upper bounds on g):
+    the defects, rest accelerations and fibre force balances are equalities, then each path
+    constraint's rows at every node."""
     point = point_jacobian(problem.model)
     z = ca.MX.sym("z", layout.size)
     Xs, U, T = layout.split(z)
@@ -75,7 +77,15 @@ def _transcribe(problem, layout, scale) -> dict:
         constraints.append(rest_accelerations(problem, rhs, point, scale, layout)(z))
     if compliant_muscles(problem.model):
         constraints.append(pointwise(problem.system.residual, scale, layout, "balance")(z))
-    return {"x": z, "f": _objective(problem, X, U, T), "g": ca.vertcat(*constraints)}
+    equalities = sum(c.numel() for c in constraints)
+    lower, upper = [np.zeros(equalities)], [np.zeros(equalities)]
+    for path in problem.path_constraints:
+        constraints.append(pointwise(path.function, scale, layout, f"path_{len(lower)}")(z))
+        rows = len(path.labels) * (layout.nodes + 1)
+        lower.append(np.full(rows, path.lower))
+        upper.append(np.full(rows, path.upper))
+    nlp = {"x": z, "f": _objective(problem, X, U, T), "g": ca.vertcat(*constraints)}
+    return nlp, np.concatenate(lower), np.concatenate(upper)
 
 
 def _scales(lower, upper, guess_x) -> np.ndarray:
@@ -149,12 +159,22 @@ def _violations(problem, g, layout, t_f) -> str:
     rest = g[layout.n_x * N:layout.n_x * N + (2 * n if problem.rest_acceleration else 0)]
     if rest.size and np.abs(rest).max() > 1e-6:
         parts.append(f"acceleration at rest off by {np.abs(rest).max():.3g} rad/s²")
-    balance = g[layout.n_x * N + rest.size:]
+    start = layout.n_x * N + rest.size
+    balance = g[start:start + (N + 1) * len(compliant_muscles(problem.model))]
     if balance.size and np.abs(balance).max() > 1e-6:
         node, k = np.unravel_index(np.argmax(np.abs(balance)), (N + 1, balance.size // (N + 1)))
         muscle = problem.model.muscles[compliant_muscles(problem.model)[k]].name
         parts.append(f"fibre force balance of {muscle} off by {np.abs(balance).max():.3g} F_o "
                      f"at node {node}")
+    start += balance.size
+    for path in problem.path_constraints:
+        values = g[start:start + (N + 1) * len(path.labels)].reshape(N + 1, len(path.labels))
+        start += values.size
+        excess = np.maximum(values - path.upper, path.lower - values)
+        node, row = np.unravel_index(np.argmax(excess), excess.shape)
+        if excess[node, row] > 1e-6:
+            parts.append(f"{path.name} ({path.labels[row]}) violated by "
+                         f"{excess[node, row]:.3g} at node {node} (t = {node * t_f / N:.4g} s)")
     return "; ".join(parts)
 
 

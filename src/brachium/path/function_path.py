@@ -26,10 +26,15 @@ def polynomial_exponents(dimension: int, order: int) -> np.ndarray:
 
 def function_path_length(path: FunctionBasedPath, values: dict[str, ca.SX]) -> ca.SX:
     """The path's length (m) at the coordinate ``values`` (every coordinate's, by name)."""
-    x = [values[name] for name in path.coordinates]
+    return polynomial_expression(path.coefficients, path.order,
+                                 [values[name] for name in path.coordinates])
+
+
+def polynomial_expression(coefficients, order: int, x: list) -> ca.SX:
+    """The polynomial of order ``order`` with ``coefficients`` (OpenSim's term order) at the
+    expressions ``x``."""
     total = ca.SX(0)
-    for c, exponents in zip(path.coefficients, polynomial_exponents(len(x), path.order),
-                            strict=True):
+    for c, exponents in zip(coefficients, polynomial_exponents(len(x), order), strict=True):
         if c != 0.0:
             term = ca.SX(c)
             for value, e in zip(x, exponents, strict=True):
