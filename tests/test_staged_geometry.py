@@ -62,14 +62,22 @@ def test_staged_passes_equal_all_passes_arm26(arm26):
 
 
 @pytest.mark.usefixtures("c_compiler")
-def test_native_rhs_with_staged_passes_equals_vm(arm26):
+def test_native_rhs_with_staged_passes_equals_vm():
     """The compiled right-hand side (staged) against the VM's (one expression), random states:
-    arm26 with TRIlong (whose two wraps run in passes) and BRA (one wrap), which compile in a
-    fraction of the whole model's 70 s."""
-    model = replace(arm26, muscles=(arm26.muscle("TRIlong"), arm26.muscle("BRA")))
+    ejc's PRT (two interacting cylinders, whose later passes run where the first two do not
+    settle) and BRA, which compile in 27 s (arm26's TRIlong took 57-73 s); half the postures
+    where PRT needs the later passes."""
+    ejc = brachium.load_model("ejc")
+    model = replace(ejc, muscles=(ejc.muscle("PRT"), ejc.muscle("BRA")))
     assert staged_muscles(model) == (0,)
     rhs, native = muscle_driven_ode(model, True, ()).rhs, _native_rhs(model, True, ())
-    names, postures = _free_postures(model, 50, seed=8)
+    names, candidates = _free_postures(model, 4000, seed=8)
+    q = ca.SX.sym("q", len(names))
+    flag = ca.Function("stopped", [q], [muscle_length_passes(
+        model, 0, full_coordinate_vector(model, names, q), FIRST_PASSES)[1]])
+    stopped = np.array(flag.map(len(candidates))(candidates.T)).ravel() > 0.5
+    postures = np.vstack([candidates[~stopped][:25], candidates[stopped][:25]])
+    assert len(postures) == 50
     rng = np.random.default_rng(2)
     n, m = len(names), len(model.muscles)
     for q in postures:
