@@ -5,16 +5,20 @@ length; OpenSim 4.6 evaluating the exported FunctionBasedPaths (run live)."""
 
 import json
 import subprocess
+import warnings
 from dataclasses import replace
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import brachium
 from brachium.analysis.path_fit import FittedPath, PathFitWarning, fit_polynomial
-from brachium.errors import InputError
+from brachium.errors import InputError, ModelError
 from brachium.model import FunctionBasedPath
+from brachium.optimal_control import with_fitted_paths
 from brachium.path.function_path import polynomial_exponents
+from brachium.path_checks import PathWarning, trajectory_checks
 
 from .conftest import REPO, opensim_geometry
 from .test_geometry import hinge_model
@@ -104,6 +108,18 @@ def test_outside_its_range_a_fit_warns_naming_the_coordinate(arm26):
     with pytest.warns(PathFitWarning, match=r"r_elbow_flex at 1 of 2 postures \(fitted over "
                                             r"30 deg to 90 deg\)"):
         fit.lengths_and_moment_arms(arm26, np.radians([[20.0, 60.0], [20.0, 100.0]]))
+    fitted = with_fitted_paths(arm26, fit)          # the ranges travel with the model's paths
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        brachium.lengths_and_moment_arms(fitted, np.radians([[20.0, 60.0], [20.0, 100.0]]))
+    lines = {str(w.message) for w in caught if w.category is PathWarning}
+    assert lines == {f"{m}: fitted path outside its fitted range at 1 of 2 postures, in "
+                     "r_elbow_flex (1) (first: frame 1)" for m in arm26.muscle_names}
+    checks = trajectory_checks(fitted, pd.DataFrame({"r_elbow_flex": np.radians([60.0, 95.0])}))
+    assert not checks.success and set(checks.flags["coordinate"]) == {"r_elbow_flex"}
+    assert "outside its range in r_elbow_flex (1.658)" in checks.frame_messages()[1]
+    with pytest.raises(ModelError, match="ranges need one \\(min, max\\) per coordinate"):
+        FunctionBasedPath(("flex",), 1, (0.1, 0.2), ((1.0, 0.0),))
 
 
 def test_bad_input_names_the_option_or_the_muscle(arm26):
@@ -117,7 +133,7 @@ def test_bad_input_names_the_option_or_the_muscle(arm26):
     with pytest.raises(InputError, match="muscle 'TRIlat' crosses none of the free "
                                          "coordinates: nothing to fit"):
         brachium.fit_paths(arm26.with_locked(["r_elbow_flex"]), order=2, samples=50)
-    fitted = FittedPath("flexor", FunctionBasedPath(("flex",), 1, (0.1, 0.2)), ((0.0, 1.0),))
+    fitted = FittedPath("flexor", FunctionBasedPath(("flex",), 1, (0.1, 0.2), ((0.0, 1.0),)))
     with pytest.raises(InputError, match="no fitted path for muscle 'other'"):
         brachium.PathFit("hinge", (fitted,), None).path("other")
 

@@ -26,7 +26,10 @@ chosen candidate's: its branch, its exact derivative. Where OpenSim's path passe
 nothing changes.
 
 Moment arms larger than ``ARM_BOUND`` (0.15 m) about a rotational coordinate are flagged with
-the coordinate, not changed: where a path switches branch the derivative is that branch's.
+the coordinate, not changed: where a path switches branch the derivative is that branch's. A
+fitted path (a :class:`~.model.FunctionBasedPath` with the ranges it was fitted over) is
+flagged with the coordinate wherever a posture lies outside them: the polynomial is
+extrapolated there.
 """
 
 from __future__ import annotations
@@ -54,6 +57,7 @@ ARM_BOUND = 0.15    # m, about a rotational coordinate
 NOT_FINITE, NEGATIVE, SHORT, LONG = "not finite", "negative", "shorter than its straight path", \
     f"longer than {LONGER} x its straight path"
 MOMENT_ARM = f"moment arm above {ARM_BOUND} m"
+OUTSIDE = "fitted path outside its fitted range"
 STRAIGHT = "straight path (no wrap)"
 NO_CANDIDATE = "none possible (straight path not finite)"
 NOT_CLEAR = "no candidate clear of the surfaces"
@@ -174,6 +178,7 @@ def check_paths(model: Model, q: np.ndarray, lengths: np.ndarray,
                  for n, m in zip(*np.nonzero(stalled != ""), strict=True) if codes[n, m] == 0]
     if out_arms is not None:
         rows += _arm_flags(model, out_arms, straight)
+    rows += _range_flags(model, q, straight)
     flags = pd.DataFrame(rows, columns=COLUMNS).sort_values(["frame", "muscle"], kind="stable")
     return out_lengths, out_arms, PathChecks(tuple(model.muscle_names), len(q),
                                              flags.reset_index(drop=True))
@@ -317,9 +322,27 @@ def _arm_flags(model: Model, arms: np.ndarray, straight: np.ndarray) -> list[tup
             for n, m, c in zip(*np.nonzero(large), strict=True)]
 
 
+def _range_flags(model: Model, q: np.ndarray, straight: np.ndarray) -> list[tuple]:
+    """Flag rows of fitted paths at postures outside the ranges they were fitted over, one per
+    (frame, muscle, coordinate); ``value``: the coordinate's value (rad or m)."""
+    rows = []
+    for m, muscle in enumerate(model.muscles):
+        path = muscle.path
+        if not isinstance(path, FunctionBasedPath) or path.ranges is None:
+            continue
+        for name, (lo, hi) in zip(path.coordinates, path.ranges, strict=True):
+            x = q[:, model.coordinate_index(name)]
+            rows += [(int(n), muscle.name, OUTSIDE, name, "", float(x[n]), float(straight[n, m]),
+                      "") for n in np.nonzero((x < lo - 1e-12) | (x > hi + 1e-12))[0]]
+    return rows
+
+
 def _muscle_lines(muscle: str, rows: pd.DataFrame, n_frames: int) -> list[str]:
-    """The lines of one muscle's flags: repaired paths, paths kept as computed, moment arms."""
+    """The lines of one muscle's flags: repaired paths, paths kept as computed, moment arms,
+    fitted paths outside their ranges."""
     out = []
+    outside = rows[rows["check"] == OUTSIDE]
+    rows = rows[rows["check"] != OUTSIDE]
     lengths = rows[rows["check"] != MOMENT_ARM]
     fixed, kept = lengths[lengths["repair"] != ""], lengths[lengths["repair"] == ""]
     if not fixed.empty:
@@ -336,10 +359,16 @@ def _muscle_lines(muscle: str, rows: pd.DataFrame, n_frames: int) -> list[str]:
                    f"{n_frames:,} postures, about {_counts(arms['coordinate'])} (largest "
                    f"{worst['value']:.3g} m about {worst['coordinate']}, frame "
                    f"{int(worst['frame'])})")
+    if not outside.empty:
+        out.append(f"{muscle}: {OUTSIDE} at {outside['frame'].nunique():,} of {n_frames:,} "
+                   f"postures, in {_counts(outside['coordinate'])} (first: frame "
+                   f"{int(outside['frame'].min())})")
     return out
 
 
 def _frame_message(row) -> str:
+    if row.check == OUTSIDE:
+        return f"fitted path of {row.muscle} outside its range in {row.coordinate} ({row.value:.4g})"
     if row.check == MOMENT_ARM:
         return (f"moment arm of {row.muscle} about {row.coordinate} {row.value:.3g} m (above "
                 f"{ARM_BOUND} m)")

@@ -48,12 +48,16 @@ class PathFitWarning(BrachiumWarning):
 @dataclass(frozen=True)
 class FittedPath:
     """One muscle's fitted ``path`` (a :class:`~brachium.model.FunctionBasedPath`: the
-    coordinates it crosses, the polynomial's order and coefficients) and the ``ranges`` (min,
-    max) of each of its coordinates it was fitted over."""
+    coordinates it crosses, the polynomial's order and coefficients, and the ranges (min, max)
+    of each of its coordinates it was fitted over)."""
 
     muscle: str
     path: FunctionBasedPath
-    ranges: tuple[tuple[float, float], ...]
+
+    @property
+    def ranges(self) -> tuple[tuple[float, float], ...]:
+        """(min, max) of each coordinate the polynomial was fitted over (rad or m)."""
+        return self.path.ranges
 
     @property
     def coordinates(self) -> tuple[str, ...]:
@@ -174,8 +178,8 @@ class PathFit(Result):
         try:
             document = json.loads(source.read_text())
             paths = tuple(FittedPath(p["muscle"], FunctionBasedPath(
-                tuple(p["coordinates"]), int(p["order"]), tuple(map(float, p["coefficients"]))),
-                tuple(tuple(map(float, r)) for r in p["ranges"])) for p in document["paths"])
+                tuple(p["coordinates"]), int(p["order"]), tuple(map(float, p["coefficients"])),
+                tuple(tuple(map(float, r)) for r in p["ranges"]))) for p in document["paths"])
             return cls(document["model"], paths, pd.DataFrame(document["errors"]))
         except (json.JSONDecodeError, KeyError, TypeError, ValueError, ModelError) as error:
             raise InputError(f"{source}: not a path fit saved by brachium ({error})") from None
@@ -252,8 +256,8 @@ def fit_paths(model: Model, *, order: int = 4, samples: int = 2000, postures=Non
         x = fitted_q[:, crossed]
         coefficients = fit_polynomial(x, lengths[:, m], arms[:, m][:, crossed], order)
         path = FittedPath(muscle, FunctionBasedPath(
-            tuple(model.coordinates[i].name for i in crossed), order, tuple(coefficients.tolist())),
-            tuple(ranges[i] for i in crossed))
+            tuple(model.coordinates[i].name for i in crossed), order, tuple(coefficients.tolist()),
+            tuple(ranges[i] for i in crossed)))
         paths.append(path)
         rows.append(_errors(path, check_q[:, crossed], check_lengths[:, m],
                             check_arms[:, m][:, crossed]))

@@ -89,11 +89,14 @@ class FunctionBasedPath:
     """A path given as a function of coordinates (OpenSim's ``FunctionBasedPath`` with a
     ``MultivariatePolynomialFunction``): its length (m) is the polynomial of order ``order`` in
     ``coordinates`` (model names, rad or m) with ``coefficients`` in OpenSim's term order
-    (:mod:`brachium.path.function_path`). It has no points and no wraps."""
+    (:mod:`brachium.path.function_path`). It has no points and no wraps. ``ranges``: the
+    (min, max) of each coordinate it was fitted over, where known (OpenSim's files do not say):
+    the path checks flag postures outside them."""
 
     coordinates: tuple[str, ...]
     order: int
     coefficients: tuple[float, ...]
+    ranges: tuple[tuple[float, float], ...] | None = None
 
     def __post_init__(self):
         if not self.coordinates:
@@ -105,6 +108,10 @@ class FunctionBasedPath:
             raise ModelError(f"a polynomial of order {self.order} in {len(self.coordinates)} "
                              f"coordinates has {terms} coefficients, got "
                              f"{len(self.coefficients)}")
+        if self.ranges is not None and (len(self.ranges) != len(self.coordinates) or any(
+                not lo <= hi for lo, hi in self.ranges)):
+            raise ModelError(f"a FunctionBasedPath's ranges need one (min, max) per coordinate "
+                             f"{self.coordinates}, got {self.ranges}")
 
     @property
     def wraps(self) -> tuple:
