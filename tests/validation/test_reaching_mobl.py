@@ -119,14 +119,14 @@ def test_writes_its_tables(task, tmp_path):
 
 
 def test_a_posture_the_muscles_cannot_hold_is_named(solved):
-    """MoBL-ARMS's muscles cannot hold coronal abduction at 75° at rest (the rest state's QP
-    is infeasible there with the model's own paths too; the abduction fit covers 75°)."""
+    """MoBL-ARMS's muscles cannot hold coronal abduction at 74° at rest (the rest state's QP
+    is infeasible there with the model's own paths too; the abduction fit covers 0-75°)."""
     result, _ = solved("abduction")
     reaching_module = sys.modules["brachium.optimal_control.reaching"]
     posture = {**result.solution.states.iloc[-1][list(FREE)].to_dict(),
-               "shoulder_elv": math.radians(75.0)}
+               "shoulder_elv": math.radians(74.0)}
     with pytest.raises(InputError, match=r"cannot hold the end posture \(elv_angle = .*"
-                       r"shoulder_elv = 1.309 rad \(75°\).* at rest inside the stability cone"):
+                       r"shoulder_elv = 1.29154 rad \(74°\).* at rest inside the stability cone"):
         reaching_module._held_at_rest(result.solution.model, result.glenoid, result.lines,
                                       posture, "end")
     with pytest.raises(InputError, match="muscle 'BIClong' has no path points"):

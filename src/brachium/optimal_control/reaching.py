@@ -103,6 +103,8 @@ def reaching(model: Model, task: str | dict, *, duration: float = 1.0, nodes: in
     end = {**begin, **end}
     box = _task_box(reduced, free, begin, end, margin)
     postures = _box_postures(reduced, box, samples, corners=(begin, end))
+    box = {c: (float(postures[:, reduced.coordinate_index(c)].min()),     # what the fits cover
+               float(postures[:, reduced.coordinate_index(c)].max())) for c in free}
     fit = fit_paths(reduced, order=fit_order, postures=postures)
     reduced = _within_curves(reduced, fit, postures)
     lines = fit_lines_of_action(reduced, glenoid.joint, postures, fit_order)
