@@ -95,13 +95,13 @@ def test_the_reaction_matches_the_exact_one_of_the_wrapping_paths(task, mobl):
     force = exact[[c for c in exact.columns if c[-2:] in ("fx", "fy", "fz")]].to_numpy()
     ours = result.stability[["fx", "fy", "fz"]].to_numpy()
     gap = np.linalg.norm(force - ours, axis=1)
-    # measured 3.8 N of a 1,176 N peak (flexion) and 1.5 N of 1,953 N (abduction)
+    # measured 3.6 N of a 1,176 N peak (flexion) and 1.5 N of 1,947 N (abduction)
     assert gap.max() < 0.01 * np.linalg.norm(force, axis=1).max(), gap.max()
 
 
 def test_replay_by_forward_simulation(task):
     """Open loop over 1 s the replay drifts from the target (measured at 20 intervals: up to
-    1.8° in elevation, 3.2° in rotation and 3.4° at the elbow; no better at 30 or 40), so this
+    2.1° in elevation, 1.5° in rotation and 1.7° at the elbow; no better at 30 or 40), so this
     checks that it stays near, not the issue's 1°."""
     name, result, _ = task
     run = replay(result.solution, list(FREE))
