@@ -3,7 +3,8 @@ rest at 90° of flexion and of abduction in 1 s with the least effort, shoulder 
 the glenohumeral reaction held inside the glenoid's stability cone at every node. Oracles: the
 boundary conditions, forward simulation of the solution's excitations, the stability ratio
 computed from the reaction, and that reaction against the exact joint reaction of MoBL-ARMS's
-own wrapping paths (:func:`brachium.load_sharing.joint_reaction.joint_reactions`)."""
+own wrapping paths (:func:`brachium.load_sharing.joint_reaction.joint_reactions`). Abduction
+runs with ``-m slow`` (its solve would put the suite over CI's 15 minutes)."""
 
 import math
 import sys
@@ -49,7 +50,8 @@ def solved(mobl):
     return get
 
 
-@pytest.fixture(scope="module", params=sorted(TASKS))
+@pytest.fixture(scope="module", params=[
+    "flexion", pytest.param("abduction", marks=pytest.mark.slow)])   # 61 s over CI's budget
 def task(request, solved):
     return request.param, *solved(request.param)
 
@@ -118,6 +120,7 @@ def test_writes_its_tables(task, tmp_path):
                                          "stability.csv", "summary.csv", "reaching.png"}
 
 
+@pytest.mark.slow
 def test_a_posture_the_muscles_cannot_hold_is_named(solved):
     """MoBL-ARMS's muscles cannot hold coronal abduction at 74° at rest (the rest state's QP
     is infeasible there with the model's own paths too; the abduction fit covers 0-75°)."""
