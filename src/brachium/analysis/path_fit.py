@@ -30,6 +30,7 @@ from ..path.function_path import (
     function_path_geometry,
     polynomial_basis,
     polynomial_exponents,
+    scaled_least_squares,
 )
 from ..results import Result
 from ..validation.motion import as_motion, motion_coordinates
@@ -87,11 +88,7 @@ def fit_polynomial(x: np.ndarray, lengths: np.ndarray, arms: np.ndarray, order: 
     least-squares sense (m); columns scaled to unit norm for the solve."""
     values, slopes = polynomial_basis(x, polynomial_exponents(x.shape[1], order))
     design = np.vstack([values, -slopes.transpose(1, 0, 2).reshape(-1, values.shape[1])])
-    target = np.concatenate([lengths, arms.T.reshape(-1)])
-    scale = np.linalg.norm(design, axis=0)
-    scale[scale == 0] = 1.0
-    solution = np.linalg.lstsq(design / scale, target, rcond=None)[0]
-    return solution / scale
+    return scaled_least_squares(design, np.concatenate([lengths, arms.T.reshape(-1)]))
 
 
 @dataclass(frozen=True)

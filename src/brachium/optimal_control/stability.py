@@ -19,6 +19,7 @@ reaction inside the inscribed pyramid, so the stability ratio is ≥ 0 at every 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -33,7 +34,12 @@ from ..load_sharing.stability import Glenoid
 from ..model import Model
 from ..motion.inverse_dynamics import MotionStates
 from ..motion.muscle_ode import muscle_driven_ode
-from ..path.function_path import polynomial_basis, polynomial_exponents, polynomial_expression
+from ..path.function_path import (
+    polynomial_basis,
+    polynomial_exponents,
+    polynomial_expression,
+    scaled_least_squares,
+)
 from .problem import PathConstraint
 
 FORCE_UNIT = 100.0
@@ -82,10 +88,8 @@ def fit_lines_of_action(model: Model, joint: str, postures: np.ndarray, order: i
         crosses = crossed_coordinates(model, muscle)
         columns = [i for i in free if model.coordinates[i].name in crosses]
         exponents = polynomial_exponents(len(columns), order)
-        basis = polynomial_basis(postures[:, columns], exponents)[0]
-        scale = np.linalg.norm(basis, axis=0)
-        scale[scale == 0] = 1.0
-        coefficients = np.linalg.lstsq(basis / scale, fitted[:, :, m], rcond=None)[0] / scale[:, None]
+        coefficients = scaled_least_squares(
+            polynomial_basis(postures[:, columns], exponents)[0], fitted[:, :, m])
         gap = polynomial_basis(check[:, columns], exponents)[0] @ coefficients - held[:, :, m]
         lines.append(LineOfAction(muscle.name, joint,
                                   tuple(model.coordinates[i].name for i in columns), order,
@@ -103,12 +107,14 @@ def _per_force(model: Model, joint: str, q: np.ndarray) -> np.ndarray:
     return reaction_terms(model, joint, states, "parent")[1][:, 3:, :]
 
 
+@functools.lru_cache(maxsize=8)
 def reaction_terms_function(model: Model, joint: str, lines: tuple[LineOfAction, ...]
                             ) -> ca.Function:
     """(q, q̇, q̈) of ``model``'s free coordinates -> (F_inertia (3,), D (3, M)): the reaction
     force on the child side of ``joint`` in the parent frame is F_inertia + D f for tendon
-    forces f (N; the columns of muscles that do not cross the joint are zero). ``lines``: the
-    crossing muscles' fitted lines of action (:func:`fit_lines_of_action`)."""
+    forces f (N; the columns of muscles that do not cross the joint are zero), built once per
+    model, joint and ``lines`` (the crossing muscles' fitted lines of action,
+    :func:`fit_lines_of_action`)."""
     names = free_coordinates(model)
     q, qdot, qddot = (ca.SX.sym(s, len(names)) for s in ("q", "qdot", "qddot"))
     split = split_joint(replace(model, muscles=()), joint)      # its bodies and joints only
@@ -133,6 +139,7 @@ def reaction_terms_function(model: Model, joint: str, lines: tuple[LineOfAction,
                        [ca.mtimes(R_PM, tau[virtual]), ca.horzcat(*columns)], {"cse": True})
 
 
+@functools.lru_cache(maxsize=8)
 def reaction_function(model: Model, joint: str, lines: tuple[LineOfAction, ...]
                       ) -> ca.Function:
     """(x, u) -> the reaction force on the child side of ``joint``, parent frame (N), for the

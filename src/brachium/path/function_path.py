@@ -56,6 +56,16 @@ def polynomial_basis(x: np.ndarray, exponents: np.ndarray) -> tuple[np.ndarray, 
     return values, slopes
 
 
+def scaled_least_squares(design: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The least-squares solution of ``design`` @ c ≈ ``target`` (a vector or columns), the
+    design's columns scaled to unit norm for the solve (polynomial terms differ by orders of
+    magnitude)."""
+    scale = np.linalg.norm(design, axis=0)
+    scale[scale == 0] = 1.0
+    solution = np.linalg.lstsq(design / scale, target, rcond=None)[0]
+    return solution / (scale if solution.ndim == 1 else scale[:, None])
+
+
 def function_path_geometry(path: FunctionBasedPath, x: np.ndarray
                            ) -> tuple[np.ndarray, np.ndarray]:
     """Lengths (N,) m and moment arms -dl/dx (N, d) at x (N, d), columns the path's
