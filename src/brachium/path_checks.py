@@ -377,6 +377,11 @@ def _frame_message(row) -> str:
     return f"path of {row.muscle} {check} ({row.value:.4g} m), {done}"
 
 
+def no_flags(model: Model, n_frames: int) -> PathChecks:
+    """The checks of ``n_frames`` frames at which nothing was flagged."""
+    return PathChecks(tuple(model.muscle_names), n_frames, pd.DataFrame(columns=COLUMNS))
+
+
 def trajectory_checks(model: Model, table: pd.DataFrame) -> PathChecks:
     """The checks, without repair, of the paths along a table of states (a column per free
     coordinate, rad or m; others at their defaults): what a simulation or an optimal control
@@ -385,7 +390,7 @@ def trajectory_checks(model: Model, table: pd.DataFrame) -> PathChecks:
     from .compile import compile_model
 
     if not model.muscles or table.empty:
-        return PathChecks(tuple(model.muscle_names), len(table), pd.DataFrame(columns=COLUMNS))
+        return no_flags(model, len(table))
     q = np.tile([c.default_value for c in model.coordinates], (len(table), 1))
     for name in table.columns:
         if name in model.coordinate_names:

@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..compile import CompiledModel, compile_model
+from ..errors import InputError
 from ..model import Model
 from ..native.cache import simplifying
 from ..native.frames_code import checks_code
-from ..path_checks import PathChecks, check_paths
+from ..path_checks import PathChecks, check_paths, no_flags
 from ..validation.postures import as_postures
 
 PARALLEL_THREADS = 2
@@ -92,15 +93,32 @@ def moment_arms(model: Model, q, *, jit: bool | None = None) -> np.ndarray:
     return evaluate_geometry(compile_model(model, jit=jit), as_postures(model, q))[1]
 
 
+PATH_MODES = ("model", "smooth")
+
+
+def check_path_mode(paths: str) -> None:
+    """An InputError unless ``paths`` names a path mode (PATH_MODES)."""
+    if paths not in PATH_MODES:
+        raise InputError(f"paths={paths!r}: use one of {', '.join(PATH_MODES)}")
+
+
 def lengths_and_moment_arms(model: Model, q, *, jit: bool | None = None,
-                            check_surfaces: bool = False) -> PathGeometry:
+                            check_surfaces: bool = False, paths: str = "model") -> PathGeometry:
     """Both at once (one evaluation): lengths (N, M) in m and moment arms (N, M, C), as a
     pair with ``checks`` (:class:`PathGeometry`); each repaired or flagged muscle is named in a
     :class:`PathWarning`. ``check_surfaces``: also test every path for straight segments
     through its own wrap surfaces and for stalled torus searches (slower:
-    :func:`~brachium.path_checks.check_paths`)."""
-    geometry = checked_geometry(compile_model(model, jit=jit), as_postures(model, q),
-                                surfaces=check_surfaces)
+    :func:`~brachium.path_checks.check_paths`). ``paths``: ``"model"``, the model's paths as
+    OpenSim wraps them, or ``"smooth"``, the shortest paths around the same surfaces
+    (:mod:`brachium.analysis.smooth_geometry`; no checks or repairs there: nothing to repair)."""
+    check_path_mode(paths)
+    q = as_postures(model, q)
+    if paths == "smooth":
+        from .smooth_geometry import smooth_lengths_and_moment_arms
+
+        lengths, arms = smooth_lengths_and_moment_arms(model, q)
+        return PathGeometry(lengths, arms, no_flags(model, len(q)))
+    geometry = checked_geometry(compile_model(model, jit=jit), q, surfaces=check_surfaces)
     geometry.checks.warn()
     return geometry
 

@@ -204,7 +204,7 @@ class PathFit(Result):
 
 def fit_paths(model: Model, *, order: int = 4, samples: int = 2000, postures=None,
               motion=None, spread: float = math.radians(10.0), seed: int = 0,
-              jit: bool | None = None) -> PathFit:
+              jit: bool | None = None, paths: str = "model") -> PathFit:
     """Fit every muscle's path (:class:`PathFit`): a polynomial of order ``order`` in the
     coordinates it crosses, to the lengths and moment arms of the model's paths (repaired
     where impossible, :mod:`brachium.path_checks`), at ``samples`` postures drawn (``seed``)
@@ -213,7 +213,9 @@ def fit_paths(model: Model, *, order: int = 4, samples: int = 2000, postures=Non
     every free coordinate moved uniformly within ``spread`` (rad or m) and kept in its range,
     as OpenSim's ``PolynomialPathFitter`` samples; or at ``postures`` (N, C) given. The errors
     are measured at postures of their own, drawn the same way (around ``postures`` where
-    those are given). ``jit``: as :func:`brachium.lengths_and_moment_arms`."""
+    those are given). ``jit`` and ``paths`` (``"smooth"``: fit the shortest paths around the
+    model's surfaces, not OpenSim's wrapping of them): as :func:`brachium.lengths_and_moment_arms`;
+    postures where a smooth path was not found are left out of that muscle's fit."""
     if not model.muscles:
         raise InputError(f"model '{model.name}' has no muscles to fit")
     if not (isinstance(order, int) and 1 <= order <= 12):
@@ -234,7 +236,7 @@ def fit_paths(model: Model, *, order: int = 4, samples: int = 2000, postures=Non
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", BrachiumWarning)    # the model's own path warnings
         all_lengths, all_arms = lengths_and_moment_arms(model, np.vstack([fitted_q, check_q]),
-                                                        jit=jit)
+                                                        jit=jit, paths=paths)
     n = len(fitted_q)
     lengths, arms, check_lengths, check_arms = (all_lengths[:n], all_arms[:n], all_lengths[n:],
                                                 all_arms[n:])
@@ -250,14 +252,16 @@ def fit_paths(model: Model, *, order: int = 4, samples: int = 2000, postures=Non
             raise InputError(f"muscle '{muscle}': {terms} terms of order {order} in "
                              f"{len(crossed)} coordinates need more than {len(fitted_q)} "
                              "postures")
-        x = fitted_q[:, crossed]
-        coefficients = fit_polynomial(x, lengths[:, m], arms[:, m][:, crossed], order)
+        found = np.isfinite(lengths[:, m])
+        x = fitted_q[found][:, crossed]
+        coefficients = fit_polynomial(x, lengths[found, m], arms[found, m][:, crossed], order)
         path = FittedPath(muscle, FunctionBasedPath(
             tuple(model.coordinates[i].name for i in crossed), order, tuple(coefficients.tolist()),
             tuple(ranges[i] for i in crossed)))
         paths.append(path)
-        rows.append(_errors(path, check_q[:, crossed], check_lengths[:, m],
-                            check_arms[:, m][:, crossed]))
+        checked = np.isfinite(check_lengths[:, m])
+        rows.append(_errors(path, check_q[checked][:, crossed], check_lengths[checked, m],
+                            check_arms[checked, m][:, crossed]))
     return PathFit(model.name, tuple(paths), pd.DataFrame(rows))
 
 

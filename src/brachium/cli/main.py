@@ -14,6 +14,7 @@ import typer
 from typer.core import TyperGroup
 
 from .. import lengths_and_moment_arms, max_isometric_moment
+from ..analysis.geometry import check_path_mode
 from ..errors import InputError
 from ..io.tables import read_postures, write_csv_atomic
 from ..loading import load_model
@@ -117,6 +118,10 @@ def info(model: str = typer.Argument(..., help=MODEL_HELP)):
                    f"{_path_summary(mu.path)}")
 
 
+PATHS_HELP = ("model: the model's paths as OpenSim wraps them (repaired where impossible); "
+              "smooth: the shortest paths around the same surfaces.")
+
+
 def _path_summary(path) -> str:
     if isinstance(path, FunctionBasedPath):
         return f"a polynomial of order {path.order} in {', '.join(path.coordinates)}"
@@ -137,6 +142,7 @@ def moment_arms_command(
     check_surfaces: bool = typer.Option(False, help="Also flag (and repair) paths whose "
                                         "straight segments run through their own wrap "
                                         "surfaces, and flag stalled torus searches (slower)."),
+    paths: str = typer.Option("model", help=PATHS_HELP),
 ):
     """Muscle-tendon lengths (m) and moment arms (mm) over a sweep or a postures file;
     impossible paths are repaired and listed in <output>_path_checks.csv.
@@ -144,11 +150,12 @@ def moment_arms_command(
     Example: brachium moment-arms arm26.osim --coordinate r_elbow_flex --from 0 --to 130
     --set r_shoulder_elev=45 --output ma.csv --plot ma.png
     """
+    check_path_mode(paths)
     output, plot = output_file(output), plot and output_file(plot, "--plot")
     m = load_model(model)
     _has_muscles(m)
     q = _postures(m, coordinate, start, stop, step, fixed, postures)
-    geometry = lengths_and_moment_arms(m, q, check_surfaces=check_surfaces)
+    geometry = lengths_and_moment_arms(m, q, check_surfaces=check_surfaces, paths=paths)
     lengths, arms = geometry
     ok = geometry.checks.path_ok
     columns = {f"{c}_deg": np.degrees(q[:, i]) for i, c in enumerate(m.coordinate_names)}
@@ -322,6 +329,7 @@ def ballistic(
                              "locked and only the muscles crossing these kept."),
     fit_order: int = typer.Option(None, help="Replace the paths by polynomials of this order "
                                   "fitted over the free coordinates (smooth for IPOPT)."),
+    paths: str = typer.Option("model", help="With --fit-order, the paths fitted: " + PATHS_HELP),
 ):
     """Seed 000's minimum-time movement from rest to rest (direct collocation, IPOPT): states,
     excitations, activations, forces and the paper-style figure.
@@ -334,6 +342,7 @@ def ballistic(
     """
     from ..optimal_control.ballistic import ballistic as run
 
+    check_path_mode(paths)
     if tendons not in ("rigid", "compliant"):
         raise InputError(f"--tendons '{tendons}': expected 'rigid' or 'compliant'")
     if not 2 <= nodes <= MAX_NODES:
@@ -345,7 +354,7 @@ def ballistic(
     solution, written = run(m, output, start=parse(start, "--start"), end=parse(end, "--end"),
                             nodes=nodes, muscle_dynamics=tendons,
                             free=[s.strip() for s in free.split(",")] if free else None,
-                            fit_order=fit_order)
+                            fit_order=fit_order, paths=paths)
     typer.echo(f"IPOPT: {solution.status}, {solution.iterations} iterations; t_f = "
                f"{solution.final_time:.4f} s")
     if solution.path_checks is not None:
@@ -367,6 +376,7 @@ def reach(
                               "stability cone at every node."),
     fit_order: int = typer.Option(4, help="Order of the polynomials fitted to the paths and "
                                   "lines of action over the task's postures."),
+    paths: str = typer.Option("model", help="The paths fitted: " + PATHS_HELP),
 ):
     """Seed 001's tasks as optimal control on MoBL-ARMS: the arm raised from rest at the side to
     rest at 90° of flexion or abduction with the least effort, the shoulder and the elbow free,
@@ -377,13 +387,14 @@ def reach(
     """
     from ..optimal_control.reaching import TASKS, reaching, write_reaching
 
+    check_path_mode(paths)
     if task not in TASKS:
         raise InputError(f"task '{task}': expected one of {sorted(TASKS)}")
     if not 2 <= nodes <= MAX_NODES:
         raise InputError(f"--nodes {nodes}: between 2 and {MAX_NODES} collocation intervals")
     output = output_folder(output)
     result = reaching(load_model(model), task, duration=duration, nodes=nodes, cone=cone,
-                      fit_order=fit_order)
+                      fit_order=fit_order, paths=paths)
     solution = result.solution
     written = write_reaching(result, output)
     typer.echo(f"IPOPT: {solution.status}, {solution.iterations} iterations; effort "
@@ -441,6 +452,7 @@ def fit_paths_command(
                                 "postures drawn near its frames, within --spread."),
     spread: float = typer.Option(10.0, help="How far (deg) around the motion's frames."),
     seed: int = typer.Option(0, help="Seed of the random postures."),
+    paths: str = typer.Option("model", help=PATHS_HELP),
     output: Path = typer.Option(Path("path-fit"), *OUTPUT, help="Folder for the results."),
 ):
     """Fit every muscle's path with a polynomial of the coordinates it crosses (its length and,
@@ -452,12 +464,13 @@ def fit_paths_command(
     """
     from ..analysis.path_fit import fit_paths
 
+    check_path_mode(paths)
     output = output_folder(output)
     m = load_model(model)
     _has_muscles(m)
     given = None if postures is None else read_postures(m, postures)
     fit = fit_paths(m, order=order, samples=samples, postures=given, motion=motion,
-                    spread=float(np.radians(spread)), seed=seed)
+                    spread=float(np.radians(spread)), seed=seed, paths=paths)
     written = fit.write(output)
     written.append(fit.save(output / "fit.json"))
     if m.source.endswith(".osim"):

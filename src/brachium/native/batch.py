@@ -102,17 +102,17 @@ class StagedBatch:
         return [rows]
 
 
-def map_frames(fn: ca.Function, *inputs: np.ndarray) -> list[np.ndarray]:
+def map_frames(fn: ca.Function, *inputs: np.ndarray, threads: int = 1) -> list[np.ndarray]:
     """``fn`` (dense inputs) at N frames: each input (N,) for a scalar, (N, rows) or
     (N, rows, cols), the same for all frames if it has no frame axis; returns one dense array
-    (N, rows, cols) per output. One call of ``fn.map(N)``."""
+    (N, rows, cols) per output. One call of ``fn.map(N)`` (on ``threads`` threads)."""
     shapes_in, patterns = _layout(fn)
     n = next(len(x) for x, (_, _, own) in zip(inputs, shapes_in, strict=True)
              if np.ndim(x) > own)
     args = [_column_major(x, shape, n, fn.name_in(k))
             for k, (x, shape) in enumerate(zip(inputs, shapes_in, strict=True))]
     results = [np.empty((n, len(pattern[2]))) for pattern in patterns]
-    buffer, evaluate = _mapped(fn, n).buffer()
+    buffer, evaluate = _mapped(fn, n, threads).buffer()
     for k, x in enumerate(args):
         buffer.set_arg(k, memoryview(x))
     for k, y in enumerate(results):
@@ -121,9 +121,9 @@ def map_frames(fn: ca.Function, *inputs: np.ndarray) -> list[np.ndarray]:
     return [BatchFunction._dense(y, pattern) for y, pattern in zip(results, patterns, strict=True)]
 
 
-@functools.lru_cache(maxsize=128)
-def _mapped(fn: ca.Function, frames: int) -> ca.Function:
-    return fn.map(frames)
+@functools.lru_cache(maxsize=1024)
+def _mapped(fn: ca.Function, frames: int, threads: int = 1) -> ca.Function:
+    return fn.map(frames, "thread", threads) if threads > 1 and frames > 1 else fn.map(frames)
 
 
 @functools.lru_cache(maxsize=128)

@@ -30,19 +30,21 @@ EJC_GROUPS = {"flexors": ["BIC", "BIClong", "BICshort", "BRA", "BRD"],
 def ballistic(model: Model, out: str | Path, *, start: dict | None = None,
               end: dict | None = None, nodes: int = 50, groups: dict | None = None,
               muscle_dynamics: str = "rigid", free: list[str] | None = None,
-              fit_order: int | None = None) -> tuple[Solution, list[Path]]:
+              fit_order: int | None = None, paths: str = "model"
+              ) -> tuple[Solution, list[Path]]:
     """Solve and write states, controls, forces (.sto), a summary CSV and the paper-style
     figure (joint angles; flexor, extensor and forearm forces; excitations and activations).
     ``muscle_dynamics``: "rigid" or "compliant" tendons (:func:`minimum_time`). ``free``: the
     coordinates that move, the others locked and only the muscles that cross them kept
     (:func:`.reduced.with_free_coordinates`; default: the model as it is); ``fit_order``: the
     paths replaced by polynomials of that order fitted over the free coordinates' ranges (their
-    errors written as ``path_fit_errors.csv``)."""
+    errors written as ``path_fit_errors.csv``), to the model's paths or (``paths="smooth"``) to
+    the smooth ones."""
     fit = None
     if free:
         model = with_free_coordinates(model, free)
     if fit_order is not None:
-        model, fit = fitted(model, fit_order)
+        model, fit = fitted(model, fit_order, paths=paths)
     solution = minimum_time(model, start or EJC_START, end or EJC_END, nodes=nodes,
                             muscle_dynamics=muscle_dynamics)
     out = output_folder(out)

@@ -85,11 +85,13 @@ class Reaching:
 def reaching(model: Model, task: str | dict, *, duration: float = 1.0, nodes: int = 20,
              cone: bool = True, glenoid: Glenoid | None = None, start: dict | None = None,
              free: tuple[str, ...] = FREE, fit_order: int = 4, samples: int = 600,
-             margin: float = math.radians(15.0), options: dict | None = None) -> Reaching:
+             margin: float = math.radians(15.0), options: dict | None = None,
+             paths: str = "model") -> Reaching:
     """Raise the arm of ``model`` (MoBL-ARMS) from rest at ``start`` to rest at ``task`` ("flexion",
     "abduction" or coordinates by name, rad) in ``duration`` s with the least effort, on
     ``nodes`` intervals; ``cone``: the glenohumeral reaction kept inside ``glenoid``'s cone
-    (default :meth:`Glenoid.from_tubercles`) at every node."""
+    (default :meth:`Glenoid.from_tubercles`) at every node; ``paths``: the muscle paths fitted
+    are the model's, or (``"smooth"``) the smooth ones (:func:`brachium.fit_paths`)."""
     end = dict(TASKS[task]) if isinstance(task, str) and task in TASKS else task
     if not isinstance(end, dict):
         raise InputError(f"task '{task}': expected one of {sorted(TASKS)} or coordinates")
@@ -105,7 +107,7 @@ def reaching(model: Model, task: str | dict, *, duration: float = 1.0, nodes: in
     postures = _box_postures(reduced, box, samples, corners=(begin, end))
     box = {c: (float(postures[:, reduced.coordinate_index(c)].min()),     # what the fits cover
                float(postures[:, reduced.coordinate_index(c)].max())) for c in free}
-    fit = fit_paths(reduced, order=fit_order, postures=postures)
+    fit = fit_paths(reduced, order=fit_order, postures=postures, paths=paths)
     reduced = _within_curves(reduced, fit, postures)
     lines = fit_lines_of_action(reduced, glenoid.joint, postures, fit_order)
     ocp_model = degroote_muscles(with_fitted_paths(reduced, fit))

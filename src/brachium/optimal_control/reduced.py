@@ -35,8 +35,9 @@ def with_fitted_paths(model: Model, fit: PathFit) -> Model:
                                         for m in model.muscles))
 
 
-def fitted(model: Model, order: int, samples: int = 300, seed: int = 0) -> tuple[Model, PathFit]:
-    """(``model`` on fitted paths, the fit): each muscle's path fitted over the ranges of the
-    model's free coordinates."""
-    fit = fit_paths(model, order=order, samples=samples, seed=seed)
+def fitted(model: Model, order: int, samples: int = 300, seed: int = 0, paths: str = "model"
+           ) -> tuple[Model, PathFit]:
+    """(``model`` on fitted paths, the fit): each muscle's path (``paths``: the model's, or
+    ``"smooth"``) fitted over the ranges of the model's free coordinates."""
+    fit = fit_paths(model, order=order, samples=samples, seed=seed, paths=paths)
     return with_fitted_paths(model, fit), fit
