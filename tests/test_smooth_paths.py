@@ -233,3 +233,9 @@ def test_fitted_model_for_optimal_control_on_smooth_paths():
     model, fit = fitted(cylinder, 8, samples=150, paths="smooth")
     assert fit.errors["length_rms_mm"].item() < 0.01          # measured 0.003 mm
     assert isinstance(model.muscles[0].path, bm.FunctionBasedPath)
+    # a path that is a function of the coordinates is its own smooth path
+    q = _q(ENGAGES + np.radians([0.0, 30.0]))
+    smooth = brachium.lengths_and_moment_arms(model, q, paths="smooth")
+    own = brachium.lengths_and_moment_arms(model, q)
+    np.testing.assert_array_equal(smooth[0], own[0])
+    np.testing.assert_array_equal(smooth[1], own[1])

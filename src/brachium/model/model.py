@@ -9,7 +9,7 @@ from ..errors import ModelError
 from .force import CoordinateLimitForce, Ligament
 from .hashing import cached_hash, state_without_hash
 from .muscle import Muscle
-from .path import ConditionalPathPoint, FunctionBasedPath, MovingPathPoint
+from .path import ConditionalPathPoint, FunctionBasedPath, GeometryPath, MovingPathPoint
 from .skeleton import GROUND, Body, Coordinate, CoordinateCoupler, Joint, Marker
 from .wrap import WrapObject
 
@@ -148,9 +148,12 @@ class Model:
         taken out of the muscle paths, as OpenSim's ``set_active(False)`` on those objects."""
         def keep(wrap):
             return not isinstance(self.wrap_object(wrap.wrap_object), kind)
+        def kept(path):
+            if not isinstance(path, GeometryPath):         # a FunctionBasedPath has none
+                return path
+            return dataclasses.replace(path, wraps=tuple(filter(keep, path.wraps)))
         return dataclasses.replace(self, muscles=tuple(
-            dataclasses.replace(m, path=dataclasses.replace(
-                m.path, wraps=tuple(filter(keep, m.path.wraps)))) for m in self.muscles))
+            dataclasses.replace(m, path=kept(m.path)) for m in self.muscles))
 
     def with_locked(self, names) -> Model:
         """This model with the coordinates ``names`` locked at their default values."""

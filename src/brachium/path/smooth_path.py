@@ -40,6 +40,7 @@ from ..kinematics import Transform, body_transforms, common_root, coordinate_val
 from ..kinematics.transforms import body_fixed_xyz
 from ..model import (
     ConditionalPathPoint,
+    GeometryPath,
     Model,
     PathPoint,
     WrapCylinder,
@@ -171,8 +172,11 @@ def _poses(model: Model, path, q):
 
 @functools.lru_cache(maxsize=256)
 def smooth_path_functions(model: Model, m: int) -> SmoothPathFunctions | None:
-    """Muscle ``m``'s smooth-path functions; None where no wrap acts on its path."""
+    """Muscle ``m``'s smooth-path functions; None where no wrap acts on its path (or its path is
+    a function of the coordinates)."""
     path = model.muscles[m].path
+    if not isinstance(path, GeometryPath):
+        return None
     layout = chains(model, path)
     if not layout:
         return None
