@@ -239,3 +239,18 @@ def test_fitted_model_for_optimal_control_on_smooth_paths():
     own = brachium.lengths_and_moment_arms(model, q)
     np.testing.assert_array_equal(smooth[0], own[0])
     np.testing.assert_array_equal(smooth[1], own[1])
+
+
+def test_a_surface_smooth_paths_cannot_take_names_the_muscle_and_the_wrap():
+    from dataclasses import dataclass
+
+    from brachium.errors import ModelError
+
+    @dataclass(frozen=True)
+    class WrapCone(bm.WrapObject):
+        pass
+
+    cone = dataclasses.replace(CYLINDER, wrap_objects=(WrapCone("w", "ground"),))
+    with pytest.raises(ModelError, match="muscle 'M': wrap 'w' is a WrapCone, which smooth "
+                                         "paths do not support"):
+        brachium.lengths_and_moment_arms(cone, _q([0.0]), paths="smooth")

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..errors import ModelError
 from ..kinematics import Transform, body_transforms, common_root, coordinate_values
 from ..kinematics.transforms import body_fixed_xyz
 from ..model import (
@@ -181,6 +182,11 @@ def smooth_path_functions(model: Model, m: int) -> SmoothPathFunctions | None:
     if not layout:
         return None
     objs = [model.wrap_object(w.wrap_object) for w in active_wraps(model, path)]
+    for obj in objs:
+        if not isinstance(obj, WrapCylinder | WrapEllipsoid | WrapSphere | WrapTorus):
+            raise ModelError(f"muscle '{model.muscles[m].name}': wrap '{obj.name}' is a "
+                             f"{type(obj).__name__}, which smooth paths do not support "
+                             "(cylinders, ellipsoids, spheres and tori)")
     q = ca.SX.sym("q", len(model.coordinates))
     n = sum(c.nodes for c in layout)
     X = ca.SX.sym("x", 3, n)
