@@ -241,14 +241,22 @@ def _conditional_switch(mobl) -> np.ndarray:
     return switch
 
 
-def test_moment_arms_match_opensim_differences(mobl, measured):
+@pytest.fixture(scope="module")
+def differences(mobl) -> dict:
+    """OpenSim's central-difference moment arms (N, M, 7), its stencil's second differences
+    |l+ − 2 l + l−| (m), and the triples away from its corners where its path is sane (no jump
+    and no conditional point switching inside the stencil)."""
     stencil = mobl["osim"]["stencil"]
-    theirs = -(stencil[..., 1] - stencil[..., 0]) / (2 * STEP)
     second = np.abs(stencil[..., 1] - 2 * mobl["osim"]["length"][..., None] + stencil[..., 0])
     jump, switch = second > JUMP, _conditional_switch(mobl)
     print(f"left out: {jump.sum()} triples with a jump in OpenSim's stencil, {switch.sum()} with "
           "a conditional point switching inside it")
-    used = (~_insane(mobl))[:, :, None] & ~jump & ~switch
+    return {"arms": -(stencil[..., 1] - stencil[..., 0]) / (2 * STEP), "second": second,
+            "used": (~_insane(mobl))[:, :, None] & ~jump & ~switch}
+
+
+def test_moment_arms_match_opensim_differences(mobl, differences, measured):
+    theirs, used = differences["arms"], differences["used"]
     assert used.sum() >= 60000                      # measured 64,438 of 70,000 triples
     error = np.abs(mobl["arm"] - theirs)[used]
     within, within_all = (error < ARM_TOL).mean(), (error < ARM_TOL_ALL).mean()
@@ -405,15 +413,12 @@ def test_smooth_lengths_agree_with_opensim_where_it_is_sane(mobl, smooth, measur
 
 
 @pytest.mark.slow
-def test_smooth_moment_arms_agree_with_opensim_where_it_is_sane(mobl, smooth, measured):
+def test_smooth_moment_arms_agree_with_opensim_where_it_is_sane(mobl, smooth, differences,
+                                                               measured):
     """The same for moment arms, away from OpenSim's own corners (jumps and conditional points
     switching inside its difference stencil)."""
     _, arms = smooth
-    stencil = mobl["osim"]["stencil"]
-    theirs = -(stencil[..., 1] - stencil[..., 0]) / (2 * STEP)
-    second = np.abs(stencil[..., 1] - 2 * mobl["osim"]["length"][..., None] + stencil[..., 0])
-    used = ((~_insane(mobl))[:, :, None] & ~(second > JUMP) & ~_conditional_switch(mobl)
-            & np.isfinite(arms))
+    theirs, used = differences["arms"], differences["used"] & np.isfinite(arms)
     off = np.abs(arms - theirs)
     error = off[used]
     share = (error < SMOOTH_TOL).mean()
@@ -437,7 +442,7 @@ segment over the Delt3 torus is threaded through the ring or not as the segment'
 ring's plane, and both paths are local minima of nearly the same length."""
 
 
-def test_smooth_paths_do_not_jump_where_opensim_does(mobl, measured):
+def test_smooth_paths_do_not_jump_where_opensim_does(mobl, differences, measured):
     """For each muscle of SMOOTH_CONTINUOUS, at the posture and coordinate where OpenSim's
     difference stencil holds its largest jump, that coordinate swept over +-1 deg in 0.01 deg
     steps: OpenSim's (and our reproduction's) moment arm jumps there; the smooth one changes by
@@ -445,9 +450,7 @@ def test_smooth_paths_do_not_jump_where_opensim_does(mobl, measured):
     from brachium.analysis.smooth_geometry import smooth_path_geometry
     from brachium.path.smooth_path import smooth_path_functions
 
-    model, q = mobl["model"], mobl["q"]
-    stencil = mobl["osim"]["stencil"]
-    second = np.abs(stencil[..., 1] - 2 * mobl["osim"]["length"][..., None] + stencil[..., 0])
+    model, q, second = mobl["model"], mobl["q"], differences["second"]
     straight = _without_wraps(model)
     worst, theirs = {}, {}
     for name in sorted(SMOOTH_CONTINUOUS):

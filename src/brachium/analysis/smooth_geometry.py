@@ -72,7 +72,7 @@ def smooth_path_geometry(functions: SmoothPathFunctions, q: np.ndarray
     x, converged = _descend(functions.cubic, functions.cubic_energy, functions.exact, x, q,
                             TOLERANCE, functions.max_step)
     length, dl_dx = (a[:, :, 0] for a in _at(functions.length, x, q))
-    factors = cholesky(*_block_arrays(_at(functions.exact, x, q), functions.nodes))
+    factors = cholesky(*_block_arrays(*_at(functions.exact, x, q), functions.nodes))
     lam = factors.solve(dl_dx.reshape(len(q), -1, 3)).reshape(len(q), -1)
     dl_dq = _at(functions.adjoint, x, q, lam)[0][:, 0, :]
     failed = ~(converged & factors.ok)
@@ -106,13 +106,20 @@ def _descend(terms, energy, exact, x, q, tolerance, max_step):
 
 
 def _newton_direction(exact, x, q, g, diagonal, below, max_step):
+    """The step: ``exact``'s Hessian blocks where positive definite (or none given), the convex
+    model's (``diagonal``, ``below``) elsewhere; scaled so that no node moves more than
+    ``max_step``."""
     n = g.shape[1] // 3
     rhs = -g.reshape(len(g), n, 3)
-    direction = cholesky(*_block_arrays([None, None, diagonal, below], n)).solve(rhs)
+    direction = np.empty_like(rhs)
+    convex = np.ones(len(g), bool)
     if exact is not None:
-        factors = cholesky(*_block_arrays([None, None, *_at(exact, x, q)], n))
-        newton = factors.solve(rhs)
-        direction[factors.ok] = newton[factors.ok]
+        factors = cholesky(*_block_arrays(*_at(exact, x, q), n))
+        direction[factors.ok] = factors.solve(rhs)[factors.ok]
+        convex = ~factors.ok
+    if convex.any():
+        direction[convex] = cholesky(*_block_arrays(diagonal[convex], below[convex], n)
+                                     ).solve(rhs[convex])
     direction = direction.reshape(len(g), -1)
     largest = np.abs(direction).max(axis=1, initial=0)
     return direction * np.minimum(1, max_step / np.maximum(largest, 1e-300))[:, None]
@@ -147,10 +154,9 @@ def _at(fn: ca.Function, *inputs: np.ndarray) -> list[np.ndarray]:
     return [y[:n] for y in map_frames(fn, *padded, threads=THREADS)]
 
 
-def _block_arrays(outputs, n):
+def _block_arrays(diagonal, below, n):
     """(N, n, 3, 3) diagonal and (N, n−1, 3, 3) sub-diagonal blocks from the functions' column-
     major 9-vectors."""
-    diagonal, below = outputs[-2], outputs[-1]
     N = len(diagonal)
     diagonal = diagonal.reshape(N, n, 3, 3).transpose(0, 1, 3, 2)
     below = below.reshape(N, max(n - 1, 0), 3, 3).transpose(0, 1, 3, 2)

@@ -370,10 +370,15 @@ def _quadrant_weight(obj: WrapObject, a, b):
     axis, sign = QUADRANT_AXIS_SIGN[obj.quadrant]
     if sign == 0 or scales is None or scales[axis] == 0:
         return 1
+    return _smooth_step(sign * _closest_approach(a, b, scales)[axis] / QUADRANT_BAND + 0.5)
+
+
+def _closest_approach(a, b, scales):
+    """The point of segment a-b (wrap frame, mm) closest to the surface's centre (or axis), in
+    the surface's scaled coordinates (:func:`_scales`)."""
     sa, sb = a * ca.DM(scales), b * ca.DM(scales)
     t = ca.fmin(ca.fmax(-ca.dot(sa, sb - sa) / ca.fmax(ca.sumsqr(sb - sa), 1e-18), 0), 1)
-    closest = sa + t * (sb - sa)
-    return _smooth_step(sign * closest[axis] / QUADRANT_BAND + 0.5)
+    return sa + t * (sb - sa)
 
 
 def _smooth_step(t):
@@ -473,9 +478,7 @@ def _side(obj, a, b):
     scales = _scales(obj)
     if scales is None:
         return ca.DM.zeros(3)
-    sa, sb = a * ca.DM(scales), b * ca.DM(scales)
-    t = ca.fmin(ca.fmax(-ca.dot(sa, sb - sa) / ca.fmax(ca.sumsqr(sb - sa), 1e-18), 0), 1)
-    closest = sa + t * (sb - sa)
+    closest = _closest_approach(a, b, scales)
     return closest / ca.fmax(ca.norm_2(closest), 1e-12)
 
 
